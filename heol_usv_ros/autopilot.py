@@ -1,0 +1,121 @@
+"""Heading autopilots (SPEC §5): ψ* in, normalized yaw moment Γ_r [rad/s²] out.
+
+All laws compensate the yaw damping γ r of the model ṙ = Γ_r + c u v − γ r and take the
+optional feed-forward rate ψ̇* [rad/s] and acceleration ψ̈* [rad/s²] (zero by default).
+τ_r = I_r Γ_r [N·m] is saturated at ±yaw_moment_max.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, replace
+from typing import Any
+
+from .flatness import wrap_angle
+from .validation import ConfigError, choice, number, reject_unknown
+
+AUTOPILOTS = ("pd", "pid", "smc")
+
+
+@dataclass(frozen=True)
+class AutopilotParams:
+    """k_psi [1/s²], k_r [1/s] PD gains; k_i [1/s³] integral gain (pid); lambda_s [1/s]
+    sliding-surface slope, k_s [rad/s²] switching gain and phi_s [rad/s] boundary layer
+    (smc); gamma [1/s] yaw damping of the vessel; I_r [kg·m²]; yaw_moment_max [N·m];
+    integral_limit [rad·s] anti-windup bound on ∫ψ̃ (pid)."""
+
+    type: str = "pd"
+    k_psi: float = 100.0
+    k_r: float = 20.0
+    k_i: float = 0.0
+    lambda_s: float = 10.0
+    k_s: float = 5.0
+    phi_s: float = 0.5
+    gamma: float = 0.0
+    I_r: float = 1.0
+    yaw_moment_max: float = math.inf
+    integral_limit: float = 1.0
+
+    def validated(self) -> AutopilotParams:
+        if self.type not in AUTOPILOTS:
+            raise ConfigError(f"type: {self.type!r} is not one of {', '.join(AUTOPILOTS)}")
+        for name in ("k_psi", "k_r", "k_i", "lambda_s", "k_s", "phi_s", "gamma", "I_r",
+                     "yaw_moment_max", "integral_limit"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or math.isnan(value):
+                raise ConfigError(f"{name}: expected a number, got {value!r}")
+            if value < 0.0:
+                raise ConfigError(f"{name}: must be >= 0, got {value}")
+        if not (self.k_psi > 0.0 and self.k_r > 0.0):
+            raise ConfigError(f"k_psi, k_r: s² + k_r s + k_psi is Hurwitz only for both > 0 "
+                              f"(got {self.k_psi}, {self.k_r})")
+        if self.type == "pid" and not self.k_r * self.k_psi > self.k_i:
+            raise ConfigError(f"k_i: s³ + k_r s² + k_psi s + k_i is not Hurwitz for k_i={self.k_i}")
+        if self.type == "smc" and not (self.lambda_s > 0.0 and self.phi_s > 0.0):
+            raise ConfigError("lambda_s, phi_s: must be > 0 for the sliding-mode autopilot")
+        if not self.I_r > 0.0:
+            raise ConfigError(f"I_r: must be > 0, got {self.I_r}")
+        if not self.yaw_moment_max > 0.0:
+            raise ConfigError(f"yaw_moment_max: must be > 0, got {self.yaw_moment_max}")
+        return self
+
+
+_FIELDS = set(AutopilotParams.__dataclass_fields__)
+
+
+def autopilot_params_from_dict(data: Mapping[str, Any], base: AutopilotParams | None = None,
+                               prefix: str = "autopilot.") -> AutopilotParams:
+    """AutopilotParams from a mapping; keys absent keep the values of `base`."""
+    base = base or AutopilotParams()
+    reject_unknown(data, _FIELDS, prefix)
+    values: dict[str, Any] = {}
+    for key in data:
+        values[key] = (choice(data, key, AUTOPILOTS, prefix) if key == "type"
+                       else number(data, key, prefix))
+    try:
+        return replace(base, **values).validated()
+    except ConfigError as exc:
+        raise ConfigError(prefix + str(exc)) from None
+
+
+class HeadingAutopilot:
+    """Γ_r from (ψ, r, ψ*); one `step` per state sample."""
+
+    def __init__(self, params: AutopilotParams):
+        self.params = params.validated()
+        self._integral = 0.0
+        self._t_prev: float | None = None
+        self.saturated = False
+
+    def reset(self) -> None:
+        self._integral = 0.0
+        self._t_prev = None
+
+    def set_params(self, params: AutopilotParams) -> None:
+        self.params = params.validated()
+
+    def step(self, t: float, psi: float, r: float, psi_ref: float,
+             psi_ref_rate: float = 0.0, psi_ref_acc: float = 0.0) -> float:
+        """Yaw moment τ_r [N·m] at time t [s] for heading ψ [rad] and rate r [rad/s]."""
+        p = self.params
+        psi_err = wrap_angle(psi - psi_ref)
+        r_err = r - psi_ref_rate
+        if p.type == "smc":
+            s = r_err + p.lambda_s * psi_err
+            sat = max(-1.0, min(1.0, s / p.phi_s))
+            Gamma = psi_ref_acc + p.gamma * r - p.lambda_s * r_err - p.k_s * sat
+        else:
+            Gamma = psi_ref_acc + p.gamma * r - p.k_psi * psi_err - p.k_r * r_err
+            if p.type == "pid":
+                if self._t_prev is not None and 0.0 < t - self._t_prev < 1.0:
+                    lim = p.integral_limit
+                    self._integral = max(-lim, min(lim, self._integral + (t - self._t_prev) * psi_err))
+                self._t_prev = t
+                Gamma -= p.k_i * self._integral
+        tau = p.I_r * Gamma
+        limit = p.yaw_moment_max
+        self.saturated = abs(tau) > limit
+        if self.saturated:
+            tau = math.copysign(limit, tau)
+        return tau

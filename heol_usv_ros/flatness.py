@@ -1,0 +1,57 @@
+"""Flatness of the hovercraft (SPEC §3): (ψ, F_u) <-> (w_x, w_y) with flat output (x, y).
+
+ẍ = F_u cosψ − β ẋ,  ÿ = F_u sinψ − β ẏ: the Brunovský inputs are w = ẍ + i ÿ.
+Planar vectors are complex numbers x + iy [world frame `odom`, ENU].
+"""
+
+from __future__ import annotations
+
+import math
+
+
+def wrap_angle(angle: float) -> float:
+    """Angle mapped to (−π, π] [rad]."""
+    wrapped = math.remainder(angle, math.tau)
+    return math.pi if wrapped == -math.pi else wrapped
+
+
+def q_vector(w: complex, v: complex, beta: float) -> complex:
+    """q = w + β v [m/s²]: the acceleration the surge force must produce, world frame."""
+    return w + beta * v
+
+
+def heading_of(q: complex) -> float:
+    """ψ = atan2(q_y, q_x) [rad]: the heading that aligns the surge force with q."""
+    return math.atan2(q.imag, q.real)
+
+
+def surge_of(q: complex, psi: float) -> float:
+    """F_u = q_x cosψ + q_y sinψ [m/s²]: q projected on the heading ψ."""
+    return q.real * math.cos(psi) + q.imag * math.sin(psi)
+
+
+def flat_input_of(F_u: float, psi: float, v: complex, beta: float) -> complex:
+    """w = F_u e^{iψ} − β v [m/s²]: the Brunovský inputs produced by (F_u, ψ) at velocity v."""
+    return complex(F_u * math.cos(psi), F_u * math.sin(psi)) - beta * v
+
+
+class HeadingSetpoint:
+    """ψ* = atan2(q), unwrapped to be continuous, held while |q| < q_min [m/s²]."""
+
+    def __init__(self, q_min: float = 1e-3):
+        if not q_min >= 0.0:
+            raise ValueError(f"q_min must be >= 0, got {q_min}")
+        self.q_min = q_min
+        self.psi_ref: float | None = None
+
+    def reset(self) -> None:
+        self.psi_ref = None
+
+    def update(self, q: complex, psi_measured: float) -> float:
+        """The next ψ* [rad]; before any usable q, the measured heading is held."""
+        last = psi_measured if self.psi_ref is None else self.psi_ref
+        if abs(q) < self.q_min:
+            self.psi_ref = last
+        else:
+            self.psi_ref = last + wrap_angle(heading_of(q) - last)
+        return self.psi_ref

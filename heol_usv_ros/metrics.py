@@ -1,0 +1,56 @@
+"""Tracking metrics of a run, from its time series (offline run or bag alike)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass
+class RunLog:
+    """Time series of one run, one row per control step.
+
+    t [s]; position, reference [m], F_hat, disturbance [m/s²] as complex x + iy (world);
+    psi, psi_ref [rad]; tau_u [N], tau_r [N·m] commanded.
+    """
+
+    t: np.ndarray
+    position: np.ndarray
+    reference: np.ndarray
+    psi: np.ndarray
+    psi_ref: np.ndarray
+    tau_u: np.ndarray
+    tau_r: np.ndarray
+    F_hat: np.ndarray
+    disturbance: np.ndarray
+
+    @property
+    def error(self) -> np.ndarray:
+        """Position error ζ* − ζ [m], complex."""
+        return self.reference - self.position
+
+
+def tracking_metrics(log: RunLog, settle_after_s: float, scenario: str, controller: str) -> dict:
+    """The fields of metrics.json: errors [m] over t >= settle_after_s, means over the last 10 s."""
+    err = np.abs(log.error)
+    settled = log.t >= settle_after_s
+    if not np.any(settled):
+        raise ValueError(f"no sample at or after settle_after_s = {settle_after_s} s")
+    last10 = log.t >= log.t[-1] - 10.0
+    fhat = log.F_hat[last10].mean()
+    dist = log.disturbance[last10].mean()
+    return {
+        "scenario": scenario,
+        "controller": controller,
+        "duration_s": float(log.t[-1] - log.t[0]),
+        "samples": int(log.t.size),
+        "settle_after_s": float(settle_after_s),
+        "rms_error_m": float(np.sqrt(np.mean(err[settled] ** 2))),
+        "max_error_m": float(err[settled].max()),
+        "final_error_m": float(err[-1]),
+        "fhat_mean_last10s": [float(fhat.real), float(fhat.imag)],
+        "disturbance_mean_last10s": [float(dist.real), float(dist.imag)],
+        "max_abs_tau_u": float(np.max(np.abs(log.tau_u))),
+        "max_abs_tau_r": float(np.max(np.abs(log.tau_r))),
+    }

@@ -1,0 +1,48 @@
+"""Offline closed loop: simulator, guidance and autopilot stepped in one process.
+
+Each control period: measure, guidance (F_u*, ψ*), autopilot (τ_r), then the vessel
+integrates over the period with both commands held. The nodes do the same over topics.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from sim_node.vessel_model import VesselSimulator
+
+from .autopilot import HeadingAutopilot
+from .guidance import HeolGuidance
+from .metrics import RunLog
+from .scenario import Scenario
+
+
+def run_offline(scenario: Scenario) -> RunLog:
+    """Simulate the scenario for its duration; one log row per control step."""
+    sim = VesselSimulator(scenario.vessel, scenario.initial_state, scenario.environment,
+                          scenario.limits)
+    guidance = HeolGuidance(scenario.guidance)
+    autopilot = HeadingAutopilot(scenario.autopilot)
+    ref = scenario.reference.sample
+    h = scenario.period_s
+    steps = int(round(scenario.duration_s / h)) + 1
+    rows = []
+    append = rows.append
+    for k in range(steps):
+        t = k * h
+        sim.t = t  # no drift from summing h
+        x, y, psi, u, v, r = sim.measure()
+        p_ref, v_ref, a_ref = ref(t)
+        cmd = guidance.step(t, x, y, psi, u, v, p_ref, v_ref, a_ref)
+        tau_r = autopilot.step(t, psi, r, cmd.psi_ref)
+        append((t, x, y, p_ref, psi, cmd.psi_ref, cmd.tau_u, tau_r, cmd.F_hat,
+                sim.disturbance_world(t)))
+        sim.step(cmd.tau_u, tau_r, h)
+    return log_from_rows(rows)
+
+
+def log_from_rows(rows: list[tuple]) -> RunLog:
+    cols = list(zip(*rows))
+    f = lambda i: np.asarray(cols[i], dtype=float)  # noqa: E731
+    c = lambda i: np.asarray(cols[i], dtype=complex)  # noqa: E731
+    return RunLog(t=f(0), position=f(1) + 1j * f(2), reference=c(3), psi=f(4), psi_ref=f(5),
+                  tau_u=f(6), tau_r=f(7), F_hat=c(8), disturbance=c(9))

@@ -1,0 +1,171 @@
+"""Reference trajectories: position [m], velocity [m/s], acceleration [m/s²] at any t [s].
+
+Each reference is a callable `sample(t) -> (p, v, a)`, planar vectors as complex x + iy in
+the world frame `odom` (ENU).
+"""
+
+from __future__ import annotations
+
+import cmath
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any, Protocol
+
+import numpy as np
+from scipy.integrate import solve_ivp
+from scipy.interpolate import CubicSpline
+
+from .validation import ConfigError, choice, number, reject_unknown, vector2
+
+
+class Reference(Protocol):
+    def sample(self, t: float) -> tuple[complex, complex, complex]: ...
+
+
+class Line:
+    """ζ*(t) = start + velocity·t."""
+
+    def __init__(self, start: complex, velocity: complex):
+        self.start, self.velocity = complex(start), complex(velocity)
+
+    def sample(self, t: float) -> tuple[complex, complex, complex]:
+        return self.start + self.velocity * t, self.velocity, 0j
+
+
+class Circle:
+    """ζ*(t) = centre + R e^{i(ωt + φ₀)}: counter-clockwise for ω > 0."""
+
+    def __init__(self, centre: complex, radius: float, omega: float, phase: float = 0.0):
+        if not radius > 0.0:
+            raise ValueError(f"circle radius must be > 0 m, got {radius}")
+        self.centre, self.radius, self.omega, self.phase = complex(centre), radius, omega, phase
+
+    def sample(self, t: float) -> tuple[complex, complex, complex]:
+        rot = self.radius * cmath.exp(1j * (self.omega * t + self.phase))
+        return self.centre + rot, 1j * self.omega * rot, -self.omega**2 * rot
+
+
+class FigureEight:
+    """Lemniscate of Gerono: x = L/2 sin(ωt), y = W/2 sin(2ωt) about `centre`.
+
+    ω is chosen so that the top speed, reached at the crossing, equals `speed` [m/s].
+    """
+
+    def __init__(self, centre: complex, length: float, width: float, speed: float):
+        if not (length > 0.0 and width > 0.0 and speed > 0.0):
+            raise ValueError("figure-eight length, width and speed must be > 0")
+        self.centre, self.ax, self.ay = complex(centre), 0.5 * length, 0.5 * width
+        # |ζ̇|² = ω²(ax² cos²ωt + 4 ay² cos²2ωt) is largest at t = 0.
+        self.omega = speed / math.hypot(self.ax, 2.0 * self.ay)
+
+    @property
+    def lap_s(self) -> float:
+        return math.tau / self.omega
+
+    def sample(self, t: float) -> tuple[complex, complex, complex]:
+        w = self.omega
+        s1, c1 = math.sin(w * t), math.cos(w * t)
+        s2, c2 = math.sin(2 * w * t), math.cos(2 * w * t)
+        p = self.centre + complex(self.ax * s1, self.ay * s2)
+        v = complex(self.ax * w * c1, 2 * self.ay * w * c2)
+        a = complex(-self.ax * w * w * s1, -4 * self.ay * w * w * s2)
+        return p, v, a
+
+
+class WaypointPath:
+    """A C²-smooth path through waypoints, travelled at constant speed [m/s].
+
+    A cubic spline through the waypoints (parametrized by chord length, not-a-knot ends)
+    is re-parametrized by arc length s = speed·t, so |ζ̇*| = speed exactly. Before 0 and
+    after the last waypoint the reference stands still at the ends.
+    """
+
+    def __init__(self, waypoints: Sequence[complex], speed: float):
+        pts = np.array([complex(p) for p in waypoints])
+        if len(pts) < 2:
+            raise ValueError("a waypoint path needs at least 2 waypoints")
+        if not speed > 0.0:
+            raise ValueError(f"waypoint speed must be > 0 m/s, got {speed}")
+        chords = np.abs(np.diff(pts))
+        if np.any(chords <= 0.0):
+            raise ValueError("consecutive waypoints must differ")
+        lam = np.concatenate(([0.0], np.cumsum(chords)))
+        bc = "not-a-knot" if len(pts) > 3 else "natural"
+        self._spline = CubicSpline(lam, np.column_stack((pts.real, pts.imag)), bc_type=bc)
+        self._d1 = self._spline.derivative(1)
+        self._d2 = self._spline.derivative(2)
+        self.speed = float(speed)
+
+        def dlam_ds(_s, lam_):
+            d = self._d1(lam_[0])
+            return [1.0 / math.hypot(d[0], d[1])]
+
+        # Arc length of the whole path, then λ(s) on a dense grid integrated tightly.
+        lam_end = lam[-1]
+        length = float(np.sum([
+            _gauss_length(self._d1, lam[i], lam[i + 1]) for i in range(len(lam) - 1)
+        ]))
+        sol = solve_ivp(dlam_ds, (0.0, length), [0.0], dense_output=True, rtol=1e-11,
+                        atol=1e-11, max_step=length / 200.0)
+        self._lam_of_s = sol.sol
+        self.length = length
+        self._lam_end = lam_end
+        self.duration_s = length / self.speed
+
+    def sample(self, t: float) -> tuple[complex, complex, complex]:
+        if t <= 0.0 or t >= self.duration_s:
+            lam = 0.0 if t <= 0.0 else self._lam_end
+            p = self._spline(lam)
+            return complex(p[0], p[1]), 0j, 0j
+        lam = float(self._lam_of_s(self.speed * t)[0])
+        p, d1, d2 = self._spline(lam), self._d1(lam), self._d2(lam)
+        dp = complex(d1[0], d1[1])
+        ddp = complex(d2[0], d2[1])
+        n2 = abs(dp) ** 2
+        lam_dot = self.speed / math.sqrt(n2)
+        # λ̈ = −V² (p'·p'')/|p'|⁴ keeps |ζ̇| = V.
+        lam_ddot = -self.speed**2 * (dp.real * ddp.real + dp.imag * ddp.imag) / (n2 * n2)
+        return complex(p[0], p[1]), dp * lam_dot, ddp * lam_dot**2 + dp * lam_ddot
+
+
+def _gauss_length(d1, lo: float, hi: float) -> float:
+    x, w = np.polynomial.legendre.leggauss(20)
+    s = 0.5 * (hi - lo) * (x + 1.0) + lo
+    d = d1(s)
+    return float(0.5 * (hi - lo) * np.dot(w, np.hypot(d[:, 0], d[:, 1])))
+
+
+_KEYS = {
+    "line": {"type", "start", "velocity"},
+    "circle": {"type", "centre", "radius", "omega", "phase"},
+    "figure8": {"type", "centre", "length", "width", "speed"},
+    "waypoints": {"type", "points", "speed"},
+}
+
+
+def reference_from_dict(data: Mapping[str, Any], prefix: str = "reference.") -> Reference:
+    """Parse `{type: line|circle|figure8|waypoints, ...}` into a reference."""
+    kind = choice(data, "type", tuple(_KEYS), prefix)
+    reject_unknown(data, _KEYS[kind], prefix)
+    try:
+        if kind == "line":
+            return Line(vector2(data, "start", prefix, default=0j), vector2(data, "velocity", prefix))
+        if kind == "circle":
+            return Circle(vector2(data, "centre", prefix, default=0j),
+                          number(data, "radius", prefix, lo=0.0, lo_open=True),
+                          number(data, "omega", prefix),
+                          number(data, "phase", prefix, default=0.0))
+        if kind == "figure8":
+            return FigureEight(vector2(data, "centre", prefix, default=0j),
+                               number(data, "length", prefix, lo=0.0, lo_open=True),
+                               number(data, "width", prefix, lo=0.0, lo_open=True),
+                               number(data, "speed", prefix, lo=0.0, lo_open=True))
+        points = data.get("points")
+        if not isinstance(points, list) or len(points) < 2:
+            raise ConfigError(f"{prefix}points: expected a list of at least 2 [x, y] pairs")
+        pts = [vector2({f"points[{i}]": pt}, f"points[{i}]", prefix) for i, pt in enumerate(points)]
+        return WaypointPath(pts, number(data, "speed", prefix, lo=0.0, lo_open=True))
+    except ValueError as exc:
+        if isinstance(exc, ConfigError):
+            raise
+        raise ConfigError(f"{prefix}type: {exc}") from None
