@@ -110,7 +110,8 @@ class HeadingAutopilot:
             if p.type == "pid":
                 if self._t_prev is not None and 0.0 < t - self._t_prev < 1.0:
                     lim = p.integral_limit
-                    self._integral = max(-lim, min(lim, self._integral + (t - self._t_prev) * psi_err))
+                    acc = self._integral + (t - self._t_prev) * psi_err
+                    self._integral = max(-lim, min(lim, acc))
                 self._t_prev = t
                 Gamma -= p.k_i * self._integral
         tau = p.I_r * Gamma

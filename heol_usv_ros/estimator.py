@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from collections import deque
 from dataclasses import dataclass
+
 import numpy as np
 
 # 3-point Gauss-Legendre is exact up to degree 5: the products integrated below have degree 4.

@@ -74,7 +74,8 @@ class GuidanceParams:
             )
         kp, kd, ki = self.Kp_pid, self.Kd_pid, self.Ki_pid
         # Routh-Hurwitz for s³ + Kd s² + Kp s + Ki.
-        if not (kp > 0.0 and kd > 0.0 and ki > 0.0 and kd * kp > ki and math.isfinite(kp + kd + ki)):
+        hurwitz = kp > 0.0 and kd > 0.0 and ki > 0.0 and kd * kp > ki
+        if not (hurwitz and math.isfinite(kp + kd + ki)):
             raise ConfigError(
                 f"Kp_pid, Kd_pid, Ki_pid: s³ + Kd s² + Kp s + Ki is not Hurwitz "
                 f"(need all > 0 and Kd·Kp > Ki; got {kp}, {kd}, {ki})"

@@ -77,7 +77,8 @@ def load_scenario(name_or_path: str) -> Scenario:
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" line {mark.line + 1}" if mark is not None else ""
-        raise ConfigError(f"{path}:{where} malformed YAML ({getattr(exc, 'problem', exc)})") from None
+        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        raise ConfigError(f"{path}:{where} malformed YAML ({problem})") from None
     try:
         return scenario_from_dict(section(data, "scenario"), default_name=path.stem)
     except ConfigError as exc:

@@ -16,11 +16,14 @@ from .metrics import RunLog
 from .scenario import Scenario
 
 
-def run_offline(scenario: Scenario) -> RunLog:
-    """Simulate the scenario for its duration; one log row per control step."""
+def run_offline(scenario: Scenario, guidance: HeolGuidance | None = None) -> RunLog:
+    """Simulate the scenario for its duration; one log row per control step.
+
+    `guidance` replaces the scenario's own (e.g. one with another estimator, to compare).
+    """
     sim = VesselSimulator(scenario.vessel, scenario.initial_state, scenario.environment,
                           scenario.limits)
-    guidance = HeolGuidance(scenario.guidance)
+    guidance = guidance or HeolGuidance(scenario.guidance)
     autopilot = HeadingAutopilot(scenario.autopilot)
     ref = scenario.reference.sample
     h = scenario.period_s

@@ -149,7 +149,8 @@ def reference_from_dict(data: Mapping[str, Any], prefix: str = "reference.") -> 
     reject_unknown(data, _KEYS[kind], prefix)
     try:
         if kind == "line":
-            return Line(vector2(data, "start", prefix, default=0j), vector2(data, "velocity", prefix))
+            return Line(vector2(data, "start", prefix, default=0j),
+                        vector2(data, "velocity", prefix))
         if kind == "circle":
             return Circle(vector2(data, "centre", prefix, default=0j),
                           number(data, "radius", prefix, lo=0.0, lo_open=True),

@@ -49,8 +49,12 @@ class VesselSimulator:
 
     def derivatives(self, t: float, s: State, tau_u: float, tau_r: float) -> State:
         """ṡ at time t for state s under τ_u [N], τ_r [N·m]."""
+        return self._rates(t, s[2], s[3], s[4], s[5], tau_u, tau_r)
+
+    def _rates(self, t: float, psi: float, u: float, v: float, r: float,
+               tau_u: float, tau_r: float) -> State:
+        # The position does not enter the dynamics: RK4 stages only need (ψ, u, v, r).
         p = self.params
-        _, _, psi, u, v, r = s
         c, sn = math.cos(psi), math.sin(psi)
         wind = self.env.wind.force(t)
         cur = self.env.current
@@ -71,15 +75,25 @@ class VesselSimulator:
     def step(self, tau_u: float, tau_r: float, h: float) -> State:
         """Advance h [s] with the commands clipped to the limits and held; returns the state."""
         tau_u, tau_r = self.limits.clip(tau_u, tau_r)
-        f, t, s = self.derivatives, self.t, self.state
-        k1 = f(t, s, tau_u, tau_r)
+        f, t = self._rates, self.t
+        x, y, psi, u, v, r = self.state
         h2 = 0.5 * h
-        k2 = f(t + h2, tuple(a + h2 * b for a, b in zip(s, k1)), tau_u, tau_r)
-        k3 = f(t + h2, tuple(a + h2 * b for a, b in zip(s, k2)), tau_u, tau_r)
-        k4 = f(t + h, tuple(a + h * b for a, b in zip(s, k3)), tau_u, tau_r)
+        x1, y1, p1, u1, v1, r1 = f(t, psi, u, v, r, tau_u, tau_r)
+        x2, y2, p2, u2, v2, r2 = f(t + h2, psi + h2 * p1, u + h2 * u1, v + h2 * v1, r + h2 * r1,
+                                   tau_u, tau_r)
+        x3, y3, p3, u3, v3, r3 = f(t + h2, psi + h2 * p2, u + h2 * u2, v + h2 * v2, r + h2 * r2,
+                                   tau_u, tau_r)
+        x4, y4, p4, u4, v4, r4 = f(t + h, psi + h * p3, u + h * u3, v + h * v3, r + h * r3,
+                                   tau_u, tau_r)
         h6 = h / 6.0
-        self.state = tuple(a + h6 * (b1 + 2.0 * (b2 + b3) + b4)
-                           for a, b1, b2, b3, b4 in zip(s, k1, k2, k3, k4))  # type: ignore
+        self.state = (
+            x + h6 * (x1 + 2.0 * (x2 + x3) + x4),
+            y + h6 * (y1 + 2.0 * (y2 + y3) + y4),
+            psi + h6 * (p1 + 2.0 * (p2 + p3) + p4),
+            u + h6 * (u1 + 2.0 * (u2 + u3) + u4),
+            v + h6 * (v1 + 2.0 * (v2 + v3) + v4),
+            r + h6 * (r1 + 2.0 * (r2 + r3) + r4),
+        )
         self.t = t + h
         return self.state
 

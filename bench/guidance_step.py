@@ -1,0 +1,53 @@
+"""Guidance step cost: µs per call, median and p99 over 100k calls, per law.
+
+Run: .venv/bin/python bench/guidance_step.py [--calls N]
+Target (issue 2): median <= 20 µs for the HEOL laws (estimator, iPD, reconstruction).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import time
+
+import numpy as np
+
+from heol_usv_ros.guidance import GuidanceParams, HeolGuidance
+
+
+def time_law(law: str, calls: int) -> np.ndarray:
+    g = HeolGuidance(GuidanceParams(law=law))
+    h = 0.01
+    # A realistic state sequence: a vessel on a 20 m circle, slightly off the reference.
+    durations = np.empty(calls)
+    clock = time.perf_counter_ns
+    step = g.step
+    for k in range(calls):
+        t = k * h
+        a = 0.1 * t
+        ca, sa = math.cos(a), math.sin(a)
+        ref_p = complex(20 * ca, 20 * sa)
+        ref_v = complex(-2 * sa, 2 * ca)
+        ref_a = complex(-0.2 * ca, -0.2 * sa)
+        x, y, psi = 20.05 * ca, 20.05 * sa, a + math.pi / 2
+        t0 = clock()
+        step(t, x, y, psi, 2.0, 0.01, ref_p, ref_v, ref_a)
+        durations[k] = clock() - t0
+    return durations / 1e3
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--calls", type=int, default=100_000)
+    args = parser.parse_args()
+    print(f"guidance step, {args.calls} calls per law (µs per call)")
+    print(f"{'law':<12} {'median':>8} {'p99':>8} {'mean':>8}")
+    for law in ("heol", "heol-riachy", "pd", "pid"):
+        d = time_law(law, args.calls)
+        print(f"{law:<12} {np.median(d):8.2f} {np.percentile(d, 99):8.2f} {d.mean():8.2f}")
+    print("target: median <= 20 µs for heol and heol-riachy; pd/pid show the cost of the"
+          " estimator by difference")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,94 @@
+"""Offline S2 closed loop: real-time factor, beside a straightforward per-sample estimator.
+
+Run: .venv/bin/python bench/offline_sim.py [--repeat N]
+Target (issue 2): >= 500x real time (120 s simulated in < 0.25 s).
+The baseline swaps the tap-form estimator for one that keeps the sample history in numpy
+arrays and recomputes the kernel quadrature at every sample (same F̂ to rounding).
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from heol_usv_ros.estimator import AlgebraicEstimator, estimate_naive
+from heol_usv_ros.guidance import HeolGuidance
+from heol_usv_ros.metrics import tracking_metrics
+from heol_usv_ros.scenario import load_scenario
+from heol_usv_ros.simulate import run_offline
+
+
+class NaiveEstimator(AlgebraicEstimator):
+    """Per-sample evaluation from the raw history: what the tap form replaces."""
+
+    def __init__(self, window_s: float, period_s: float):
+        super().__init__(window_s, period_s)
+        self.window_s = window_s
+        self._zh: list[complex] = []
+        self._wh: list[complex] = []
+
+    def update(self, t, zeta):
+        self._zh.append(zeta)
+        n = self.n
+        if len(self._zh) > n and len(self._wh) >= n:
+            self.F_hat = estimate_naive(np.array(self._zh[-(n + 1):]), np.array(self._wh[-n:]),
+                                        self.window_s, self.period_s)
+        else:
+            self.F_hat = 0j
+        return None
+
+    def push_input(self, w):
+        self._wh.append(w)
+
+    @property
+    def full(self):
+        return len(self._zh) > self.n
+
+
+def timed(scenario, make_guidance, repeat):
+    best, log = np.inf, None
+    for _ in range(repeat):
+        g = make_guidance()
+        t0 = time.perf_counter()
+        log = run_offline(scenario, g)
+        best = min(best, time.perf_counter() - t0)
+    return best, log
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=5, help="runs per variant (best is kept)")
+    parser.add_argument("--scenario", default="s2_otter_circle")
+    args = parser.parse_args()
+    s = load_scenario(args.scenario)
+    rows = []
+    for law in ("heol", "heol-riachy"):
+        sc = s.with_law(law)
+
+        def tapped():
+            return HeolGuidance(sc.guidance)
+
+        def naive():
+            g = HeolGuidance(sc.guidance)
+            g._estimator = NaiveEstimator(sc.guidance.window_s, sc.guidance.period_s)
+            return g
+
+        for label, make in (("taps (shipped)", tapped), ("naive per-sample", naive)):
+            wall, log = timed(sc, make, args.repeat)
+            m = tracking_metrics(log, sc.settle_after_s, sc.name, law)
+            rows.append((law, label, wall, s.duration_s / wall, m["rms_error_m"]))
+    print(f"offline {s.name}: {s.duration_s:g} s simulated at T_s = {s.period_s} s, best of "
+          f"{args.repeat}")
+    print(f"{'law':<12} {'estimator':<18} {'wall [s]':>9} {'x real time':>12} {'RMS [m]':>10}")
+    for law, label, wall, rtf, rms in rows:
+        print(f"{law:<12} {label:<18} {wall:9.3f} {rtf:12.0f} {rms:10.5f}")
+    for i in range(0, len(rows), 2):
+        print(f"{rows[i][0]}: taps are {rows[i + 1][2] / rows[i][2]:.1f}x faster than naive; "
+              f"RMS differs by {abs(rows[i][4] - rows[i + 1][4]):.2e} m")
+    print("target: >= 500x real time")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,96 @@
+"""The paper's scenarios reproduced offline, and the `heol-usv simulate` command."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+import yaml
+
+from heol_usv_ros.cli import main
+from heol_usv_ros.metrics import tracking_metrics
+from heol_usv_ros.scenario import load_scenario, resolve_scenario_path
+from heol_usv_ros.simulate import run_offline
+
+
+def _metrics(name, law):
+    s = load_scenario(name).with_law(law)
+    return tracking_metrics(run_offline(s), s.settle_after_s, s.name, law)
+
+
+@pytest.fixture(scope="module")
+def s2_results():
+    return {law: _metrics("s2_otter_circle", law) for law in ("heol", "heol-riachy", "pd", "pid")}
+
+
+@pytest.mark.parametrize("law", ["heol", "heol-riachy"])
+def test_s1_estimate_converges_to_the_wind_and_error_vanishes(law):
+    m = _metrics("s1_hovercraft_line", law)
+    fx, fy = m["fhat_mean_last10s"]
+    assert abs(fy + 50.0) < 0.5 and abs(fx) < 0.5
+    assert m["max_error_m"] < 0.01
+    assert m["disturbance_mean_last10s"] == [0.0, -50.0]
+
+
+@pytest.mark.parametrize("law", ["heol", "heol-riachy"])
+def test_s2_rms_error_after_60s(s2_results, law):
+    assert s2_results[law]["rms_error_m"] < 0.1
+
+
+def test_s2_baselines_are_much_worse(s2_results):
+    heol = s2_results["heol"]["rms_error_m"]
+    assert s2_results["pid"]["rms_error_m"] >= 5 * heol
+    assert s2_results["pd"]["rms_error_m"] > 10.0  # tens of metres without F̂
+    assert 0.3 < s2_results["pid"]["rms_error_m"] < 3.0  # about 1 m (SPEC §6)
+
+
+def test_cli_writes_metrics_and_figures_and_is_deterministic(tmp_path, capsys):
+    for run in ("a", "b"):
+        assert main(["simulate", "s1_hovercraft_line", "--out", str(tmp_path / run)]) == 0
+    a = json.loads((tmp_path / "a" / "metrics.json").read_text())
+    b = json.loads((tmp_path / "b" / "metrics.json").read_text())
+    assert a == b
+    for key in ("scenario", "controller", "rms_error_m", "max_error_m", "final_error_m",
+                "fhat_mean_last10s", "disturbance_mean_last10s"):
+        assert key in a
+    assert a["scenario"] == "s1_hovercraft_line" and a["controller"] == "heol"
+    names = {p.name for p in (tmp_path / "a").glob("*.png")}
+    assert {"trajectory.png", "errors.png", "estimates.png", "heading.png",
+            "commands.png"} <= names
+    assert "RMS error" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("patch,key", [
+    ("vessel:\n  model: reduced\n  a: 1\n  beta_u: -3\n  beta_v: 1\n  gamma: 1\n",
+     "vessel.beta_u"),
+    ("controller:\n  Kp: -1\n", "controller.Kp"),
+    ("controller:\n  window: 0.2\n", "controller.window"),
+    ("reference:\n  type: circle\n  radius: 20\n", "reference.omega"),
+    ("duration: 3\n", "duration"),
+    ("vessel: [1, 2\n", "malformed YAML"),
+])
+def test_malformed_scenario_is_one_line_naming_the_key_exit_2(tmp_path, patch, key):
+    data = yaml.safe_load(resolve_scenario_path("s1_hovercraft_line").read_text())
+    try:
+        override = yaml.safe_load(patch)
+    except yaml.YAMLError:
+        override = None
+    path = tmp_path / "bad.yaml"
+    if override is None:
+        path.write_text(patch)
+    else:
+        data.update(override)
+        path.write_text(yaml.safe_dump(data))
+    proc = subprocess.run([sys.executable, "-m", "heol_usv_ros.cli", "simulate", str(path),
+                           "--out", str(tmp_path / "o")], capture_output=True, text=True)
+    assert proc.returncode == 2
+    err = proc.stderr.strip()
+    assert len(err.splitlines()) == 1 and key in err, err
+    assert str(path) in err
+
+
+def test_missing_scenario_file_is_one_line(tmp_path):
+    proc = subprocess.run([sys.executable, "-m", "heol_usv_ros.cli", "simulate",
+                           str(tmp_path / "nope.yaml")], capture_output=True, text=True)
+    assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1
+    assert "cannot read" in proc.stderr
