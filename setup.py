@@ -24,6 +24,11 @@ setup(
     entry_points={
         "console_scripts": [
             "heol-usv = heol_usv_ros.cli:main",
+            "sim = sim_node.node:main",
+            "guidance = heol_usv_ros.guidance_node:main",
+            "autopilot = heol_usv_ros.autopilot_node:main",
+            "trajectory = heol_usv_ros.trajectory_node:main",
+            "recorder = heol_usv_ros.recorder_node:main",
         ],
     },
 )

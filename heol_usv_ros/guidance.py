@@ -170,6 +170,11 @@ class HeolGuidance:
             self._build()
 
     @property
+    def estimator_full(self) -> bool:
+        """True once the estimator window holds N+1 samples (F̂ is live)."""
+        return self._estimator.full
+
+    @property
     def window_restarts(self) -> int:
         return self._estimator.restarts
 

@@ -11,7 +11,8 @@ import numpy as np
 class RunLog:
     """Time series of one run, one row per control step.
 
-    t [s]; position, reference [m], F_hat, disturbance [m/s²] as complex x + iy (world);
+    t [s]; position (true, not measured), reference [m], F_hat, disturbance [m/s²] as
+    complex x + iy (world); missing samples are NaN;
     psi, psi_ref [rad]; tau_u [N], tau_r [N·m] commanded.
     """
 
@@ -38,8 +39,8 @@ def tracking_metrics(log: RunLog, settle_after_s: float, scenario: str, controll
     if not np.any(settled):
         raise ValueError(f"no sample at or after settle_after_s = {settle_after_s} s")
     last10 = log.t >= log.t[-1] - 10.0
-    fhat = log.F_hat[last10].mean()
-    dist = log.disturbance[last10].mean()
+    fhat = _nanmean(log.F_hat[last10])
+    dist = _nanmean(log.disturbance[last10])
     return {
         "scenario": scenario,
         "controller": controller,
@@ -51,6 +52,27 @@ def tracking_metrics(log: RunLog, settle_after_s: float, scenario: str, controll
         "final_error_m": float(err[-1]),
         "fhat_mean_last10s": [float(fhat.real), float(fhat.imag)],
         "disturbance_mean_last10s": [float(dist.real), float(dist.imag)],
-        "max_abs_tau_u": float(np.max(np.abs(log.tau_u))),
-        "max_abs_tau_r": float(np.max(np.abs(log.tau_r))),
+        "max_abs_tau_u": _nanmax_abs(log.tau_u),
+        "max_abs_tau_r": _nanmax_abs(log.tau_r),
     }
+
+
+def json_safe(obj):
+    """obj with NaN and infinities replaced by None (strict JSON)."""
+    if isinstance(obj, float):
+        return obj if np.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: json_safe(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [json_safe(v) for v in obj]
+    return obj
+
+
+def _nanmean(z: np.ndarray) -> complex:
+    ok = np.isfinite(z)
+    return complex(z[ok].mean()) if ok.any() else complex(np.nan, np.nan)
+
+
+def _nanmax_abs(x: np.ndarray) -> float:
+    ok = np.isfinite(x)
+    return float(np.abs(x[ok]).max()) if ok.any() else float("nan")

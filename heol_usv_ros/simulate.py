@@ -33,11 +33,12 @@ def run_offline(scenario: Scenario, guidance: HeolGuidance | None = None) -> Run
     for k in range(steps):
         t = k * h
         sim.t = t  # no drift from summing h
+        true_x, true_y, true_psi = sim.state[:3]
         x, y, psi, u, v, r = sim.measure()
         p_ref, v_ref, a_ref = ref(t)
         cmd = guidance.step(t, x, y, psi, u, v, p_ref, v_ref, a_ref)
         tau_r = autopilot.step(t, psi, r, cmd.psi_ref)
-        append((t, x, y, p_ref, psi, cmd.psi_ref, cmd.tau_u, tau_r, cmd.F_hat,
+        append((t, true_x, true_y, p_ref, true_psi, cmd.psi_ref, cmd.tau_u, tau_r, cmd.F_hat,
                 sim.disturbance_world(t)))
         sim.step(cmd.tau_u, tau_r, h)
     return log_from_rows(rows)

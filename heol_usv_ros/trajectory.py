@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import cmath
 import math
+from bisect import bisect_right
 from collections.abc import Mapping, Sequence
 from typing import Any, Protocol
 
@@ -170,3 +171,79 @@ def reference_from_dict(data: Mapping[str, Any], prefix: str = "reference.") -> 
         if isinstance(exc, ConfigError):
             raise
         raise ConfigError(f"{prefix}type: {exc}") from None
+
+
+class SampledReference:
+    """A reference known at sample times t0 + τ_i, evaluated between them by quintic
+    Hermite interpolation of (p, v, a): exact for quintic polynomials, C² across samples,
+    and returning the samples themselves at the sample times.
+
+    Before the first sample the first point is held with zero velocity and acceleration,
+    after the last one the last position (station keeping); `in_range(t)` tells which.
+    """
+
+    def __init__(self, t0: float, offsets: Sequence[float], position: Sequence[complex],
+                 velocity: Sequence[complex], acceleration: Sequence[complex]):
+        n = len(offsets)
+        if n == 0 or not (len(position) == len(velocity) == len(acceleration) == n):
+            raise ValueError("a sampled reference needs as many positions, velocities and "
+                             "accelerations as sample times, and at least one")
+        if any(b <= a for a, b in zip(offsets, offsets[1:])):
+            raise ValueError("reference sample times must increase strictly")
+        self.t0 = float(t0)
+        self.times = [self.t0 + float(o) for o in offsets]
+        self.p, self.v, self.a = list(position), list(velocity), list(acceleration)
+
+    @property
+    def t_end(self) -> float:
+        return self.times[-1]
+
+    def in_range(self, t: float) -> bool:
+        return self.times[0] <= t <= self.times[-1]
+
+    def sample(self, t: float) -> tuple[complex, complex, complex]:
+        times = self.times
+        if t <= times[0]:
+            return (self.p[0], self.v[0], self.a[0]) if t == times[0] else (self.p[0], 0j, 0j)
+        if t >= times[-1]:
+            return (self.p[-1], self.v[-1], self.a[-1]) if t == times[-1] else (self.p[-1], 0j, 0j)
+        i = bisect_right(times, t) - 1
+        t_i = times[i]
+        if t == t_i:
+            return self.p[i], self.v[i], self.a[i]
+        h = times[i + 1] - t_i
+        s = (t - t_i) / h
+        c0, c1, c2 = self.p[i], h * self.v[i], 0.5 * h * h * self.a[i]
+        P = self.p[i + 1] - (c0 + c1 + c2)
+        V = h * self.v[i + 1] - (c1 + 2.0 * c2)
+        A = h * h * self.a[i + 1] - 2.0 * c2
+        c3 = 10.0 * P - 4.0 * V + 0.5 * A
+        c4 = -15.0 * P + 7.0 * V - A
+        c5 = 6.0 * P - 3.0 * V + 0.5 * A
+        p = c0 + s * (c1 + s * (c2 + s * (c3 + s * (c4 + s * c5))))
+        dp = c1 + s * (2.0 * c2 + s * (3.0 * c3 + s * (4.0 * c4 + s * 5.0 * c5)))
+        ddp = 2.0 * c2 + s * (6.0 * c3 + s * (12.0 * c4 + s * 20.0 * c5))
+        return p, dp / h, ddp / (h * h)
+
+
+def sample_reference(ref: Reference, duration_s: float, period_s: float,
+                     t0: float = 0.0) -> SampledReference:
+    """Sample `ref` at 0, period_s, ... up to duration_s (inclusive), times relative to t0."""
+    if not (period_s > 0.0 and duration_s >= 0.0):
+        raise ValueError("sampling needs period_s > 0 and duration_s >= 0")
+    n = int(math.floor(duration_s / period_s + 1e-9)) + 1
+    offsets = [k * period_s for k in range(n)]
+    samples = [ref.sample(o) for o in offsets]
+    return SampledReference(t0, offsets, [s[0] for s in samples], [s[1] for s in samples],
+                            [s[2] for s in samples])
+
+
+class Offset:
+    """Another reference translated by a constant offset [m] (one per vessel of a fleet)."""
+
+    def __init__(self, ref: Reference, offset: complex):
+        self.ref, self.offset = ref, complex(offset)
+
+    def sample(self, t: float) -> tuple[complex, complex, complex]:
+        p, v, a = self.ref.sample(t)
+        return p + self.offset, v, a

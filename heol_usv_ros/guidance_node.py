@@ -1,0 +1,178 @@
+"""`guidance` node: HEOL outer loop over the topic contract.
+
+Subscribes `odom` and `reference/trajectory`; on each odometry message evaluates the
+reference at the odometry stamp, runs one `HeolGuidance.step` and publishes
+`cmd/surge_force` (τ_u*), `cmd/heading` (ψ*), `heol/disturbance_estimate` (F̂) and
+`heol/tracking_error`, all stamped with the odometry stamp.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import fields
+
+from geometry_msgs.msg import QuaternionStamped, Vector3Stamped, WrenchStamped
+from nav_msgs.msg import Odometry
+from rclpy.node import Node
+from trajectory_msgs.msg import MultiDOFJointTrajectory
+
+from . import topics
+from .guidance import LAWS, GuidanceParams, HeolGuidance
+from .reference_msgs import reference_from_msg
+from .ros_common import (
+    QOS_LATCHED,
+    QOS_STREAM,
+    Param,
+    declare_all,
+    result,
+    run_node,
+    set_yaw_quaternion,
+    stamp_to_ns,
+    yaw_of_quaternion,
+)
+from .trajectory import SampledReference
+from .validation import ConfigError
+
+_D = GuidanceParams()
+PARAMS = (
+    Param("law", _D.law, f"guidance law: {', '.join(LAWS)} (pd, pid: baselines without F_hat)"),
+    Param("beta", _D.beta, "damping beta of the hovercraft model [1/s] (beta_u of the vessel)",
+          0.0, 1e4),
+    Param("Kp", _D.Kp, "iPD gain K_p [1/s^2]; s^2 + K_d s + K_p must be Hurwitz (> 0)", 0.0, 1e6),
+    Param("Kd", _D.Kd, "iPD gain K_d [1/s] (> 0)", 0.0, 1e6),
+    Param("window_s", _D.window_s, "estimator window T [s]: an even number (>= 2) of periods",
+          0.0, 60.0),
+    Param("period_s", _D.period_s, "control period T_s [s]: the odometry period", 1e-4, 10.0),
+    Param("Kp_pid", _D.Kp_pid, "PID baseline gain [1/s^2]", 0.0, 1e6),
+    Param("Kd_pid", _D.Kd_pid, "PID baseline gain [1/s]", 0.0, 1e6),
+    Param("Ki_pid", _D.Ki_pid, "PID baseline integral gain [1/s^3]", 0.0, 1e6),
+    Param("q_min", _D.q_min, "below this |q| [m/s^2] the heading setpoint is held", 0.0, 1e3),
+    Param("m_u", _D.m_u, "surge mass m_u = m - X_udot [kg] (1 for reduced-parameter vessels)",
+          0.0, 1e9),
+    Param("surge_force_max", _D.surge_force_max, "largest forward tau_u* [N] (inf: no limit)",
+          0.0, math.inf),
+    Param("surge_force_min", _D.surge_force_min, "largest reverse tau_u* [N], negative",
+          -math.inf, 0.0),
+    Param("velocity_feedforward", _D.velocity_feedforward,
+          "velocity in q = w + beta v: reference (the paper's) or measured"),
+    Param("frame_id", "odom", "world frame of odometry, reference and estimates", read_only=True),
+)
+_CORE = tuple(f.name for f in fields(GuidanceParams))
+
+
+class GuidanceNode(Node):
+    def __init__(self) -> None:
+        super().__init__("guidance")
+        values = declare_all(self, PARAMS)
+        self.frame_id = values["frame_id"]
+        try:
+            self.core = HeolGuidance(GuidanceParams(**{k: values[k] for k in _CORE}))
+        except ConfigError as exc:
+            raise ConfigError(f"{self.get_fully_qualified_name()}: {exc}") from None
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.reference: SampledReference | None = None
+        self._last_stamp: int | None = None
+        self._last_msgs: tuple | None = None
+        self._warned_end = False
+        self.pub_surge = self.create_publisher(WrenchStamped, topics.SURGE_FORCE.name, QOS_STREAM)
+        self.pub_heading = self.create_publisher(QuaternionStamped, topics.HEADING.name,
+                                                 QOS_STREAM)
+        self.pub_fhat = self.create_publisher(Vector3Stamped, topics.F_HAT.name, QOS_STREAM)
+        self.pub_error = self.create_publisher(Vector3Stamped, topics.TRACKING_ERROR.name,
+                                               QOS_STREAM)
+        self.create_subscription(MultiDOFJointTrajectory, topics.TRAJECTORY.name,
+                                 self._on_reference, QOS_LATCHED)
+        self.create_subscription(Odometry, topics.ODOM.name, self._on_odom, QOS_STREAM)
+        p = self.core.params
+        self.get_logger().info(
+            f"law {p.law}, beta {p.beta} 1/s, Kp {p.Kp}, Kd {p.Kd}, window {p.window_s} s "
+            f"at {p.period_s} s; waiting for {topics.TRAJECTORY.name} and {topics.ODOM.name}")
+
+    def _on_set_parameters(self, params):
+        updates = {p.name: p.value for p in params}
+        if "frame_id" in updates:
+            return result(False, "frame_id is read-only")
+        core = {k: v for k, v in updates.items() if k in _CORE}
+        if not core:
+            return result(True)
+        current = {k: getattr(self.core.params, k) for k in _CORE}
+        current.update(core)
+        try:
+            self.core.set_params(GuidanceParams(**current))
+        except (ConfigError, TypeError) as exc:
+            return result(False, str(exc))
+        self.get_logger().info(f"parameters updated: {core}")
+        return result(True)
+
+    def _on_reference(self, msg: MultiDOFJointTrajectory) -> None:
+        try:
+            ref = reference_from_msg(msg)
+        except ValueError as exc:
+            self.get_logger().error(f"rejected reference: {exc}")
+            return
+        self.reference = ref
+        self._warned_end = False
+        self.get_logger().info(f"reference: {len(ref.times)} points from t={ref.times[0]:.3f} "
+                               f"to {ref.t_end:.3f} s")
+
+    def _on_odom(self, msg: Odometry) -> None:
+        stamp = msg.header.stamp
+        ns = stamp_to_ns(stamp)
+        if ns == self._last_stamp and self._last_msgs is not None:
+            # The vessel re-sent the same sample (lockstep retry): answer it again, do not
+            # step the estimator twice.
+            for pub, m in zip((self.pub_surge, self.pub_heading), self._last_msgs):
+                pub.publish(m)
+            return
+        ref = self.reference
+        if ref is None:
+            self.get_logger().warn(f"no {topics.TRAJECTORY.name} yet: not commanding",
+                                   throttle_duration_sec=2.0)
+            return
+        pose, tw = msg.pose.pose, msg.twist.twist
+        q = pose.orientation
+        x, y = pose.position.x, pose.position.y
+        u, v = tw.linear.x, tw.linear.y
+        psi = yaw_of_quaternion(q.x, q.y, q.z, q.w)
+        if not all(map(math.isfinite, (x, y, psi, u, v))):
+            self.get_logger().error("non-finite odometry rejected", throttle_duration_sec=1.0)
+            return
+        t = stamp.sec + stamp.nanosec * 1e-9
+        if t > ref.t_end and not self._warned_end:
+            self.get_logger().warn(f"reference ended at t={ref.t_end:.3f} s: holding its end")
+            self._warned_end = True
+        p_ref, v_ref, a_ref = ref.sample(t)
+        cmd = self.core.step(t, x, y, psi, u, v, p_ref, v_ref, a_ref)
+        if cmd.event:
+            self.get_logger().warn(f"estimator window restarted: {cmd.event}")
+
+        surge = WrenchStamped()
+        surge.header.stamp = stamp
+        surge.header.frame_id = msg.child_frame_id or "base_link"
+        surge.wrench.force.x = cmd.tau_u
+        heading = QuaternionStamped()
+        heading.header.stamp = stamp
+        heading.header.frame_id = self.frame_id
+        set_yaw_quaternion(heading.quaternion, cmd.psi_ref)
+        self.pub_surge.publish(surge)
+        self.pub_heading.publish(heading)
+        self._last_stamp, self._last_msgs = ns, (surge, heading)
+
+        fhat = Vector3Stamped()
+        fhat.header.stamp = stamp
+        fhat.header.frame_id = self.frame_id
+        fhat.vector.x, fhat.vector.y = cmd.F_hat.real, cmd.F_hat.imag
+        fhat.vector.z = 1.0 if self.core.estimator_full else 0.0
+        err = Vector3Stamped()
+        err.header = fhat.header
+        err.vector.x, err.vector.y, err.vector.z = cmd.error.real, cmd.error.imag, abs(cmd.error)
+        self.pub_fhat.publish(fhat)
+        self.pub_error.publish(err)
+
+
+def main(args: list[str] | None = None) -> int:
+    return run_node(GuidanceNode, args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

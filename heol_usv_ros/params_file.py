@@ -1,0 +1,56 @@
+"""ROS 2 params files derived from a scenario, so that nodes and `simulate` agree.
+
+Keys are `/**/NODE` so the file applies in any namespace (`-r __ns:=/usv1`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict
+from typing import Any
+
+import yaml
+
+from .scenario import Scenario
+
+
+def _finite(d: dict[str, Any]) -> dict[str, Any]:
+    # An infinite limit is the node's default; YAML infinities are not portable to rcl.
+    return {k: v for k, v in d.items() if not (isinstance(v, float) and math.isinf(v))}
+
+
+def reference_params(spec: dict[str, Any]) -> dict[str, Any]:
+    """Trajectory-node parameters from a scenario's reference mapping."""
+    out: dict[str, Any] = {"type": spec["type"]}
+    for key, value in spec.items():
+        if key == "type":
+            continue
+        if key == "points":
+            out[key] = [float(c) for pt in value for c in pt]
+        elif isinstance(value, (list, tuple)):
+            out[key] = [float(c) for c in value]
+        else:
+            out[key] = float(value)
+    return out
+
+
+def scenario_params(scenario: Scenario, scenario_ref: str, mode: str = "lockstep",
+                    reference_margin_s: float = 10.0) -> dict[str, Any]:
+    """The params mapping for sim, guidance, autopilot and trajectory of a scenario."""
+    guidance = _finite(asdict(scenario.guidance))
+    autopilot = _finite(asdict(scenario.autopilot))
+    trajectory = reference_params(dict(scenario.reference_spec))
+    trajectory.update(duration_s=float(scenario.duration_s + reference_margin_s),
+                      sample_period_s=0.1, start_now=False, start_time_s=0.0)
+    return {
+        "/**": {"ros__parameters": {"use_sim_time": True}},
+        "/**/sim": {"ros__parameters": {"scenario": scenario_ref, "mode": mode}},
+        "/**/guidance": {"ros__parameters": guidance},
+        "/**/autopilot": {"ros__parameters": autopilot},
+        "/**/trajectory": {"ros__parameters": trajectory},
+    }
+
+
+def dump_params(params: dict[str, Any], header: str = "") -> str:
+    body = yaml.safe_dump(params, sort_keys=False, default_flow_style=False)
+    return (f"# {header}\n" if header else "") + body

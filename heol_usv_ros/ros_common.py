@@ -1,0 +1,158 @@
+"""Helpers shared by the nodes: stamps, yaw quaternions, QoS, parameters, the main loop."""
+
+from __future__ import annotations
+
+import math
+import sys
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+from typing import Any
+
+import rclpy
+from builtin_interfaces.msg import Time
+from rcl_interfaces.msg import (
+    FloatingPointRange,
+    IntegerRange,
+    ParameterDescriptor,
+    SetParametersResult,
+)
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from .validation import ConfigError
+
+#: Reliable, keep last 20: commands and odometry must not be dropped in lockstep.
+QOS_STREAM = QoSProfile(depth=20, history=HistoryPolicy.KEEP_LAST,
+                        reliability=ReliabilityPolicy.RELIABLE,
+                        durability=DurabilityPolicy.VOLATILE)
+#: Latched (transient local, depth 1): references and paths for late joiners.
+QOS_LATCHED = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST,
+                         reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+def stamp_to_ns(stamp: Time) -> int:
+    return stamp.sec * 1_000_000_000 + stamp.nanosec
+
+
+def stamp_to_s(stamp: Time) -> float:
+    return stamp.sec + stamp.nanosec * 1e-9
+
+
+def ns_to_stamp(ns: int) -> Time:
+    return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+
+
+def s_to_ns(t: float) -> int:
+    return round(t * 1e9)
+
+
+def yaw_of_quaternion(x: float, y: float, z: float, w: float) -> float:
+    """Yaw [rad] of a quaternion (ZYX convention), in (−π, π]."""
+    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
+def set_yaw_quaternion(q: Any, psi: float) -> None:
+    """Write the quaternion of a pure yaw ψ [rad] into q (geometry_msgs/Quaternion)."""
+    q.x = 0.0
+    q.y = 0.0
+    q.z = math.sin(0.5 * psi)
+    q.w = math.cos(0.5 * psi)
+
+
+@dataclass(frozen=True)
+class Param:
+    """A parameter declaration: name, default, description with unit, and range."""
+
+    name: str
+    default: Any
+    description: str
+    lo: float | None = None
+    hi: float | None = None
+    read_only: bool = False
+
+
+def declare_all(node: Node, params: Iterable[Param]) -> dict[str, Any]:
+    """Declare each parameter with a ParameterDescriptor; returns {name: value}."""
+    values = {}
+    for p in params:
+        desc = ParameterDescriptor(description=p.description, read_only=p.read_only)
+        if p.lo is not None or p.hi is not None:
+            lo = -math.inf if p.lo is None else p.lo
+            hi = math.inf if p.hi is None else p.hi
+            if isinstance(p.default, bool) or not isinstance(p.default, (int, float)):
+                pass
+            elif isinstance(p.default, int):
+                desc.integer_range = [IntegerRange(from_value=int(max(lo, -2**62)),
+                                                   to_value=int(min(hi, 2**62)), step=0)]
+            else:
+                desc.floating_point_range = [FloatingPointRange(from_value=float(lo),
+                                                                to_value=float(hi), step=0.0)]
+        values[p.name] = node.declare_parameter(p.name, p.default, desc).value
+    return values
+
+
+def check_no_unknown_overrides(node: Node) -> None:
+    """Raise ConfigError for a parameter given to the node (params file, -p) but never
+    declared: rclpy silently ignores those, which hides typos in params files."""
+    overrides = getattr(node, "_parameter_overrides", {}) or {}
+    for name in overrides:
+        if name.startswith("qos_overrides.") or node.has_parameter(name):
+            continue
+        declared = ", ".join(sorted(n for n in node._parameters if n != "use_sim_time"))
+        raise ConfigError(f"{node.get_fully_qualified_name()}: unknown parameter '{name}' "
+                          f"(declared: {declared})")
+
+
+def result(ok: bool, reason: str = "") -> SetParametersResult:
+    return SetParametersResult(successful=ok, reason=reason)
+
+
+def run_node(make_node: Callable[[], Node], args: list[str] | None = None) -> int:
+    """Init rclpy, build the node, spin until Ctrl-C or SIGTERM, shut down cleanly.
+
+    A bad params file, an unknown or out-of-range parameter gives one line on stderr and
+    exit code 2.
+    """
+    from rclpy.exceptions import (
+        InvalidParameterTypeException,
+        InvalidParameterValueException,
+        ParameterException,
+    )
+    from rclpy.experimental import EventsExecutor
+
+    args = sys.argv if args is None else args
+    prog = args[0].rsplit("/", 1)[-1] if args else "node"
+    try:
+        rclpy.init(args=args)
+    except Exception as exc:  # noqa: BLE001 - RCLError for a missing/malformed params file
+        print(f"{prog}: error: {str(exc).splitlines()[0]}", file=sys.stderr)
+        return 2
+    node = None
+    code = 0
+    try:
+        node = make_node()
+        check_no_unknown_overrides(node)
+        executor = EventsExecutor()
+        executor.add_node(node)
+        loop = getattr(node, "main_loop", None)
+        if loop is not None:
+            code = loop(executor) or 0
+        else:
+            while rclpy.ok():
+                executor.spin_once(timeout_sec=0.1)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except (ConfigError, InvalidParameterTypeException, InvalidParameterValueException,
+            ParameterException) as exc:
+        print(f"{prog}: error: {str(exc).splitlines()[0]}", file=sys.stderr)
+        code = 2
+    finally:
+        if node is not None:
+            close = getattr(node, "close", None)
+            if close is not None:
+                close()
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code

@@ -1,0 +1,58 @@
+"""The topic table: every topic the nodes use, with its type and QoS (SPEC §7 and extras).
+
+Names are relative: each node runs in its vessel's namespace (`-r __ns:=/usv1`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Topic:
+    name: str
+    type: str  # ROS 2 type name, e.g. "nav_msgs/msg/Odometry"
+    latched: bool  # transient local (late joiners get the last message)
+    doc: str
+
+
+# The contract between a vessel (simulator or driver) and the guidance stack.
+ODOM = Topic("odom", "nav_msgs/msg/Odometry", False,
+             "vessel -> guidance, autopilot: pose in odom (ENU), twist in base_link (u, v, r)")
+SURGE_FORCE = Topic("cmd/surge_force", "geometry_msgs/msg/WrenchStamped", False,
+                    "guidance -> vessel: force.x = tau_u* [N], frame base_link")
+HEADING = Topic("cmd/heading", "geometry_msgs/msg/QuaternionStamped", False,
+                "guidance -> autopilot: psi* as a yaw quaternion in odom")
+YAW_MOMENT = Topic("cmd/yaw_moment", "geometry_msgs/msg/WrenchStamped", False,
+                   "autopilot -> vessel: torque.z = tau_r [N.m], frame base_link")
+TRAJECTORY = Topic("reference/trajectory", "trajectory_msgs/msg/MultiDOFJointTrajectory", True,
+                   "trajectory -> guidance: time-stamped position, velocity, acceleration")
+PATH = Topic("reference/path", "nav_msgs/msg/Path", True,
+             "trajectory -> viewers: the same reference, for display")
+# Estimates and diagnostics (this project's).
+F_HAT = Topic("heol/disturbance_estimate", "geometry_msgs/msg/Vector3Stamped", False,
+              "guidance: F_hat (x, y) [m/s^2], world frame odom; z = 1 while the window is full")
+TRACKING_ERROR = Topic("heol/tracking_error", "geometry_msgs/msg/Vector3Stamped", False,
+                       "guidance: e = zeta* - zeta (x, y) [m], odom; z = |e|")
+GROUND_TRUTH = Topic("sim/ground_truth", "nav_msgs/msg/Odometry", False,
+                     "simulator: the noise-free state, same layout as odom")
+TRUE_DISTURBANCE = Topic("sim/disturbance", "geometry_msgs/msg/Vector3Stamped", False,
+                         "simulator: true disturbance acceleration (x, y) [m/s^2], odom")
+CLOCK = Topic("/clock", "rosgraph_msgs/msg/Clock", False,
+              "simulator: simulated time (best effort for subscribers, as rclpy does)")
+DIAGNOSTICS = Topic("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", False,
+                    "every node: OK/WARN/ERROR with loop rate, latency, counts")
+
+CONTRACT = (ODOM, SURGE_FORCE, HEADING, YAW_MOMENT, TRAJECTORY, PATH)
+EXTRAS = (F_HAT, TRACKING_ERROR, GROUND_TRUTH, TRUE_DISTURBANCE, CLOCK, DIAGNOSTICS)
+ALL = CONTRACT + EXTRAS
+BY_NAME = {t.name: t for t in ALL}
+
+
+def markdown_table() -> str:
+    """The README's topic table, generated from this module."""
+    lines = ["| topic | type | latched | content |", "|---|---|---|---|"]
+    for t in ALL:
+        lines.append(f"| `{t.name}` | {t.type.replace('/msg/', '/')} | "
+                     f"{'yes' if t.latched else 'no'} | {t.doc} |")
+    return "\n".join(lines)

@@ -1,0 +1,121 @@
+"""`trajectory` node: publishes a time-parametrized reference (latched).
+
+`reference/trajectory` (MultiDOFJointTrajectory: header.stamp = start time, points every
+`sample_period_s` with position, velocity, acceleration) and `reference/path` (nav_msgs/Path,
+for display). The guidance evaluates it at each odometry stamp. Republished when a
+parameter changes.
+"""
+
+from __future__ import annotations
+
+from nav_msgs.msg import Path
+from rclpy.node import Node
+from trajectory_msgs.msg import MultiDOFJointTrajectory
+
+from . import topics
+from .reference_msgs import path_msg, trajectory_msg
+from .ros_common import QOS_LATCHED, Param, declare_all, result, run_node
+from .trajectory import Offset, reference_from_dict, sample_reference
+from .validation import ConfigError
+
+PARAMS = (
+    Param("type", "circle", "reference: line, circle, figure8 or waypoints"),
+    Param("start", [0.0, 0.0], "line: position at the start time [x, y] [m]"),
+    Param("velocity", [1.0, 0.0], "line: velocity [vx, vy] [m/s]"),
+    Param("centre", [0.0, 0.0], "circle, figure8: centre [x, y] [m]"),
+    Param("radius", 20.0, "circle: radius [m]", 0.0, 1e6),
+    Param("omega", 0.1, "circle: angular rate [rad/s] (> 0 counter-clockwise)", -10.0, 10.0),
+    Param("phase", 0.0, "circle: angle at the start time [rad]", -100.0, 100.0),
+    Param("length", 60.0, "figure8: extent along x [m]", 0.0, 1e6),
+    Param("width", 30.0, "figure8: extent along y [m]", 0.0, 1e6),
+    Param("speed", 1.5, "figure8: top speed; waypoints: speed [m/s]", 0.0, 100.0),
+    Param("points", [0.0, 0.0, 10.0, 0.0], "waypoints: flat list x0, y0, x1, y1, ... [m]"),
+    Param("offset", [0.0, 0.0], "translation added to the whole reference [dx, dy] [m]"),
+    Param("duration_s", 600.0, "length of reference published [s]", 0.0, 1e6),
+    Param("sample_period_s", 0.1, "spacing of the published points [s]", 1e-3, 100.0),
+    Param("start_now", True, "start the reference at the node's current time (else at "
+          "start_time_s)"),
+    Param("start_time_s", 0.0, "start time [s] on the node's clock when start_now is false",
+          0.0, 1e10),
+    Param("frame_id", "odom", "world frame of the reference"),
+)
+
+
+def _pair(values, key: str) -> list[float]:
+    v = list(values[key])
+    if len(v) != 2:
+        raise ConfigError(f"{key}: expected [x, y], got {v}")
+    return v
+
+
+def reference_spec(values: dict) -> dict:
+    """The core's reference mapping from the node's parameter values."""
+    kind = values["type"]
+    if kind == "line":
+        return {"type": kind, "start": _pair(values, "start"),
+                "velocity": _pair(values, "velocity")}
+    if kind == "circle":
+        return {"type": kind, "centre": _pair(values, "centre"), "radius": values["radius"],
+                "omega": values["omega"], "phase": values["phase"]}
+    if kind == "figure8":
+        return {"type": kind, "centre": _pair(values, "centre"), "length": values["length"],
+                "width": values["width"], "speed": values["speed"]}
+    if kind == "waypoints":
+        pts = list(values["points"])
+        if len(pts) % 2:
+            raise ConfigError(f"points: expected an even number of values, got {len(pts)}")
+        return {"type": kind, "points": [pts[i:i + 2] for i in range(0, len(pts), 2)],
+                "speed": values["speed"]}
+    raise ConfigError(f"type: {kind!r} is not one of line, circle, figure8, waypoints")
+
+
+class TrajectoryNode(Node):
+    def __init__(self) -> None:
+        super().__init__("trajectory")
+        self.values = declare_all(self, PARAMS)
+        self.pub_traj = self.create_publisher(MultiDOFJointTrajectory, topics.TRAJECTORY.name,
+                                              QOS_LATCHED)
+        self.pub_path = self.create_publisher(Path, topics.PATH.name, QOS_LATCHED)
+        try:
+            self._publish(self.values)
+        except ConfigError as exc:
+            raise ConfigError(f"{self.get_fully_qualified_name()}: {exc}") from None
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+
+    def _build(self, values: dict):
+        ref = reference_from_dict(reference_spec(values), prefix="")
+        off = _pair(values, "offset")
+        if off != [0.0, 0.0]:
+            ref = Offset(ref, complex(*off))
+        if values["start_now"]:
+            t0 = self.get_clock().now().nanoseconds * 1e-9
+        else:
+            t0 = values["start_time_s"]
+        return sample_reference(ref, values["duration_s"], values["sample_period_s"], t0)
+
+    def _publish(self, values: dict) -> None:
+        sampled = self._build(values)
+        frame = values["frame_id"]
+        self.pub_traj.publish(trajectory_msg(sampled, frame))
+        self.pub_path.publish(path_msg(sampled, frame))
+        self.get_logger().info(
+            f"published {values['type']} reference: {len(sampled.times)} points, "
+            f"t = {sampled.times[0]:.3f} .. {sampled.t_end:.3f} s")
+
+    def _on_set_parameters(self, params):
+        values = dict(self.values)
+        values.update({p.name: p.value for p in params})
+        try:
+            self._publish(values)
+        except (ConfigError, ValueError, TypeError) as exc:
+            return result(False, str(exc))
+        self.values = values
+        return result(True)
+
+
+def main(args: list[str] | None = None) -> int:
+    return run_node(TrajectoryNode, args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

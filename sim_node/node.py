@@ -1,0 +1,312 @@
+"""`sim` node: the vessel simulator behind the topic contract (one vessel or a fleet).
+
+Publishes `odom`, `sim/ground_truth`, `sim/disturbance` per vessel and `/clock`; takes
+`cmd/surge_force` and `cmd/yaw_moment`. Two modes:
+
+- lockstep: after publishing the odometry of t_k, waits until both commands stamped t_k
+  have arrived from every vessel, then integrates to t_{k+1}; the odometry is re-sent
+  every 0.5 s while a reply is missing. The first step waits as long as it takes; later, a
+  reply missing after `reply_timeout_s` (wall clock) is logged as an error and the step
+  goes on with the commands held (zeroed once older than `cmd_timeout_s`).
+- realtime: steps on the wall clock every period with the latest commands held, as a
+  vessel does; commands older than `cmd_timeout_s` (like diff_drive's cmd_vel_timeout)
+  are replaced by zero.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import replace
+
+from geometry_msgs.msg import Vector3Stamped, WrenchStamped
+from nav_msgs.msg import Odometry
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+
+from heol_usv_ros import topics
+from heol_usv_ros.ros_common import (
+    QOS_STREAM,
+    Param,
+    declare_all,
+    ns_to_stamp,
+    run_node,
+    set_yaw_quaternion,
+    stamp_to_ns,
+)
+from heol_usv_ros.scenario import load_scenario
+from heol_usv_ros.validation import ConfigError
+
+from .vessel_model import VesselSimulator
+
+PARAMS = (
+    Param("scenario", "s2_otter_circle", "scenario YAML (path or name under config/): vessel, "
+          "limits, environment, initial state", read_only=True),
+    Param("mode", "lockstep", "lockstep (wait for the commands of each step) or realtime "
+          "(wall clock, commands held)", read_only=True),
+    Param("period_s", 0.0, "integration and odometry period [s] (0: the scenario's)",
+          0.0, 10.0, read_only=True),
+    Param("duration_s", 0.0, "simulated time before the node exits [s] (0: the scenario's, "
+          "< 0: forever)", -1.0, 1e9, read_only=True),
+    Param("vessels", [""], "vessel namespaces relative to the node ([''] = the node's own)",
+          read_only=True),
+    Param("vessel_offset", [60.0, 0.0], "start offset [dx, dy] [m] between vessel i and i+1",
+          read_only=True),
+    Param("reply_timeout_s", 2.0, "lockstep: wall time to wait for the commands of a step [s]",
+          0.001, 3600.0),
+    Param("cmd_timeout_s", 0.5, "commands older than this (simulated time) are zeroed [s]",
+          0.0, 3600.0),
+    Param("wait_for_subscribers", 2, "odometry subscribers per vessel to wait for before the "
+          "first step (0: start at once)", 0, 100, read_only=True),
+    Param("frame_id", "odom", "world frame", read_only=True),
+    Param("child_frame_id", "base_link", "body frame", read_only=True),
+)
+
+
+class _Vessel:
+    """One simulated vessel: model, its publishers and its latest commands."""
+
+    def __init__(self, node: Node, ns: str, sim: VesselSimulator):
+        prefix = f"{ns}/" if ns else ""
+        self.name = ns or node.get_namespace()
+        self.sim = sim
+        self.pub_odom = node.create_publisher(Odometry, prefix + topics.ODOM.name, QOS_STREAM)
+        self.pub_truth = node.create_publisher(Odometry, prefix + topics.GROUND_TRUTH.name,
+                                               QOS_STREAM)
+        self.pub_dist = node.create_publisher(Vector3Stamped,
+                                              prefix + topics.TRUE_DISTURBANCE.name, QOS_STREAM)
+        self.odom_topic = self.pub_odom.topic_name
+        self.cmd_topics = (prefix + topics.SURGE_FORCE.name, prefix + topics.YAW_MOMENT.name)
+        self.surge = (-1, 0.0)  # (stamp ns, τ_u)
+        self.yaw = (-1, 0.0)  # (stamp ns, τ_r)
+        self.responsive = True
+        self.rejected = 0
+        node.create_subscription(WrenchStamped, self.cmd_topics[0], self._on_surge, QOS_STREAM)
+        node.create_subscription(WrenchStamped, self.cmd_topics[1], self._on_yaw, QOS_STREAM)
+
+    def _on_surge(self, msg: WrenchStamped) -> None:
+        value = msg.wrench.force.x
+        if math.isfinite(value):
+            self.surge = (stamp_to_ns(msg.header.stamp), value)
+        else:
+            self.rejected += 1
+
+    def _on_yaw(self, msg: WrenchStamped) -> None:
+        value = msg.wrench.torque.z
+        if math.isfinite(value):
+            self.yaw = (stamp_to_ns(msg.header.stamp), value)
+        else:
+            self.rejected += 1
+
+    def replied(self, ns: int) -> bool:
+        return self.surge[0] == ns and self.yaw[0] == ns
+
+    def commands(self, now_ns: int, timeout_ns: int) -> tuple[float, float]:
+        """(τ_u, τ_r) to apply at now: each zero once older than the timeout."""
+        tau_u = self.surge[1] if 0 <= now_ns - self.surge[0] <= timeout_ns else 0.0
+        tau_r = self.yaw[1] if 0 <= now_ns - self.yaw[0] <= timeout_ns else 0.0
+        return tau_u, tau_r
+
+
+class SimNode(Node):
+    def __init__(self) -> None:
+        super().__init__("sim")
+        v = declare_all(self, PARAMS)
+        self.values = v
+        if v["mode"] not in ("lockstep", "realtime"):
+            raise ConfigError(f"{self.get_fully_qualified_name()}: mode: {v['mode']!r} is not "
+                              "lockstep or realtime")
+        try:
+            scenario = load_scenario(v["scenario"])
+        except ConfigError as exc:
+            raise ConfigError(f"{self.get_fully_qualified_name()}: scenario: {exc}") from None
+        self.scenario = scenario
+        self.period_s = v["period_s"] or scenario.period_s
+        self.duration_s = v["duration_s"] or scenario.duration_s
+        self.steps = None if self.duration_s < 0 else int(round(self.duration_s / self.period_s))
+        if len(v["vessel_offset"]) != 2:
+            raise ConfigError(f"{self.get_fully_qualified_name()}: vessel_offset: expected "
+                              "[dx, dy]")
+        off = complex(*v["vessel_offset"])
+        self.vessels = []
+        for i, ns in enumerate(v["vessels"] or [""]):
+            x, y, psi, u, vv, r = scenario.initial_state
+            start = complex(x, y) + i * off
+            env = scenario.environment
+            env = replace(env, noise=replace(env.noise, seed=env.noise.seed + i)) \
+                if env.noise.active else env
+            sim = VesselSimulator(scenario.vessel, (start.real, start.imag, psi, u, vv, r), env,
+                                  scenario.limits)
+            self.vessels.append(_Vessel(self, ns.strip("/"), sim))
+        self.pub_clock = self.create_publisher(Clock, topics.CLOCK.name, QOS_STREAM)
+        self._odom = Odometry()
+        self._odom.header.frame_id = v["frame_id"]
+        self._odom.child_frame_id = v["child_frame_id"]
+        self._dist = Vector3Stamped()
+        self._dist.header.frame_id = v["frame_id"]
+        self.missed_ticks = 0
+        self.resends = 0
+        self.timeouts = 0
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+        names = ", ".join(x.name for x in self.vessels)
+        self.get_logger().info(
+            f"{scenario.name}: {len(self.vessels)} vessel(s) [{names}], {v['mode']}, "
+            f"period {self.period_s} s, duration "
+            f"{'forever' if self.steps is None else f'{self.duration_s} s'}")
+
+    def _on_set_parameters(self, params):
+        from heol_usv_ros.ros_common import result
+
+        for p in params:
+            self.values[p.name] = p.value
+        return result(True)
+
+    # -- publishing -------------------------------------------------------------------
+    def _publish(self, k: int) -> int:
+        ns = round(k * self.period_s * 1e9)
+        stamp = ns_to_stamp(ns)
+        self.pub_clock.publish(Clock(clock=stamp))
+        for vessel in self.vessels:
+            self._publish_vessel(vessel, stamp)
+        return ns
+
+    def _publish_vessel(self, vessel: _Vessel, stamp) -> None:
+        sim = vessel.sim
+        msg = self._odom
+        msg.header.stamp = stamp
+        for pub, state in ((vessel.pub_odom, sim.measure()), (vessel.pub_truth, sim.state)):
+            x, y, psi, u, v, r = state
+            msg.pose.pose.position.x, msg.pose.pose.position.y = x, y
+            set_yaw_quaternion(msg.pose.pose.orientation, psi)
+            msg.twist.twist.linear.x, msg.twist.twist.linear.y = u, v
+            msg.twist.twist.angular.z = r
+            pub.publish(msg)
+        d = sim.disturbance_world()
+        self._dist.header.stamp = stamp
+        self._dist.vector.x, self._dist.vector.y = d.real, d.imag
+        vessel.pub_dist.publish(self._dist)
+
+    def _step_all(self, now_ns: int) -> None:
+        timeout_ns = round(self.values["cmd_timeout_s"] * 1e9)
+        for vessel in self.vessels:
+            vessel.sim.t = now_ns * 1e-9
+            tau_u, tau_r = vessel.commands(now_ns, timeout_ns)
+            vessel.sim.step(tau_u, tau_r, self.period_s)
+
+    # -- loops --------------------------------------------------------------------------
+    def _wait_for_graph(self, executor) -> bool:
+        need = self.values["wait_for_subscribers"]
+        if need <= 0:
+            return True
+        t_log = time.monotonic()
+        import rclpy
+
+        while rclpy.ok():
+            ready = all(
+                self.count_subscribers(v.odom_topic) >= need
+                and all(self.count_publishers(c) >= 1 for c in v.cmd_topics)
+                for v in self.vessels)
+            if ready:
+                return True
+            if time.monotonic() - t_log > 5.0:
+                t_log = time.monotonic()
+                self.get_logger().info(f"waiting for {need} odometry subscribers and the "
+                                       "command publishers of every vessel")
+            executor.spin_once(timeout_sec=0.05)
+        return False
+
+    def main_loop(self, executor) -> int:
+        import rclpy
+
+        if not self._wait_for_graph(executor):
+            return 0
+        self.get_logger().info("graph ready: starting")
+        t0 = time.monotonic()
+        if self.values["mode"] == "lockstep":
+            self._run_lockstep(executor, rclpy)
+        else:
+            self._run_realtime(executor, rclpy)
+        wall = time.monotonic() - t0
+        if rclpy.ok():
+            self.get_logger().info(
+                f"done: {self.duration_s} s simulated in {wall:.2f} s wall "
+                f"({self.duration_s / wall:.1f}x real time); resent odometry {self.resends}, "
+                f"reply timeouts {self.timeouts}, missed realtime ticks {self.missed_ticks}")
+        return 0
+
+    def _run_lockstep(self, executor, rclpy) -> None:
+        k = 0
+        resend_s = 0.5
+        while rclpy.ok():
+            ns = self._publish(k)
+            t_pub = t_resend = t_log = time.monotonic()
+            pending = [v for v in self.vessels if not v.replied(ns)]
+            while pending and rclpy.ok():
+                waited = time.monotonic() - t_pub
+                # The first step waits for as long as it takes (a guidance still waiting for
+                # its reference is not a fault); later ones time out.
+                timeout = self.values["reply_timeout_s"] if k > 0 else math.inf
+                if k == 0 and time.monotonic() - t_log > 5.0:
+                    t_log = time.monotonic()
+                    self.get_logger().info("waiting for the first commands of "
+                                           + ", ".join(v.name for v in pending))
+                if all(not v.responsive for v in pending):
+                    timeout = min(timeout, 0.02)
+                if waited > timeout:
+                    self.timeouts += 1
+                    for v in pending:
+                        if v.responsive:
+                            self.get_logger().error(
+                                f"{v.name}: no commands for t={ns * 1e-9:.3f} s within "
+                                f"{timeout:.3f} s: going on with the held commands "
+                                f"(zero after cmd_timeout_s)")
+                        v.responsive = False
+                    break
+                if time.monotonic() - t_resend > resend_s:
+                    t_resend = time.monotonic()
+                    self.resends += 1
+                    for v in pending:
+                        self._publish_vessel(v, ns_to_stamp(ns))
+                executor.spin_once(timeout_sec=0.01)
+                pending = [v for v in pending if not v.replied(ns)]
+            for v in self.vessels:
+                if v.replied(ns) and not v.responsive:
+                    v.responsive = True
+                    self.get_logger().info(f"{v.name}: commands are back at t={ns * 1e-9:.3f} s")
+            if self.steps is not None and k >= self.steps:
+                return
+            self._step_all(ns)
+            k += 1
+
+    def _run_realtime(self, executor, rclpy) -> None:
+        h = self.period_s
+        start = time.monotonic()
+        k = 0
+        ns = self._publish(0)
+        while rclpy.ok():
+            if self.steps is not None and k >= self.steps:
+                return
+            deadline = start + (k + 1) * h
+            while rclpy.ok():
+                remaining = deadline - time.monotonic()
+                if remaining <= 0.0:
+                    break
+                executor.spin_once(timeout_sec=remaining)
+            late = time.monotonic() - deadline
+            if late > h:
+                self.missed_ticks += 1
+                self.get_logger().warn(f"realtime loop {late * 1e3:.1f} ms late",
+                                       throttle_duration_sec=1.0)
+            self._step_all(ns)
+            k += 1
+            ns = self._publish(k)
+
+
+def main(args: list[str] | None = None) -> int:
+    return run_node(SimNode, args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
+
+
