@@ -120,9 +120,9 @@ class AutopilotNode(Node):
         if self.sync and ns in self._odom and ns != self._done:
             self._command(ns)
 
-    def _command(self, ns: int) -> None:
+    def _command(self, ns: int) -> None:  # ns: the odometry stamp
         stamp, psi, r, child = self._odom[ns]
-        t = stamp.sec + stamp.nanosec * 1e-9
+        t = ns / 1e9
         tau_r = self.core.step(t, psi, r, self._psi_ref)
         out = WrenchStamped()
         out.header.stamp = stamp

@@ -16,6 +16,7 @@ from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
 
 from .metrics import RunLog
+from .stamps import stamp_to_ns, yaw_of_quaternion
 from .trajectory import SampledReference
 
 
@@ -29,7 +30,7 @@ def _ns_topic(namespace: str, name: str) -> str:
 
 
 def _stamp(msg) -> int:
-    return msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+    return stamp_to_ns(msg.header.stamp)
 
 
 def vessel_namespaces(bag: Path) -> list[str]:
@@ -70,7 +71,7 @@ def read_run(bag: Path, namespace: str = "") -> RunLog:
                 key = key_of[conn.topic]
                 msg = reader.deserialize(raw, conn.msgtype)
                 if key == "reference/trajectory":
-                    reference = _reference(msg)
+                    reference = SampledReference.from_msg(msg)
                     continue
                 series[key][_stamp(msg)] = _values(key, msg)
     except BagError:
@@ -83,30 +84,15 @@ def read_run(bag: Path, namespace: str = "") -> RunLog:
 def _values(key: str, msg) -> tuple:
     if key in ("odom", "sim/ground_truth"):
         p, q = msg.pose.pose.position, msg.pose.pose.orientation
-        psi = math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
-        return (p.x, p.y, psi)
+        return (p.x, p.y, yaw_of_quaternion(q.x, q.y, q.z, q.w))
     if key in ("heol/disturbance_estimate", "sim/disturbance"):
         return (msg.vector.x, msg.vector.y)
     if key == "cmd/heading":
         q = msg.quaternion
-        return (math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z)),)
+        return (yaw_of_quaternion(q.x, q.y, q.z, q.w),)
     if key == "cmd/surge_force":
         return (msg.wrench.force.x,)
     return (msg.wrench.torque.z,)
-
-
-def _reference(msg) -> SampledReference:
-    offsets, p, v, a = [], [], [], []
-    for pt in msg.points:
-        tr = pt.transforms[0].translation
-        lv = pt.velocities[0].linear if pt.velocities else None
-        la = pt.accelerations[0].linear if pt.accelerations else None
-        offsets.append(pt.time_from_start.sec + pt.time_from_start.nanosec * 1e-9)
-        p.append(complex(tr.x, tr.y))
-        v.append(complex(lv.x, lv.y) if lv is not None else 0j)
-        a.append(complex(la.x, la.y) if la is not None else 0j)
-    return SampledReference(msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9, offsets,
-                            p, v, a)
 
 
 def _assemble(bag: Path, series: dict, reference: SampledReference | None) -> RunLog:
@@ -117,7 +103,7 @@ def _assemble(bag: Path, series: dict, reference: SampledReference | None) -> Ru
         raise BagError(f"{bag}: odom has no message")
     stamps = sorted(source)
     t = np.array(stamps, dtype=np.int64)
-    ts = t * 1e-9
+    ts = t / 1e9  # correctly rounded: 110 s stays 110.0
 
     def column(key: str, i: int) -> np.ndarray:
         d = series[key]

@@ -18,7 +18,6 @@ from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 from . import topics
 from .guidance import LAWS, GuidanceParams, HeolGuidance
-from .reference_msgs import reference_from_msg
 from .ros_common import (
     QOS_LATCHED,
     QOS_STREAM,
@@ -106,7 +105,7 @@ class GuidanceNode(Node):
 
     def _on_reference(self, msg: MultiDOFJointTrajectory) -> None:
         try:
-            ref = reference_from_msg(msg)
+            ref = SampledReference.from_msg(msg)
         except ValueError as exc:
             self.get_logger().error(f"rejected reference: {exc}")
             return
@@ -137,7 +136,7 @@ class GuidanceNode(Node):
         if not all(map(math.isfinite, (x, y, psi, u, v))):
             self.get_logger().error("non-finite odometry rejected", throttle_duration_sec=1.0)
             return
-        t = stamp.sec + stamp.nanosec * 1e-9
+        t = ns / 1e9
         if t > ref.t_end and not self._warned_end:
             self.get_logger().warn(f"reference ended at t={ref.t_end:.3f} s: holding its end")
             self._warned_end = True

@@ -35,10 +35,11 @@ class RunLog:
 def tracking_metrics(log: RunLog, settle_after_s: float, scenario: str, controller: str) -> dict:
     """The fields of metrics.json: errors [m] over t >= settle_after_s, means over the last 10 s."""
     err = np.abs(log.error)
-    settled = log.t >= settle_after_s
+    eps = 1e-9  # [s] stamps that went through integer nanoseconds
+    settled = log.t >= settle_after_s - eps
     if not np.any(settled):
         raise ValueError(f"no sample at or after settle_after_s = {settle_after_s} s")
-    last10 = log.t >= log.t[-1] - 10.0
+    last10 = log.t >= log.t[-1] - 10.0 - eps
     fhat = _nanmean(log.F_hat[last10])
     dist = _nanmean(log.disturbance[last10])
     return {

@@ -1,4 +1,4 @@
-"""Conversions between references and trajectory_msgs/MultiDOFJointTrajectory, nav_msgs/Path."""
+"""References to MultiDOFJointTrajectory and nav_msgs/Path (back: SampledReference.from_msg)."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ from geometry_msgs.msg import PoseStamped, Transform, Twist
 from nav_msgs.msg import Path
 from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
 
-from .ros_common import ns_to_stamp, s_to_ns, set_yaw_quaternion, stamp_to_s
+from .ros_common import ns_to_stamp, s_to_ns, set_yaw_quaternion
 from .trajectory import SampledReference
 
 
@@ -35,27 +35,6 @@ def trajectory_msg(ref: SampledReference, frame_id: str = "odom") -> MultiDOFJoi
             time_from_start=Duration(sec=off // 1_000_000_000, nanosec=off % 1_000_000_000)))
     msg.points = points
     return msg
-
-
-def reference_from_msg(msg: MultiDOFJointTrajectory) -> SampledReference:
-    """SampledReference from a MultiDOFJointTrajectory (first joint); ValueError if unusable."""
-    if not msg.points:
-        raise ValueError("reference/trajectory has no points")
-    offsets, p, v, a = [], [], [], []
-    for i, pt in enumerate(msg.points):
-        if not pt.transforms:
-            raise ValueError(f"reference/trajectory point {i} has no transform")
-        tr = pt.transforms[0].translation
-        lv = pt.velocities[0].linear if pt.velocities else None
-        la = pt.accelerations[0].linear if pt.accelerations else None
-        offsets.append(pt.time_from_start.sec + pt.time_from_start.nanosec * 1e-9)
-        p.append(complex(tr.x, tr.y))
-        v.append(complex(lv.x, lv.y) if lv is not None else 0j)
-        a.append(complex(la.x, la.y) if la is not None else 0j)
-    values = [c for z in p + v + a for c in (z.real, z.imag)]
-    if not all(math.isfinite(c) for c in values):
-        raise ValueError("reference/trajectory has a non-finite value")
-    return SampledReference(stamp_to_s(msg.header.stamp), offsets, p, v, a)
 
 
 def path_msg(ref: SampledReference, frame_id: str = "odom", every_s: float = 1.0) -> Path:

@@ -20,6 +20,7 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
+from .stamps import stamp_to_ns, stamp_to_s, yaw_of_quaternion  # noqa: F401 - re-exported
 from .validation import ConfigError
 
 #: Reliable, keep last 20: commands and odometry must not be dropped in lockstep.
@@ -32,25 +33,12 @@ QOS_LATCHED = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
-def stamp_to_ns(stamp: Time) -> int:
-    return stamp.sec * 1_000_000_000 + stamp.nanosec
-
-
-def stamp_to_s(stamp: Time) -> float:
-    return stamp.sec + stamp.nanosec * 1e-9
-
-
 def ns_to_stamp(ns: int) -> Time:
     return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
 
 
 def s_to_ns(t: float) -> int:
     return round(t * 1e9)
-
-
-def yaw_of_quaternion(x: float, y: float, z: float, w: float) -> float:
-    """Yaw [rad] of a quaternion (ZYX convention), in (−π, π]."""
-    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 
 def set_yaw_quaternion(q: Any, psi: float) -> None:

@@ -16,6 +16,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicSpline
 
+from .stamps import stamp_to_s
 from .validation import ConfigError, choice, number, reject_unknown, vector2
 
 
@@ -193,6 +194,28 @@ class SampledReference:
         self.t0 = float(t0)
         self.times = [self.t0 + float(o) for o in offsets]
         self.p, self.v, self.a = list(position), list(velocity), list(acceleration)
+
+    @classmethod
+    def from_msg(cls, msg) -> SampledReference:
+        """From a trajectory_msgs/MultiDOFJointTrajectory (rclpy or rosbags message; first
+        joint). ValueError when it has no points, a point without transform, a
+        non-finite value or times that do not increase."""
+        if not msg.points:
+            raise ValueError("reference/trajectory has no points")
+        offsets, p, v, a = [], [], [], []
+        for i, pt in enumerate(msg.points):
+            if not pt.transforms:
+                raise ValueError(f"reference/trajectory point {i} has no transform")
+            tr = pt.transforms[0].translation
+            lv = pt.velocities[0].linear if pt.velocities else None
+            la = pt.accelerations[0].linear if pt.accelerations else None
+            offsets.append(stamp_to_s(pt.time_from_start))
+            p.append(complex(tr.x, tr.y))
+            v.append(complex(lv.x, lv.y) if lv is not None else 0j)
+            a.append(complex(la.x, la.y) if la is not None else 0j)
+        if not all(math.isfinite(c) for z in p + v + a for c in (z.real, z.imag)):
+            raise ValueError("reference/trajectory has a non-finite value")
+        return cls(stamp_to_s(msg.header.stamp), offsets, p, v, a)
 
     @property
     def t_end(self) -> float:

@@ -1,0 +1,73 @@
+"""Launch a scenario's graph on a full ROS 2 Jazzy install (what `heol-usv run` does).
+
+    ros2 launch heol_usv_ros heol_usv.launch.py scenario:=s2_otter_circle \
+        mode:=lockstep vessels:=1 record:=true
+
+The params file is the installed config/<scenario>.params.yaml; with vessels > 1 the stacks
+run in namespaces usv1..usvN, 60 m apart. The launch ends when the simulator exits.
+"""
+
+import os
+
+from ament_index_python.packages import get_package_share_directory
+from launch.actions import DeclareLaunchArgument, EmitEvent, OpaqueFunction, RegisterEventHandler
+from launch.event_handlers import OnProcessExit
+from launch.events import Shutdown
+from launch.substitutions import LaunchConfiguration
+from launch_ros.actions import Node
+
+from launch import LaunchDescription
+
+PACKAGE = "heol_usv_ros"
+SPACING = (60.0, 0.0)
+TOPICS = ("odom", "cmd/surge_force", "cmd/heading", "cmd/yaw_moment", "reference/trajectory",
+          "reference/path", "heol/disturbance_estimate", "heol/tracking_error",
+          "sim/ground_truth", "sim/disturbance")
+
+
+def _graph(context):
+    scenario = LaunchConfiguration("scenario").perform(context)
+    mode = LaunchConfiguration("mode").perform(context)
+    n = int(LaunchConfiguration("vessels").perform(context))
+    record = LaunchConfiguration("record").perform(context).lower() in ("1", "true", "yes")
+    params = os.path.join(get_package_share_directory(PACKAGE), "config",
+                          f"{scenario}.params.yaml")
+    namespaces = [""] if n == 1 else [f"usv{i}" for i in range(1, n + 1)]
+    actions = []
+    if record:
+        topics = [f"/{ns}/{t}" if ns else f"/{t}" for ns in namespaces for t in TOPICS]
+        actions.append(Node(package=PACKAGE, executable="recorder", name="recorder",
+                            parameters=[params, {"topics": topics + ["/clock", "/diagnostics"],
+                                                 "output": LaunchConfiguration("bag")}],
+                            output="screen"))
+    for i, ns in enumerate(namespaces):
+        offset = [i * SPACING[0], i * SPACING[1]]
+        actions += [
+            Node(package=PACKAGE, executable="trajectory", name="trajectory", namespace=ns,
+                 parameters=[params, {"offset": offset}], output="screen"),
+            Node(package=PACKAGE, executable="guidance", name="guidance", namespace=ns,
+                 parameters=[params], output="screen"),
+            Node(package=PACKAGE, executable="autopilot", name="autopilot", namespace=ns,
+                 parameters=[params], output="screen"),
+        ]
+    sim = Node(package=PACKAGE, executable="sim", name="sim", output="screen",
+               parameters=[params, {"mode": mode, "vessels": namespaces,
+                                    "vessel_offset": list(SPACING)}])
+    actions.append(sim)
+    actions.append(RegisterEventHandler(OnProcessExit(target_action=sim,
+                                                      on_exit=[EmitEvent(event=Shutdown())])))
+    return actions
+
+
+def generate_launch_description():
+    return LaunchDescription([
+        DeclareLaunchArgument("scenario", default_value="s2_otter_circle",
+                              description="scenario name (config/<name>.params.yaml)"),
+        DeclareLaunchArgument("mode", default_value="lockstep",
+                              description="lockstep or realtime"),
+        DeclareLaunchArgument("vessels", default_value="1", description="number of vessels"),
+        DeclareLaunchArgument("record", default_value="true", description="record a bag"),
+        DeclareLaunchArgument("bag", default_value="", description="bag directory "
+                              "('' = heol_<date>_<time>)"),
+        OpaqueFunction(function=_graph),
+    ])
