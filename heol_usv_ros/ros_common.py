@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import difflib
 import math
 import sys
 from collections.abc import Callable, Iterable
@@ -78,6 +79,7 @@ def declare_all(node: Node, params: Iterable[Param]) -> dict[str, Any]:
                 desc.floating_point_range = [FloatingPointRange(from_value=float(lo),
                                                                 to_value=float(hi), step=0.0)]
         values[p.name] = node.declare_parameter(p.name, p.default, desc).value
+    check_no_unknown_overrides(node)
     return values
 
 
@@ -88,13 +90,34 @@ def check_no_unknown_overrides(node: Node) -> None:
     for name in overrides:
         if name.startswith("qos_overrides.") or node.has_parameter(name):
             continue
-        declared = ", ".join(sorted(n for n in node._parameters if n != "use_sim_time"))
-        raise ConfigError(f"{node.get_fully_qualified_name()}: unknown parameter '{name}' "
-                          f"(declared: {declared})")
+        close = difflib.get_close_matches(name, list(node._parameters), n=1)
+        hint = f"; did you mean '{close[0]}'?" if close else ""
+        raise ConfigError(f"{node.get_fully_qualified_name()}: unknown parameter '{name}'{hint}")
 
 
 def result(ok: bool, reason: str = "") -> SetParametersResult:
     return SetParametersResult(successful=ok, reason=reason)
+
+
+def check_params_files(args: list[str]) -> None:
+    """ConfigError for a `--params-file` that is missing or not YAML, before rcl sees it
+    (rcl would log its own multi-line error first)."""
+    import yaml
+
+    for i, arg in enumerate(args[:-1]):
+        if arg != "--params-file":
+            continue
+        path = args[i + 1]
+        try:
+            with open(path) as fh:
+                yaml.safe_load(fh)
+        except OSError as exc:
+            raise ConfigError(f"params file {path}: {exc.strerror}") from None
+        except yaml.YAMLError as exc:
+            mark = getattr(exc, "problem_mark", None)
+            where = f" line {mark.line + 1}:" if mark is not None else ""
+            problem = getattr(exc, "problem", None) or "malformed YAML"
+            raise ConfigError(f"params file {path}:{where} {problem}") from None
 
 
 def run_node(make_node: Callable[[], Node], args: list[str] | None = None) -> int:
@@ -113,7 +136,11 @@ def run_node(make_node: Callable[[], Node], args: list[str] | None = None) -> in
     args = sys.argv if args is None else args
     prog = args[0].rsplit("/", 1)[-1] if args else "node"
     try:
+        check_params_files(args)
         rclpy.init(args=args)
+    except ConfigError as exc:
+        print(f"{prog}: error: {exc}", file=sys.stderr)
+        return 2
     except Exception as exc:  # noqa: BLE001 - RCLError for a missing/malformed params file
         print(f"{prog}: error: {str(exc).splitlines()[0]}", file=sys.stderr)
         return 2
@@ -121,7 +148,6 @@ def run_node(make_node: Callable[[], Node], args: list[str] | None = None) -> in
     code = 0
     try:
         node = make_node()
-        check_no_unknown_overrides(node)
         executor = EventsExecutor()
         executor.add_node(node)
         loop = getattr(node, "main_loop", None)

@@ -1,0 +1,45 @@
+"""Shared fixtures: an isolated ROS 2 environment per test, the installed executables."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parent.parent
+
+
+@pytest.fixture
+def ros_env(monkeypatch, tmp_path):
+    """Own ROS_DOMAIN_ID (domain_coordinator), loopback discovery, logs in tmp_path."""
+    from domain_coordinator import domain_id
+
+    with domain_id() as dom:
+        monkeypatch.setenv("ROS_DOMAIN_ID", str(dom))
+        monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+        monkeypatch.setenv("ROS_LOG_DIR", str(tmp_path / "ros_log"))
+        yield dict(os.environ)
+
+
+@pytest.fixture(scope="session")
+def installed():
+    """Path of an installed executable (colcon layout), failing clearly if not built."""
+    from heol_usv_ros.run import executable
+
+    return executable
+
+
+def processes_mentioning(text: str) -> list[str]:
+    """Command lines of live processes that contain `text` (e.g. a run's folder)."""
+    found = []
+    for pid in os.listdir("/proc"):
+        if not pid.isdigit():
+            continue
+        try:
+            cmd = Path(f"/proc/{pid}/cmdline").read_bytes().replace(b"\0", b" ").decode()
+        except OSError:
+            continue
+        if text in cmd and int(pid) != os.getpid():
+            found.append(f"{pid}: {cmd}")
+    return found

@@ -1,0 +1,196 @@
+"""Installed nodes started alone: a vessel written here drives them over the contract only."""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import time
+
+import pytest
+from conftest import REPO
+
+PARAMS_S1 = REPO / "config" / "s1_hovercraft_line.params.yaml"
+
+
+class ContractVessel:
+    """A hovercraft written against the topic contract only (no project code), stepped in
+    lockstep: publish odom(t_k), wait for both commands stamped t_k, integrate."""
+
+    def __init__(self, rclpy):
+        from builtin_interfaces.msg import Duration, Time
+        from geometry_msgs.msg import Transform, Twist, WrenchStamped
+        from nav_msgs.msg import Odometry
+        from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+        from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
+
+        self.rclpy = rclpy
+        self.Time, self.Odometry = Time, Odometry
+        self.node = rclpy.create_node("contract_vessel")
+        reliable = QoSProfile(depth=20, reliability=ReliabilityPolicy.RELIABLE)
+        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        self.pub_odom = self.node.create_publisher(Odometry, "odom", reliable)
+        self.pub_ref = self.node.create_publisher(MultiDOFJointTrajectory,
+                                                  "reference/trajectory", latched)
+        self.surge, self.yaw = {}, {}
+        self.node.create_subscription(WrenchStamped, "cmd/surge_force", lambda m: self.surge.
+                                      __setitem__(self._ns(m.header.stamp), m.wrench.force.x),
+                                      reliable)
+        self.node.create_subscription(WrenchStamped, "cmd/yaw_moment", lambda m: self.yaw.
+                                      __setitem__(self._ns(m.header.stamp), m.wrench.torque.z),
+                                      reliable)
+        # Reference x* = 2t, y* = 0 for 40 s, one point every 0.1 s.
+        ref = MultiDOFJointTrajectory()
+        ref.header.frame_id = "odom"
+        ref.joint_names = ["base_link"]
+        for k in range(401):
+            t = 0.1 * k
+            tf, vel, acc = Transform(), Twist(), Twist()
+            tf.translation.x = 2.0 * t
+            tf.rotation.w = 1.0
+            vel.linear.x = 2.0
+            ns = round(t * 1e9)
+            ref.points.append(MultiDOFJointTrajectoryPoint(
+                transforms=[tf], velocities=[vel], accelerations=[acc],
+                time_from_start=Duration(sec=ns // 10**9, nanosec=ns % 10**9)))
+        self.pub_ref.publish(ref)
+        self.state = [0.0, 10.0, 0.0, 0.0, 0.0, 0.0]  # x, y, psi, u, v, r
+        self.k = 0  # steps done: time goes on across calls of run()
+
+    @staticmethod
+    def _ns(stamp) -> int:
+        return stamp.sec * 10**9 + stamp.nanosec
+
+    def publish(self, ns: int) -> None:
+        x, y, psi, u, v, r = self.state
+        m = self.Odometry()
+        m.header.stamp = self.Time(sec=ns // 10**9, nanosec=ns % 10**9)
+        m.header.frame_id, m.child_frame_id = "odom", "base_link"
+        m.pose.pose.position.x, m.pose.pose.position.y = x, y
+        m.pose.pose.orientation.z, m.pose.pose.orientation.w = math.sin(psi / 2), math.cos(psi / 2)
+        m.twist.twist.linear.x, m.twist.twist.linear.y, m.twist.twist.angular.z = u, v, r
+        self.pub_odom.publish(m)
+
+    def integrate(self, tau_u: float, tau_r: float, h: float, substeps: int = 20) -> None:
+        beta, gamma, wind = 10.0, 5.0, (0.0, -50.0)
+        dt = h / substeps
+        for _ in range(substeps):
+            x, y, psi, u, v, r = self.state
+            c, s = math.cos(psi), math.sin(psi)
+            du = tau_u + v * r - beta * u + (wind[0] * c + wind[1] * s)
+            dv = -u * r - beta * v + (-wind[0] * s + wind[1] * c)
+            dr = tau_r - gamma * r
+            self.state = [x + dt * (u * c - v * s), y + dt * (u * s + v * c), psi + dt * r,
+                          u + dt * du, v + dt * dv, r + dt * dr]
+
+    def run(self, executor, seconds: float, h: float = 0.01) -> list[tuple[float, float]]:
+        errors = []
+        first = self.k
+        for k in range(first, first + int(round(seconds / h)) + 1):
+            self.k = k + 1
+            ns = round(k * h * 1e9)
+            self.publish(ns)
+            t_pub = t_resend = time.monotonic()
+            while not (ns in self.surge and ns in self.yaw):
+                executor.spin_once(timeout_sec=0.01)
+                if time.monotonic() - t_resend > 0.5:
+                    t_resend = time.monotonic()
+                    self.publish(ns)
+                assert time.monotonic() - t_pub < (30.0 if k == first else 5.0), \
+                    f"no commands for t={k * h:.2f} s"
+            t = k * h
+            errors.append((t, math.hypot(2.0 * t - self.state[0], self.state[1])))
+            self.integrate(self.surge.pop(ns), self.yaw.pop(ns), h)
+        return errors
+
+
+def _start(installed, name, env, params=PARAMS_S1, extra=()):
+    return subprocess.Popen([str(installed(name)), "--ros-args", "--params-file", str(params),
+                             *extra], env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            text=True)
+
+
+def _stop(procs):
+    for p in procs:
+        p.send_signal(2)
+    for p in procs:
+        try:
+            p.wait(timeout=15)
+        except subprocess.TimeoutExpired:
+            p.kill()
+
+
+def _set(rclpy, node, executor, target: str, **values):
+    from rcl_interfaces.srv import SetParameters
+    from rclpy.parameter import Parameter
+
+    client = node.create_client(SetParameters, f"/{target}/set_parameters")
+    assert client.wait_for_service(timeout_sec=20.0)
+    req = SetParameters.Request(parameters=[Parameter(k, value=v).to_parameter_msg()
+                                            for k, v in values.items()])
+    future = client.call_async(req)
+    deadline = time.monotonic() + 10
+    while not future.done() and time.monotonic() < deadline:
+        executor.spin_once(timeout_sec=0.05)
+    return future.result().results[0]
+
+
+def test_installed_guidance_and_autopilot_drive_a_contract_vessel(ros_env, installed):
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+
+    procs = [_start(installed, "guidance", ros_env), _start(installed, "autopilot", ros_env)]
+    rclpy.init(args=[])
+    try:
+        vessel = ContractVessel(rclpy)
+        executor = SingleThreadedExecutor()
+        executor.add_node(vessel.node)
+        errors = vessel.run(executor, 20.0)
+        e = dict((round(t, 2), err) for t, err in errors)
+        assert e[0.0] == pytest.approx(10.0)
+        assert e[10.0] < 0.05 and e[20.0] < 0.005 and e[20.0] < e[10.0]
+
+        # Runtime updates: refused with a reason (old value kept), accepted otherwise.
+        bad = _set(rclpy, vessel.node, executor, "guidance", Kd=-1.0)
+        assert not bad.successful and "Kd" in bad.reason
+        bad = _set(rclpy, vessel.node, executor, "guidance", window_s=0.01)
+        assert not bad.successful and "even" in bad.reason
+        bad = _set(rclpy, vessel.node, executor, "autopilot", k_psi=0.0)
+        assert not bad.successful and "Hurwitz" in bad.reason
+        ok = _set(rclpy, vessel.node, executor, "guidance", Kp=1.0, Kd=2.0)
+        assert ok.successful
+        # Still tracking after the refused updates.
+        more = vessel.run(executor, 1.0)
+        assert all(err < 0.01 for _, err in more)
+    finally:
+        rclpy.try_shutdown()
+        _stop(procs)
+    for p in procs:
+        assert p.returncode == 0, p.stdout.read()
+
+
+@pytest.mark.parametrize("body,needle", [
+    ("/**/guidance:\n  ros__parameters:\n    Kpp: 1.0\n", "unknown parameter 'Kpp'"),
+    ("/**/guidance:\n  ros__parameters:\n    Kp: -1.0\n", "Kp"),
+    ("/**/guidance:\n  ros__parameters:\n    Kp: fast\n", "Kp"),
+    ("/**/guidance:\n  ros__parameters:\n    Kd: 0.0\n", "Hurwitz"),
+    ("/**/guidance:\n  ros__parameters:\n    window_s: 0.05\n", "even"),
+    ("/**/guidance:\n  ros__parameters:\n    Kp: [1.0\n", "params"),
+])
+def test_bad_params_file_is_one_line_and_nonzero_exit(body, needle, ros_env, installed,
+                                                      tmp_path):
+    f = tmp_path / "bad.yaml"
+    f.write_text(body)
+    proc = subprocess.run([str(installed("guidance")), "--ros-args", "--params-file", str(f)],
+                          env=ros_env, capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2, proc.stdout + proc.stderr
+    lines = [x for x in proc.stderr.splitlines() if x.strip()]
+    assert len(lines) == 1 and needle in lines[0], proc.stderr
+
+
+def test_missing_params_file(ros_env, installed, tmp_path):
+    proc = subprocess.run([str(installed("autopilot")), "--ros-args", "--params-file",
+                           str(tmp_path / "none.yaml")], env=ros_env, capture_output=True,
+                          text=True, timeout=60)
+    assert proc.returncode == 2
+    assert len([x for x in proc.stderr.splitlines() if x.strip()]) == 1
