@@ -11,6 +11,7 @@ from __future__ import annotations
 import datetime
 from pathlib import Path
 
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosbags.interfaces import (
@@ -35,6 +36,11 @@ PARAMS = (
           "namespace); types are discovered for topics outside the project's table",
           read_only=True),
     Param("output", "", "bag directory to create (must not exist; '' = heol_<date>_<time>)",
+          read_only=True),
+    Param("ready_topics", [""], "topics whose publishers must be discovered before "
+          "ready_file is written (for launchers that start publishers after the recorder)",
+          read_only=True),
+    Param("ready_file", "", "file created once every ready_topics has a publisher ('' = none)",
           read_only=True),
     Param("split_duration_s", 0.0, "start a new complete bag every this many seconds of log "
           "time (0: one bag)", 0.0, 1e9, read_only=True),
@@ -90,8 +96,14 @@ class RecorderNode(Node):
                 self._subscribe(resolved, table.type, table.latched)
             else:
                 self._pending.append(resolved)
+        # Wall-clock timers: with use_sim_time, ROS-time timers wait for /clock.
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
         if self._pending:
-            self.create_timer(0.2, self._discover)
+            self.create_timer(0.2, self._discover, clock=steady)
+        self._ready_topics = [self.resolve_topic_name(t) for t in v["ready_topics"] if t]
+        self._ready_file = v["ready_file"]
+        if self._ready_file:
+            self._ready_timer = self.create_timer(0.05, self._check_ready, clock=steady)
         self._open()
         self.get_logger().info(f"recording {len(self._subscribed)} topic(s) into {self.output}"
                                + (f"; waiting to discover {self._pending}" if self._pending
@@ -127,6 +139,14 @@ class RecorderNode(Node):
                 self._pending.remove(topic)
                 self._subscribe(topic, known[topic][0], latched=False)
                 self.get_logger().info(f"discovered {topic} ({known[topic][0]})")
+
+    def _check_ready(self) -> None:
+        missing = [t for t in self._ready_topics if self.count_publishers(t) < 1]
+        if missing:
+            return
+        Path(self._ready_file).touch()
+        self._ready_timer.cancel()
+        self.get_logger().info(f"publishers of {len(self._ready_topics)} topic(s) discovered")
 
     # -- writing ------------------------------------------------------------------------
     def _bag_path(self) -> Path:

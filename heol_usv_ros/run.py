@@ -104,9 +104,14 @@ def plan(scenario: Scenario, scenario_arg: str, out: Path, mode: str, vessels: i
     logs = out / "logs"
     bag = out / "bag"
     names = vessel_namespaces(vessels)
+    rec_topics = record_topics(names)
+    # Publishers started before the simulator: the recorder must have found them all.
+    early = [t for t in rec_topics if "/cmd/" in t or "/heol/" in t or "/reference/" in t]
     procs = [Proc("recorder", [str(executable("recorder")), *base, "-p",
-                               f"output:={bag}", "-p",
-                               f"topics:={record_topics(names)!r}"], logs / "recorder.log")]
+                               f"output:={bag}", "-p", f"topics:={rec_topics!r}",
+                               "-p", f"ready_topics:={early!r}",
+                               "-p", f"ready_file:={out / 'recorder.ready'}"],
+                  logs / "recorder.log")]
     for i, ns in enumerate(names):
         ns_args = ["-r", f"__ns:=/{ns}"] if ns else []
         tag = f"{ns}/" if ns else ""
@@ -118,7 +123,8 @@ def plan(scenario: Scenario, scenario_arg: str, out: Path, mode: str, vessels: i
             procs.append(Proc(f"{tag}{node}", [str(executable(node)), *base, *ns_args],
                               logs / f"{tag.replace('/', '_')}{node}.log"))
     sim_args = [str(executable("sim")), *base, "-p", f"vessels:={names!r}",
-                "-p", f"vessel_offset:={list(VESSEL_SPACING)!r}"]
+                "-p", f"vessel_offset:={list(VESSEL_SPACING)!r}",
+                "-p", "wait_for_subscribers:=3", "-p", "wait_for_recorder:=true"]
     procs.append(Proc("sim", sim_args, logs / "sim.log"))
     return procs, bag
 
@@ -167,21 +173,28 @@ def run_graph(scenario: Scenario, scenario_arg: str, out: Path, mode: str = "loc
         wall_timeout_s = 120.0 + (scenario.duration_s * 1.5 if mode == "realtime"
                                   else scenario.duration_s * vessels)
     previous = signal.signal(signal.SIGTERM, _raise_interrupt)
+    ready = out / "recorder.ready"
+    ready.unlink(missing_ok=True)
     try:
-        for p in procs:
+        for p in procs[:-1]:
             p.start(env)
         sim = procs[-1]
         t0 = time.monotonic()
+        while not ready.exists():  # the recorder has found every node's publishers
+            time.sleep(0.05)
+            _check_alive(procs[:-1])
+            if time.monotonic() - t0 > 120.0:
+                raise RunError(f"the recorder did not discover the nodes within 120 s; "
+                               f"last lines of {procs[0].log}:\n{procs[0].last_lines()}")
+        sim.start(env)
         while True:
             time.sleep(0.1)
-            for p in procs:
-                code = p.popen.poll()
-                if code is None or (p is sim and code == 0):
-                    continue
-                raise RunError(f"node {p.name} exited with code {code}; last lines of "
-                               f"{p.log}:\n{p.last_lines()}")
-            if sim.popen.poll() == 0:
+            code = sim.popen.poll()
+            if code == 0:
                 break
+            _check_alive(procs[:-1])
+            if code is not None:
+                _check_alive([sim])
             if time.monotonic() - t0 > wall_timeout_s:
                 raise RunError(f"the run took longer than {wall_timeout_s:.0f} s; last lines "
                                f"of {sim.log}:\n{sim.last_lines()}")
@@ -192,6 +205,14 @@ def run_graph(scenario: Scenario, scenario_arg: str, out: Path, mode: str = "loc
     if rec.popen.returncode not in (0, -signal.SIGINT):
         raise RunError(f"recorder exited with code {rec.popen.returncode}:\n{rec.last_lines()}")
     return bag
+
+
+def _check_alive(procs: list[Proc]) -> None:
+    for p in procs:
+        code = p.popen.poll() if p.popen is not None else None
+        if code is not None:
+            raise RunError(f"node {p.name} exited with code {code}; last lines of "
+                           f"{p.log}:\n{p.last_lines()}")
 
 
 def _raise_interrupt(signum, frame):

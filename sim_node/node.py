@@ -58,6 +58,9 @@ PARAMS = (
           0.0, 3600.0),
     Param("wait_for_subscribers", 2, "odometry subscribers per vessel to wait for before the "
           "first step (0: start at once)", 0, 100, read_only=True),
+    Param("wait_for_recorder", False, "also wait for a subscriber on every other topic of "
+          "the simulator (ground truth, disturbance, /clock) before the first step",
+          read_only=True),
     Param("frame_id", "odom", "world frame", read_only=True),
     Param("child_frame_id", "base_link", "body frame", read_only=True),
 )
@@ -147,6 +150,7 @@ class SimNode(Node):
         self.missed_ticks = 0
         self.resends = 0
         self.timeouts = 0
+        self.late_replies = 0  # realtime: steps taken before that step's commands arrived
         self.add_on_set_parameters_callback(self._on_set_parameters)
         names = ", ".join(x.name for x in self.vessels)
         self.get_logger().info(
@@ -201,10 +205,16 @@ class SimNode(Node):
         t_log = time.monotonic()
         import rclpy
 
+        def extra(v: _Vessel) -> list[str]:
+            if not self.values["wait_for_recorder"]:
+                return []
+            return [v.pub_truth.topic_name, v.pub_dist.topic_name, self.pub_clock.topic_name]
+
         while rclpy.ok():
             ready = all(
                 self.count_subscribers(v.odom_topic) >= need
                 and all(self.count_publishers(c) >= 1 for c in v.cmd_topics)
+                and all(self.count_subscribers(t) >= 1 for t in extra(v))
                 for v in self.vessels)
             if ready:
                 return True
@@ -231,7 +241,8 @@ class SimNode(Node):
             self.get_logger().info(
                 f"done: {self.duration_s} s simulated in {wall:.2f} s wall "
                 f"({self.duration_s / wall:.1f}x real time); resent odometry {self.resends}, "
-                f"reply timeouts {self.timeouts}, missed realtime ticks {self.missed_ticks}")
+                f"reply timeouts {self.timeouts}, missed realtime ticks {self.missed_ticks}, "
+                f"late replies {self.late_replies}")
         return 0
 
     def _run_lockstep(self, executor, rclpy) -> None:
@@ -297,6 +308,8 @@ class SimNode(Node):
                 self.missed_ticks += 1
                 self.get_logger().warn(f"realtime loop {late * 1e3:.1f} ms late",
                                        throttle_duration_sec=1.0)
+            if k > 0:  # the first step is taken before the graph answered
+                self.late_replies += sum(not v.replied(ns) for v in self.vessels)
             self._step_all(ns)
             k += 1
             ns = self._publish(k)

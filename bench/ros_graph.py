@@ -1,0 +1,271 @@
+"""ROS 2 graph benchmarks (separate processes over loopback). Prints numbers.
+
+    .venv/bin/python bench/ros_graph.py lockstep        # S2 lockstep real-time factor
+    .venv/bin/python bench/ros_graph.py latency         # odom -> cmd/yaw_moment, realtime
+    .venv/bin/python bench/ros_graph.py fleet [--max N] # vessels that keep 100 Hz
+
+Targets (issue 3): lockstep >= 5x real time; latency median < 1.5 ms, p99 < 4 ms; fleet:
+the largest N with no missed step, CPU per vessel.
+Each command runs in its own ROS_DOMAIN_ID (domain_coordinator) on loopback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import re
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import yaml
+
+REPO = Path(__file__).resolve().parent.parent
+HEOL_USV = [sys.executable, "-m", "heol_usv_ros.cli"]
+
+
+def _env(domain: int) -> dict[str, str]:
+    env = dict(os.environ)
+    env.update(ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    env.setdefault("ROS_LOG_DIR", tempfile.mkdtemp(prefix="heol_bench_log_"))
+    return env
+
+
+def _sim_summary(log: Path) -> dict[str, float]:
+    text = log.read_text()
+    m = re.search(r"in ([\d.]+) s wall \(([\d.]+)x real time\); resent odometry (\d+), reply "
+                  r"timeouts (\d+), missed realtime ticks (\d+), late replies (\d+)", text)
+    if not m:
+        raise SystemExit(f"no summary in {log}:\n{text[-2000:]}")
+    keys = ("wall_s", "rtf", "resends", "timeouts", "missed_ticks", "late_replies")
+    return dict(zip(keys, map(float, m.groups())))
+
+
+def bench_lockstep(args) -> None:
+    from domain_coordinator import domain_id
+
+    with domain_id() as dom, tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "run"
+        t0 = time.perf_counter()
+        subprocess.run(HEOL_USV + ["run", "s2_otter_circle", "--out", str(out), "--no-figures"],
+                       env=_env(dom), check=True, capture_output=True)
+        total = time.perf_counter() - t0
+        s = _sim_summary(out / "logs" / "sim.log")
+        m = json.loads((out / "metrics.json").read_text())
+    print("lockstep S2 (120 s simulated), 5 processes incl. recorder, 2 hops per step")
+    print(f"  stepping: {s['wall_s']:.2f} s wall = {s['rtf']:.1f}x real time "
+          f"({s['wall_s'] / 12001 * 1e3:.3f} ms per step)  [target >= 5x]")
+    print(f"  whole command (start, discovery, stop, bag analysis): {total:.1f} s")
+    print(f"  RMS after 60 s: {m['rms_error_m']:.5f} m (offline: 0.05188 m)")
+
+
+# -- latency ---------------------------------------------------------------------------
+def _relay_main() -> None:
+    """Baseline: a minimal Python node answering odom with a yaw moment right away."""
+    import rclpy
+    from geometry_msgs.msg import WrenchStamped
+    from nav_msgs.msg import Odometry
+    from rclpy.executors import ExternalShutdownException
+    from rclpy.experimental import EventsExecutor
+
+    from heol_usv_ros.ros_common import QOS_STREAM
+
+    rclpy.init()
+    node = rclpy.create_node("relay")
+    pub = node.create_publisher(WrenchStamped, "cmd/yaw_moment", QOS_STREAM)
+
+    def cb(msg):
+        out = WrenchStamped()
+        out.header.stamp = msg.header.stamp
+        pub.publish(out)
+
+    node.create_subscription(Odometry, "odom", cb, QOS_STREAM)
+    ex = EventsExecutor()
+    ex.add_node(node)
+    try:
+        while rclpy.ok():
+            ex.spin_once(timeout_sec=0.1)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        rclpy.try_shutdown()
+
+
+def _measure_latency(seconds: float, rate_hz: float) -> list[float]:
+    import rclpy
+    from builtin_interfaces.msg import Time
+    from geometry_msgs.msg import WrenchStamped
+    from nav_msgs.msg import Odometry
+    from rclpy.experimental import EventsExecutor
+
+    from heol_usv_ros.ros_common import QOS_STREAM
+
+    rclpy.init()
+    node = rclpy.create_node("latency_probe")
+    sent: dict[int, float] = {}
+    lat: list[float] = []
+
+    def on_yaw(msg):
+        ns = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
+        t = sent.pop(ns, None)
+        if t is not None:
+            lat.append(time.perf_counter() - t)
+
+    pub = node.create_publisher(Odometry, "odom", QOS_STREAM)
+    node.create_subscription(WrenchStamped, "cmd/yaw_moment", on_yaw, QOS_STREAM)
+    ex = EventsExecutor()
+    ex.add_node(node)
+    deadline = time.monotonic() + 30
+    while node.count_subscribers("odom") < 1 or node.count_publishers("cmd/yaw_moment") < 1:
+        ex.spin_once(timeout_sec=0.05)
+        if time.monotonic() > deadline:
+            raise SystemExit("the graph did not come up")
+    h = 1.0 / rate_hz
+    warm = int(2.0 * rate_hz)
+    n = int(seconds * rate_hz) + warm
+    start = time.monotonic()
+    msg = Odometry()
+    msg.header.frame_id, msg.child_frame_id = "odom", "base_link"
+    for k in range(n):
+        a = 0.1 * k * h
+        ns = round(k * h * 1e9)
+        msg.header.stamp = Time(sec=ns // 10**9, nanosec=ns % 10**9)
+        msg.pose.pose.position.x, msg.pose.pose.position.y = 20 * math.cos(a), 20 * math.sin(a)
+        psi = a + math.pi / 2
+        msg.pose.pose.orientation.z, msg.pose.pose.orientation.w = math.sin(psi / 2), \
+            math.cos(psi / 2)
+        msg.twist.twist.linear.x = 2.0
+        if k == warm:
+            lat.clear()
+        sent[ns] = time.perf_counter()
+        pub.publish(msg)
+        while True:
+            remaining = start + (k + 1) * h - time.monotonic()
+            if remaining <= 0:
+                break
+            ex.spin_once(timeout_sec=remaining)
+    t_end = time.monotonic() + 0.2
+    while time.monotonic() < t_end:
+        ex.spin_once(timeout_sec=0.02)
+    rclpy.try_shutdown()
+    return lat
+
+
+def _latency_child(seconds: float, rate: float, out: str) -> None:
+    Path(out).write_text(json.dumps(_measure_latency(seconds, rate)))
+
+
+def bench_latency(args) -> None:
+    from domain_coordinator import domain_id
+
+    from heol_usv_ros.run import _child_env, executable
+
+    rows = []
+    for label in ("baseline: one relay node", "guidance + autopilot (sync_heading)"):
+        with domain_id() as dom, tempfile.TemporaryDirectory() as tmp:
+            env = {**_child_env(), **_env(dom)}
+            params = Path(tmp) / "p.yaml"
+            subprocess.run(HEOL_USV + ["params", "s2_otter_circle", "--out", str(params)],
+                           env=env, check=True)
+            data = yaml.safe_load(params.read_text())
+            data["/**"]["ros__parameters"]["use_sim_time"] = False
+            # The probe sends a 20 m circle; give the guidance the matching reference from now.
+            data["/**/trajectory"]["ros__parameters"].update(start_now=False,
+                                                             duration_s=args.seconds + 30)
+            params.write_text(yaml.safe_dump(data))
+            if label.startswith("baseline"):
+                procs = [subprocess.Popen([sys.executable, __file__, "_relay"], env=env)]
+            else:
+                procs = [subprocess.Popen([str(executable(n)), "--ros-args", "--params-file",
+                                           str(params)], env=env, stdout=subprocess.DEVNULL,
+                                          stderr=subprocess.DEVNULL)
+                         for n in ("trajectory", "guidance", "autopilot")]
+            res = Path(tmp) / "lat.json"
+            subprocess.run([sys.executable, __file__, "_probe", str(args.seconds),
+                            str(args.rate), str(res)], env=env, check=True)
+            for p in procs:
+                p.send_signal(2)
+            for p in procs:
+                p.wait(timeout=20)
+            lat = sorted(json.loads(res.read_text()))
+        if not lat:
+            raise SystemExit(f"{label}: no reply received")
+        q = lambda f: lat[min(len(lat) - 1, int(f * len(lat)))] * 1e3  # noqa: E731
+        rows.append((label, len(lat), q(0.5), q(0.99), lat[-1] * 1e3))
+    print(f"odometry publish -> cmd/yaw_moment receipt, {args.rate:g} Hz for {args.seconds:g} s"
+          " (after 2 s warm-up), loopback, separate processes")
+    print(f"  {'graph':<38} {'replies':>8} {'median':>9} {'p99':>9} {'max':>9}  [ms]")
+    for label, n, med, p99, mx in rows:
+        print(f"  {label:<38} {n:8d} {med:9.3f} {p99:9.3f} {mx:9.3f}")
+    print("  target: median < 1.5 ms, p99 < 4 ms")
+
+
+def bench_fleet(args) -> None:
+    from domain_coordinator import domain_id
+
+    from heol_usv_ros.scenario import resolve_scenario_path
+
+    base = yaml.safe_load(resolve_scenario_path("s2_otter_circle").read_text())
+    base.update(duration_s=float(args.seconds), settle_after_s=float(args.seconds) / 2)
+    print(f"fleet in realtime mode at 100 Hz, {args.seconds:g} s per run, "
+          f"{os.cpu_count()} cores")
+    print(f"  {'N':>3} {'missed ticks':>13} {'late replies':>13} {'CPU/vessel':>11} "
+          f"{'worst RMS':>10}")
+    best = 0
+    for n in range(1, args.max + 1):
+        with domain_id() as dom, tempfile.TemporaryDirectory() as tmp:
+            scen = Path(tmp) / "fleet.yaml"
+            scen.write_text(yaml.safe_dump(base))
+            out = Path(tmp) / "run"
+            before = resource.getrusage(resource.RUSAGE_CHILDREN)
+            proc = subprocess.run(HEOL_USV + ["run", str(scen), "--mode", "realtime",
+                                              "--vessels", str(n), "--out", str(out),
+                                              "--no-figures"],
+                                  env=_env(dom), capture_output=True, text=True)
+            after = resource.getrusage(resource.RUSAGE_CHILDREN)
+            if proc.returncode != 0:
+                print(f"  {n:3d} run failed: {proc.stderr.strip()[:300]}")
+                break
+            s = _sim_summary(out / "logs" / "sim.log")
+            m = json.loads((out / "metrics.json").read_text())
+            rms = max(v["rms_error_m"] for v in m["vessels"].values()) if "vessels" in m \
+                else m["rms_error_m"]
+        cpu = (after.ru_utime + after.ru_stime - before.ru_utime - before.ru_stime)
+        per_vessel = cpu / args.seconds / n
+        ok = s["missed_ticks"] == 0 and s["late_replies"] == 0
+        print(f"  {n:3d} {int(s['missed_ticks']):13d} {int(s['late_replies']):13d} "
+              f"{per_vessel * 100:10.0f}% {rms:10.4f}{'' if ok else '  <- misses steps'}")
+        if not ok:
+            break
+        best = n
+    print(f"  largest fleet with no missed step: {best} (CPU per vessel: % of one core, "
+          "averaged over the run incl. startup, recorder and bag analysis)")
+
+
+def main() -> None:
+    if len(sys.argv) > 1 and sys.argv[1] == "_relay":
+        return _relay_main()
+    if len(sys.argv) > 1 and sys.argv[1] == "_probe":
+        return _latency_child(float(sys.argv[2]), float(sys.argv[3]), sys.argv[4])
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="what", required=True)
+    sub.add_parser("lockstep").set_defaults(func=bench_lockstep)
+    lat = sub.add_parser("latency")
+    lat.add_argument("--seconds", type=float, default=20.0)
+    lat.add_argument("--rate", type=float, default=100.0)
+    lat.set_defaults(func=bench_latency)
+    fl = sub.add_parser("fleet")
+    fl.add_argument("--max", type=int, default=8)
+    fl.add_argument("--seconds", type=float, default=20.0)
+    fl.set_defaults(func=bench_fleet)
+    args = parser.parse_args()
+    args.func(args)
+
+
+if __name__ == "__main__":
+    main()
