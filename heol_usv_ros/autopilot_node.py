@@ -42,7 +42,7 @@ PARAMS = (
     Param("gamma", _D.gamma, "yaw damping gamma of the vessel [1/s], compensated", 0.0, 1e4),
     Param("I_r", _D.I_r, "yaw inertia I_r = I_z - N_rdot [kg m^2] (1: reduced vessel)",
           0.0, 1e9),
-    Param("yaw_moment_max", _D.yaw_moment_max, "limit on |tau_r| [N m] (inf: none)",
+    Param("yaw_moment_max", _D.yaw_moment_max, "limit on abs(tau_r) [N m] (inf: none)",
           0.0, math.inf),
     Param("integral_limit", _D.integral_limit, "anti-windup bound on the heading integral "
           "[rad s] (pid)", 0.0, 1e3),

@@ -45,7 +45,7 @@ PARAMS = (
     Param("Kp_pid", _D.Kp_pid, "PID baseline gain [1/s^2]", 0.0, 1e6),
     Param("Kd_pid", _D.Kd_pid, "PID baseline gain [1/s]", 0.0, 1e6),
     Param("Ki_pid", _D.Ki_pid, "PID baseline integral gain [1/s^3]", 0.0, 1e6),
-    Param("q_min", _D.q_min, "below this |q| [m/s^2] the heading setpoint is held", 0.0, 1e3),
+    Param("q_min", _D.q_min, "below this norm of q [m/s^2] the heading setpoint is held", 0.0, 1e3),
     Param("m_u", _D.m_u, "surge mass m_u = m - X_udot [kg] (1 for reduced-parameter vessels)",
           0.0, 1e9),
     Param("surge_force_max", _D.surge_force_max, "largest forward tau_u* [N] (inf: no limit)",

@@ -33,18 +33,16 @@ PATH = Topic("reference/path", "nav_msgs/msg/Path", True,
 F_HAT = Topic("heol/disturbance_estimate", "geometry_msgs/msg/Vector3Stamped", False,
               "guidance: F_hat (x, y) [m/s^2], world frame odom; z = 1 while the window is full")
 TRACKING_ERROR = Topic("heol/tracking_error", "geometry_msgs/msg/Vector3Stamped", False,
-                       "guidance: e = zeta* - zeta (x, y) [m], odom; z = |e|")
+                       "guidance: e = zeta* - zeta (x, y) [m], odom; z = norm of e")
 GROUND_TRUTH = Topic("sim/ground_truth", "nav_msgs/msg/Odometry", False,
                      "simulator: the noise-free state, same layout as odom")
 TRUE_DISTURBANCE = Topic("sim/disturbance", "geometry_msgs/msg/Vector3Stamped", False,
                          "simulator: true disturbance acceleration (x, y) [m/s^2], odom")
 CLOCK = Topic("/clock", "rosgraph_msgs/msg/Clock", False,
               "simulator: simulated time (best effort for subscribers, as rclpy does)")
-DIAGNOSTICS = Topic("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", False,
-                    "every node: OK/WARN/ERROR with loop rate, latency, counts")
 
 CONTRACT = (ODOM, SURGE_FORCE, HEADING, YAW_MOMENT, TRAJECTORY, PATH)
-EXTRAS = (F_HAT, TRACKING_ERROR, GROUND_TRUTH, TRUE_DISTURBANCE, CLOCK, DIAGNOSTICS)
+EXTRAS = (F_HAT, TRACKING_ERROR, GROUND_TRUTH, TRUE_DISTURBANCE, CLOCK)
 ALL = CONTRACT + EXTRAS
 BY_NAME = {t.name: t for t in ALL}
 

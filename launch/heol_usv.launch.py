@@ -37,7 +37,7 @@ def _graph(context):
     if record:
         topics = [f"/{ns}/{t}" if ns else f"/{t}" for ns in namespaces for t in TOPICS]
         actions.append(Node(package=PACKAGE, executable="recorder", name="recorder",
-                            parameters=[params, {"topics": topics + ["/clock", "/diagnostics"],
+                            parameters=[params, {"topics": topics + ["/clock"],
                                                  "output": LaunchConfiguration("bag")}],
                             output="screen"))
     for i, ns in enumerate(namespaces):
