@@ -39,10 +39,12 @@ def _env(domain: int) -> dict[str, str]:
 def _sim_summary(log: Path) -> dict[str, float]:
     text = log.read_text()
     m = re.search(r"in ([\d.]+) s wall \(([\d.]+)x real time\); resent odometry (\d+), reply "
-                  r"timeouts (\d+), missed realtime ticks (\d+), late replies (\d+)", text)
+                  r"timeouts (\d+), missed realtime ticks (\d+), late replies (\d+), worst tick "
+                  r"lateness ([\d.]+) ms", text)
     if not m:
         raise SystemExit(f"no summary in {log}:\n{text[-2000:]}")
-    keys = ("wall_s", "rtf", "resends", "timeouts", "missed_ticks", "late_replies")
+    keys = ("wall_s", "rtf", "resends", "timeouts", "missed_ticks", "late_replies",
+            "max_late_ms")
     return dict(zip(keys, map(float, m.groups())))
 
 

@@ -151,6 +151,7 @@ class SimNode(Node):
         self.resends = 0
         self.timeouts = 0
         self.late_replies = 0  # realtime: steps taken before that step's commands arrived
+        self.max_late_s = 0.0  # realtime: worst lateness of a tick [s]
         self.add_on_set_parameters_callback(self._on_set_parameters)
         names = ", ".join(x.name for x in self.vessels)
         self.get_logger().info(
@@ -242,7 +243,8 @@ class SimNode(Node):
                 f"done: {self.duration_s} s simulated in {wall:.2f} s wall "
                 f"({self.duration_s / wall:.1f}x real time); resent odometry {self.resends}, "
                 f"reply timeouts {self.timeouts}, missed realtime ticks {self.missed_ticks}, "
-                f"late replies {self.late_replies}")
+                f"late replies {self.late_replies}, worst tick lateness "
+                f"{self.max_late_s * 1e3:.1f} ms")
         return 0
 
     def _run_lockstep(self, executor, rclpy) -> None:
@@ -291,9 +293,9 @@ class SimNode(Node):
 
     def _run_realtime(self, executor, rclpy) -> None:
         h = self.period_s
-        start = time.monotonic()
         k = 0
         ns = self._publish(0)
+        start = time.monotonic()  # after the first publish, which loads type support
         while rclpy.ok():
             if self.steps is not None and k >= self.steps:
                 return
@@ -304,10 +306,11 @@ class SimNode(Node):
                     break
                 executor.spin_once(timeout_sec=remaining)
             late = time.monotonic() - deadline
+            self.max_late_s = max(self.max_late_s, late)
             if late > h:
                 self.missed_ticks += 1
-                self.get_logger().warn(f"realtime loop {late * 1e3:.1f} ms late",
-                                       throttle_duration_sec=1.0)
+                self.get_logger().warn(f"realtime loop {late * 1e3:.1f} ms late at "
+                                       f"t={k * h:.2f} s", throttle_duration_sec=1.0)
             if k > 0:  # the first step is taken before the graph answered
                 self.late_replies += sum(not v.replied(ns) for v in self.vessels)
             self._step_all(ns)
