@@ -216,8 +216,8 @@ def bench_fleet(args) -> None:
     base.update(duration_s=float(args.seconds), settle_after_s=float(args.seconds) / 2)
     print(f"fleet in realtime mode at 100 Hz, {args.seconds:g} s per run, "
           f"{os.cpu_count()} cores")
-    print(f"  {'N':>3} {'missed ticks':>13} {'late replies':>13} {'CPU/vessel':>11} "
-          f"{'worst RMS':>10}")
+    print(f"  {'N':>3} {'missed ticks':>13} {'late replies':>13} {'worst late':>10} "
+          f"{'CPU/vessel':>11} {'worst RMS':>10}")
     best = 0
     for n in range(1, args.max + 1):
         with domain_id() as dom, tempfile.TemporaryDirectory() as tmp:
@@ -239,14 +239,19 @@ def bench_fleet(args) -> None:
                 else m["rms_error_m"]
         cpu = (after.ru_utime + after.ru_stime - before.ru_utime - before.ru_stime)
         per_vessel = cpu / args.seconds / n
+        steps = n * args.seconds * 100
         ok = s["missed_ticks"] == 0 and s["late_replies"] == 0
         print(f"  {n:3d} {int(s['missed_ticks']):13d} {int(s['late_replies']):13d} "
-              f"{per_vessel * 100:10.0f}% {rms:10.4f}{'' if ok else '  <- misses steps'}")
-        if not ok:
+              f"{s['max_late_ms']:10.1f} {per_vessel * 100:10.0f}% {rms:10.4f}"
+              f"{'' if ok else '  <- missed steps'}")
+        if ok and best == n - 1:
+            best = n
+        if s["late_replies"] > 0.05 * steps:
             break
-        best = n
-    print(f"  largest fleet with no missed step: {best} (CPU per vessel: % of one core, "
-          "averaged over the run incl. startup, recorder and bag analysis)")
+    print(f"  largest fleet with no missed step in any run up to it: {best}")
+    print("  missed tick: the simulator stepped more than one period late; late reply: a "
+          "step's commands arrived after the next tick (held one period more). CPU per "
+          "vessel: % of one core over the run incl. start-up, recorder and bag analysis.")
 
 
 def main() -> None:

@@ -1,4 +1,4 @@
-"""`heol-usv`: offline simulation of the scenarios (and, later, runs and bag tools)."""
+"""`heol-usv`: offline simulation, ROS 2 runs, and offline checks of their bags."""
 
 from __future__ import annotations
 
@@ -101,6 +101,130 @@ def cmd_run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _run_context(bag: Path) -> tuple[str, str, float | None, Path | None]:
+    """(scenario name, controller, settle_after_s, params file) of a bag written by
+    `heol-usv run` (its params.yaml lies beside the bag); fallbacks for any other bag."""
+    from .replay import node_params
+    from .scenario import load_scenario
+
+    params = bag.parent / "params.yaml"
+    if not params.is_file():
+        return bag.name, "unknown", None, None
+    sim = node_params(params, "sim")
+    law = node_params(params, "guidance").get("law", "unknown")
+    try:
+        scenario = load_scenario(sim["scenario"])
+        return scenario.name, law, scenario.settle_after_s, params
+    except (KeyError, ConfigError):
+        return bag.name, law, None, params
+
+
+def cmd_analyze(args: argparse.Namespace) -> int:
+    from .bag_reader import read_run, vessel_namespaces
+    from .metrics import json_safe
+
+    bag = Path(args.bag)
+    name, law, settle, _ = _run_context(bag)
+    if args.settle_after is not None:
+        settle = args.settle_after
+    limits = _read_limits(Path(args.check)) if args.check else None
+    namespaces = [args.namespace.strip("/")] if args.namespace is not None \
+        else vessel_namespaces(bag)
+    out = Path(args.out) if args.out else None
+    results, failures = {}, []
+    for ns in namespaces:
+        log = read_run(bag, ns, progress=None if not args.json else False)
+        if out is not None:
+            m = write_results(log, name, law, settle or 0.0, out / ns if ns else out,
+                              not args.no_figures)
+        else:
+            from .metrics import tracking_metrics
+
+            m = tracking_metrics(log, settle or 0.0, name, law)
+        m["namespace"] = ns or "/"
+        results[ns or "/"] = m
+        if limits:
+            failures += [f"{ns or '/'}: {f}" for f in _check(m, limits)]
+    report = results[next(iter(results))] if len(results) == 1 else {"vessels": results}
+    if out is not None and len(results) > 1:
+        (out / "metrics.json").write_text(json.dumps(json_safe(report), indent=2) + "\n")
+    if args.json:
+        print(json.dumps(json_safe(report), indent=2))
+    else:
+        for m in results.values():
+            print(_table(m))
+    for f in failures:
+        print(f"heol-usv: check failed: {f}", file=sys.stderr)
+    return 1 if failures else 0
+
+
+_LIMIT_KEYS = ("rms_error_m", "max_error_m", "final_error_m", "max_abs_tau_u", "max_abs_tau_r")
+
+
+def _read_limits(path: Path) -> dict[str, tuple[float, float]]:
+    """{metric: (lo, hi)} from `metric: hi` or `metric: {min: lo, max: hi}`."""
+    import math
+
+    import yaml
+
+    from .validation import number, reject_unknown, section
+
+    try:
+        data = yaml.safe_load(path.read_text())
+    except OSError as exc:
+        raise ConfigError(f"{path}: cannot read limits ({exc.strerror})") from None
+    except yaml.YAMLError:
+        raise ConfigError(f"{path}: malformed YAML") from None
+    data = section(data, str(path))
+    reject_unknown(data, set(_LIMIT_KEYS), f"{path}: ")
+    limits = {}
+    for key, value in data.items():
+        if isinstance(value, dict):
+            reject_unknown(value, {"min", "max"}, f"{path}: {key}.")
+            limits[key] = (number(value, "min", f"{path}: {key}.", default=-math.inf),
+                           number(value, "max", f"{path}: {key}.", default=math.inf))
+        else:
+            limits[key] = (-math.inf, number(data, key, f"{path}: "))
+    return limits
+
+
+def _check(metrics: dict, limits: dict[str, tuple[float, float]]) -> list[str]:
+    out = []
+    for key, (lo, hi) in limits.items():
+        value = metrics.get(key)
+        if value is None or not (lo <= value <= hi):
+            out.append(f"{key} = {value} outside [{lo}, {hi}]")
+    return out
+
+
+def cmd_replay(args: argparse.Namespace) -> int:
+    from .bag_reader import vessel_namespaces
+    from .replay import replay
+
+    bag = Path(args.bag)
+    params = Path(args.params) if args.params else _run_context(bag)[3]
+    if params is None:
+        raise ConfigError(f"--params: {bag} has no params.yaml beside it; give the params "
+                          "file the run used")
+    namespaces = [args.namespace.strip("/")] if args.namespace is not None \
+        else vessel_namespaces(bag)
+    results = {}
+    for ns in namespaces:
+        r = replay(bag, params, ns)
+        results[ns or "/"] = r.as_dict()
+        if not args.json:
+            print(f"{ns or '/'}: replayed {r.samples} odometry samples with {params}, "
+                  f"compared {r.compared}")
+            for key, unit in (("tau_u", "N"), ("psi_ref", "rad"), ("tau_r", "N·m")):
+                print(f"  {key:<8} largest difference {r.max_abs[key]:.3e} {unit} "
+                      f"(relative {r.max_rel[key]:.3e}) at t = {r.t_worst[key]:.2f} s")
+    if args.json:
+        from .metrics import json_safe
+
+        print(json.dumps(json_safe(results), indent=2))
+    return 0
+
+
 def cmd_params(args: argparse.Namespace) -> int:
     from .params_file import dump_params, scenario_params
 
@@ -139,6 +263,29 @@ def build_parser() -> argparse.ArgumentParser:
                                    "a bag already")
     run.add_argument("--no-figures", action="store_true", help="write metrics.json only")
     run.set_defaults(func=cmd_run, controller=None)
+
+    ana = sub.add_parser("analyze", help="metrics and figures from a rosbag2 bag (any "
+                                         "recorder), without ROS")
+    ana.add_argument("bag", help="bag directory (MCAP or sqlite3 storage)")
+    ana.add_argument("--out", help="write metrics.json and figures into this folder")
+    ana.add_argument("--json", action="store_true", help="print the metrics as JSON")
+    ana.add_argument("--check", metavar="LIMITS.yaml",
+                     help="exit 1 when a metric is outside its limit (metric: max, or "
+                          "metric: {min, max}); keys: " + ", ".join(_LIMIT_KEYS))
+    ana.add_argument("--namespace", help="vessel namespace (default: every vessel in the bag)")
+    ana.add_argument("--settle-after", type=float,
+                     help="errors over t >= this [s] (default: the run's scenario, else 0)")
+    ana.add_argument("--no-figures", action="store_true")
+    ana.set_defaults(func=cmd_analyze)
+
+    rep = sub.add_parser("replay", help="recorded odometry and reference through the "
+                                        "controller offline; largest command difference")
+    rep.add_argument("bag", help="bag directory")
+    rep.add_argument("--params", help="ROS 2 params file for guidance and autopilot "
+                                      "(default: the params.yaml beside the bag)")
+    rep.add_argument("--namespace", help="vessel namespace (default: every vessel)")
+    rep.add_argument("--json", action="store_true")
+    rep.set_defaults(func=cmd_replay)
 
     par = sub.add_parser("params", help="print the ROS 2 params file of a scenario (all nodes, "
                                         "any namespace)")

@@ -15,7 +15,6 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import yaml
 
 from .autopilot import AutopilotParams, HeadingAutopilot, autopilot_params_from_dict
@@ -96,18 +95,18 @@ def replay(bag: Path, params_file: Path, namespace: str = "") -> ReplayResult:
     compared = 0
     for i, key in enumerate(("tau_u", "psi_ref", "tau_r"), start=1):
         rec = recorded[key]
-        diffs, scale, worst_t = [], 0.0, math.nan
+        count, scale, m, worst_t = 0, 0.0, -1.0, math.nan
         for row in rows:
             if row[0] not in rec:
                 continue
             value = rec[row[0]]
             d = abs(wrap_angle(row[i] - value)) if key == "psi_ref" else abs(row[i] - value)
-            diffs.append(d)
+            count += 1
             scale = max(scale, abs(value))
-            if d >= max(diffs):
-                worst_t = row[0] / 1e9
-        compared = max(compared, len(diffs))
-        m = float(np.max(diffs)) if diffs else math.nan
+            if d > m:
+                m, worst_t = d, row[0] / 1e9
+        compared = max(compared, count)
+        m = m if count else math.nan
         max_abs[key] = m
         max_rel[key] = m / scale if scale > 0 else m
         t_worst[key] = worst_t

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import difflib
+import gc
 import math
 import sys
 from collections.abc import Callable, Iterable
@@ -148,6 +149,10 @@ def run_node(make_node: Callable[[], Node], args: list[str] | None = None) -> in
     code = 0
     try:
         node = make_node()
+        # Everything built so far lives as long as the node: keep the collector off it, so
+        # that a collection cannot stall a control step.
+        gc.collect()
+        gc.freeze()
         executor = EventsExecutor()
         executor.add_node(node)
         loop = getattr(node, "main_loop", None)
