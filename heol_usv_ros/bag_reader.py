@@ -5,15 +5,12 @@ Needs, per vessel namespace, `odom` and `reference/trajectory`; uses `sim/ground
 `cmd/heading`, `cmd/surge_force`, `cmd/yaw_moment` when present (NaN otherwise).
 Samples are aligned on header stamps (commands carry the stamp of their odometry).
 
-The fixed-layout messages are decoded straight from their CDR bytes (`cdr_fields`), a
-few struct reads instead of a full deserialization; anything unexpected falls back to
-rosbags' deserializer.
+The fixed-layout messages are decoded straight from their CDR bytes with numpy (`decode`),
+a whole topic at once, instead of one deserialization per message.
 """
 
 from __future__ import annotations
 
-import math
-import struct
 import sys
 import time
 from collections.abc import Callable
@@ -47,76 +44,135 @@ _TYPES = {
 
 
 @dataclass
+class Series:
+    """Samples of one topic: header stamps [ns] (recorded order) and one row per sample."""
+
+    stamps: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    values: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+
+    def __len__(self) -> int:
+        return int(self.stamps.size)
+
+    def at(self, stamps: np.ndarray, column: int) -> np.ndarray:
+        """values[:, column] at the given stamps (the last sample of a repeated stamp), NaN
+        where this topic has no sample."""
+        out = np.full(stamps.size, np.nan)
+        if not len(self):
+            return out
+        rev = self.stamps[::-1]
+        uniq, first_in_rev = np.unique(rev, return_index=True)
+        last = self.stamps.size - 1 - first_in_rev
+        idx = np.searchsorted(uniq, stamps)
+        idx_c = np.minimum(idx, uniq.size - 1)
+        hit = uniq[idx_c] == stamps
+        out[hit] = self.values[last[idx_c[hit]], column]
+        return out
+
+
+@dataclass
 class BagSamples:
-    """What one vessel's topics hold, keyed by header stamp [ns].
+    """One vessel's topics. odom: (x, y, ψ, u, v, r) in recorded order, repeats included, as
+    the guidance received them; truth: (x, y, ψ, u, v, r); fhat, disturbance: (x, y);
+    heading: (ψ*,); surge, yaw: (force.x, torque.z); reference: the last one recorded."""
 
-    odom_sequence: (stamp, (x, y, ψ, u, v, r)) in recorded order, repeats included, as the
-    guidance received them; truth: stamp -> (x, y, ψ); fhat, disturbance: stamp -> (x, y);
-    heading [rad], surge [N], yaw [N·m]: stamp -> value; reference: the last one recorded.
-    """
-
-    odom_sequence: list = field(default_factory=list)
-    truth: dict = field(default_factory=dict)
-    fhat: dict = field(default_factory=dict)
-    disturbance: dict = field(default_factory=dict)
-    heading: dict = field(default_factory=dict)
-    surge: dict = field(default_factory=dict)
-    yaw: dict = field(default_factory=dict)
+    odom: Series = field(default_factory=Series)
+    truth: Series = field(default_factory=Series)
+    fhat: Series = field(default_factory=Series)
+    disturbance: Series = field(default_factory=Series)
+    heading: Series = field(default_factory=Series)
+    surge: Series = field(default_factory=Series)
+    yaw: Series = field(default_factory=Series)
     reference: SampledReference | None = None
     messages: int = 0
 
 
 # -- CDR (little endian) field extraction ------------------------------------------------
-_U32 = struct.Struct("<I")
-_STAMP = struct.Struct("<iI")
-_D3 = struct.Struct("<3d")
-_D4 = struct.Struct("<4d")
-_D7 = struct.Struct("<7d")
-_D6 = struct.Struct("<6d")
+# Offsets count from the start of the serialized bytes; CDR aligns relative to the end of
+# the 4-byte encapsulation header. A Header is stamp (int32 sec, uint32 nanosec) at 4 and
+# frame_id (uint32 length with the NUL, then the characters) at 12.
+_FIELDS = {  # float64 fields read, relative to the first 8-aligned offset after the strings
+    "nav_msgs/msg/Odometry": (0, 8, 24, 32, 40, 48, 344, 352, 384),  # x y q(4) u v r
+    "geometry_msgs/msg/Vector3Stamped": (0, 8),
+    "geometry_msgs/msg/QuaternionStamped": (0, 8, 16, 24),
+    "geometry_msgs/msg/WrenchStamped": (0, 40),  # force.x, torque.z
+}
 
 
-def _after_header(raw: bytes) -> tuple[int, int]:
-    """(stamp ns, offset after header.frame_id) of a CDR message starting with a Header."""
-    sec, nsec = _STAMP.unpack_from(raw, 4)
-    (length,) = _U32.unpack_from(raw, 12)
-    return sec * 1_000_000_000 + nsec, 16 + length
+def _u32(raw, off: int) -> int:
+    return int.from_bytes(raw[off:off + 4], "little")
 
 
-def _align(offset: int, n: int) -> int:
-    # CDR aligns relative to the end of the 4-byte encapsulation header.
-    return offset + (-(offset - 4) % n)
-
-
-def cdr_fields(msgtype: str, raw: bytes) -> tuple[int, tuple] | None:
-    """(stamp ns, fields) from the CDR bytes of the message types a run uses, or None
-    when the bytes are not little-endian CDR of that layout (then deserialize instead).
-
-    Odometry -> (x, y, ψ, u, v, r); Vector3Stamped -> (x, y); QuaternionStamped -> (ψ,);
-    WrenchStamped -> (force.x, torque.z).
-    """
-    if raw[1] != 1:  # not CDR_LE
+def _layout(msgtype: str, raw) -> tuple[int, ...] | None:
+    """(string-length probes..., base offset of the float64 block) of one message."""
+    if len(raw) < 16 or raw[1] != 1:  # too short, or not CDR_LE
         return None
-    stamp, off = _after_header(raw)
+    off = 16 + _u32(raw, 12)
+    probes = [12]
     if msgtype == "nav_msgs/msg/Odometry":
-        off = _align(off, 4)
-        (length,) = _U32.unpack_from(raw, off)
-        off = _align(off + 4 + length, 8)
-        x, y, _, qx, qy, qz, qw = _D7.unpack_from(raw, off)
-        u, v, _, _, _, r = _D6.unpack_from(raw, off + 56 + 288)
-        return stamp, (x, y, yaw_of_quaternion(qx, qy, qz, qw), u, v, r)
-    off = _align(off, 8)
-    if msgtype == "geometry_msgs/msg/Vector3Stamped":
-        x, y, _ = _D3.unpack_from(raw, off)
-        return stamp, (x, y)
-    if msgtype == "geometry_msgs/msg/QuaternionStamped":
-        return stamp, (yaw_of_quaternion(*_D4.unpack_from(raw, off)),)
-    if msgtype == "geometry_msgs/msg/WrenchStamped":
-        fx, _, _, _, _, tz = _D6.unpack_from(raw, off)
-        return stamp, (fx, tz)
-    return None
+        off += -(off - 4) % 4
+        probes.append(off)
+        off += 4 + _u32(raw, off)
+    off += -(off - 4) % 8
+    return (*probes, off)
 
 
-def _fields_from_msg(msgtype: str, msg) -> tuple[int, tuple]:
+def _decode_block(msgtype: str, raws: list) -> tuple[np.ndarray, np.ndarray]:
+    """Stamps and fields of messages that share one byte layout, all at once."""
+    n = len(raws)
+    layout = _layout(msgtype, raws[0])
+    width = len(raws[0])
+    arr = np.frombuffer(b"".join(raws), dtype=np.uint8).reshape(n, width)
+    stamps = (arr[:, 4:8].copy().view("<i4").ravel().astype(np.int64) * 1_000_000_000
+              + arr[:, 8:12].copy().view("<u4").ravel())
+    base = layout[-1]
+    cols = [arr[:, base + o:base + o + 8].copy().view("<f8").ravel() for o in _FIELDS[msgtype]]
+    if msgtype == "nav_msgs/msg/Odometry":
+        x, y, qx, qy, qz, qw, u, v, r = cols
+        cols = [x, y, _yaw(qx, qy, qz, qw), u, v, r]
+    elif msgtype == "geometry_msgs/msg/QuaternionStamped":
+        cols = [_yaw(*cols)]
+    return stamps, np.column_stack(cols)
+
+
+def _yaw(x, y, z, w):
+    return np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
+def decode(msgtype: str, raws: list) -> Series:
+    """A Series from raw CDR messages of one topic, in their order.
+
+    Messages are grouped by byte layout (frame ids of one length give one group, the usual
+    case) and each group is decoded with numpy. ValueError for bytes that are not such a
+    message.
+    """
+    if not raws:
+        return Series()
+    lengths = np.fromiter(map(len, raws), dtype=np.int64, count=len(raws))
+    first = _layout(msgtype, raws[0])
+    if first is not None and np.all(lengths == lengths[0]):
+        arr = np.frombuffer(b"".join(raws), dtype=np.uint8).reshape(len(raws), -1)
+        same = all(np.all(arr[:, p:p + 4] == arr[0, p:p + 4]) for p in first[:-1])
+        if same and np.all(arr[:, 1] == 1):
+            return Series(*_decode_block(msgtype, raws))
+    groups: dict[tuple, list[int]] = {}
+    for i, raw in enumerate(raws):
+        key = _layout(msgtype, raw)
+        if key is None:
+            raise ValueError(f"a {msgtype} message is not little-endian CDR")
+        groups.setdefault((len(raw), *key), []).append(i)
+    stamps = np.empty(len(raws), dtype=np.int64)
+    values = None
+    for idx in groups.values():
+        s, v = _decode_block(msgtype, [raws[i] for i in idx])
+        if values is None:
+            values = np.empty((len(raws), v.shape[1]))
+        stamps[idx], values[idx] = s, v
+    return Series(stamps, values)
+
+
+def fields_of(msg) -> tuple[int, tuple]:
+    """(stamp ns, fields) from a deserialized message, as `decode` gives them."""
+    msgtype = msg.__msgtype__
     stamp = stamp_to_ns(msg.header.stamp)
     if msgtype == "nav_msgs/msg/Odometry":
         p, q = msg.pose.pose.position, msg.pose.pose.orientation
@@ -180,8 +236,10 @@ def vessel_namespaces(bag: Path) -> list[str]:
     return out
 
 
-def read_samples(bag: Path, namespace: str = "", progress: bool | None = None) -> BagSamples:
-    """Everything one vessel's topics hold; BagError (one line) if the bag is unusable."""
+def read_samples(bag: Path, namespace: str = "", progress: bool | None = None,
+                 odometry: bool = True) -> BagSamples:
+    """Everything one vessel's topics hold; BagError (one line) if the bag is unusable.
+    `odometry=False` skips `odom` when `sim/ground_truth` gives the positions."""
     bag = Path(bag)
     want = {_ns_topic(namespace, k): k for k in TOPICS}
     out = BagSamples()
@@ -197,35 +255,29 @@ def read_samples(bag: Path, namespace: str = "", progress: bool | None = None) -
             if c.msgtype != _TYPES[want[c.topic]]:
                 raise BagError(f"{bag}: {c.topic} is {c.msgtype}, expected "
                                f"{_TYPES[want[c.topic]]}")
+        if not odometry and "sim/ground_truth" in have:
+            conns = [c for c in conns if want[c.topic] != "odom"]
+        raws: dict[str, list] = {want[c.topic]: [] for c in conns}
         total = sum(c.msgcount for c in conns)
         tick = _progress(bag, total, progress)
-        store = {"sim/ground_truth": out.truth, "heol/disturbance_estimate": out.fhat,
-                 "sim/disturbance": out.disturbance}
-        scalar = {"cmd/heading": (out.heading, 0), "cmd/surge_force": (out.surge, 0),
-                  "cmd/yaw_moment": (out.yaw, 1)}
-        key_of = {c.id: want[c.topic] for c in conns}
         n = 0
         for conn, _t, raw in reader.messages(connections=conns):
-            key = key_of[conn.id]
+            key = want[conn.topic]
+            if key == "reference/trajectory":
+                out.reference = SampledReference.from_msg(reader.deserialize(raw, conn.msgtype))
+            else:
+                raws[key].append(raw)
             n += 1
             if n & 0xFFFF == 0:
                 tick(n)
-            if key == "reference/trajectory":
-                out.reference = SampledReference.from_msg(reader.deserialize(raw, conn.msgtype))
-                continue
-            got = cdr_fields(conn.msgtype, raw)
-            if got is None:
-                got = _fields_from_msg(conn.msgtype, reader.deserialize(raw, conn.msgtype))
-            stamp, values = got
-            if key == "odom":
-                out.odom_sequence.append((stamp, values))
-            elif key in store:
-                store[key][stamp] = values[:3] if key == "sim/ground_truth" else values
-            else:
-                target, i = scalar[key]
-                target[stamp] = values[i]
         tick(n, done=True)
         out.messages = n
+        attr = {"odom": "odom", "sim/ground_truth": "truth", "heol/disturbance_estimate":
+                "fhat", "sim/disturbance": "disturbance", "cmd/heading": "heading",
+                "cmd/surge_force": "surge", "cmd/yaw_moment": "yaw"}
+        for key, items in raws.items():
+            if key in attr:
+                setattr(out, attr[key], decode(_TYPES[key], items))
     except BagError:
         raise
     except Exception as exc:  # noqa: BLE001 - truncated or corrupt storage, bad CDR
@@ -258,31 +310,23 @@ def _progress(bag: Path, total: int, enabled: bool | None) -> Callable[..., None
 
 def read_run(bag: Path, namespace: str = "", progress: bool | None = None) -> RunLog:
     """The RunLog of one vessel of the bag; BagError with one line if it cannot be built."""
-    return run_log(read_samples(bag, namespace, progress), bag)
+    return run_log(read_samples(bag, namespace, progress, odometry=False), bag)
 
 
 def run_log(s: BagSamples, bag: Path | str = "bag") -> RunLog:
     if s.reference is None:
         raise BagError(f"{bag}: reference/trajectory has no message")
-    odom = {stamp: v[:3] for stamp, v in s.odom_sequence}
-    pose = s.truth or odom
-    if not pose:
+    pose = s.truth if len(s.truth) else s.odom
+    if not len(pose):
         raise BagError(f"{bag}: odom has no message")
-    stamps = sorted(pose)
-    ts = np.array(stamps, dtype=np.int64) / 1e9  # correctly rounded: 110 s stays 110.0
-
-    def col(d: dict, i: int | None = None) -> np.ndarray:
-        if i is None:
-            return np.array([d.get(k, math.nan) for k in stamps], dtype=float)
-        return np.array([d[k][i] if k in d else math.nan for k in stamps], dtype=float)
-
-    ref = s.reference.sample
-    heading = col(s.heading)
+    stamps = np.unique(pose.stamps)
+    ts = stamps / 1e9  # correctly rounded: 110 s stays 110.0
+    heading = s.heading.at(stamps, 0)
     return RunLog(
-        t=ts, position=col(pose, 0) + 1j * col(pose, 1),
-        reference=np.array([ref(t)[0] for t in ts]), psi=np.unwrap(col(pose, 2)),
+        t=ts, position=pose.at(stamps, 0) + 1j * pose.at(stamps, 1),
+        reference=s.reference.positions(ts), psi=np.unwrap(pose.at(stamps, 2)),
         psi_ref=np.where(np.isnan(heading), np.nan, np.unwrap(np.nan_to_num(heading))),
-        tau_u=col(s.surge), tau_r=col(s.yaw),
-        F_hat=col(s.fhat, 0) + 1j * col(s.fhat, 1),
-        disturbance=col(s.disturbance, 0) + 1j * col(s.disturbance, 1),
+        tau_u=s.surge.at(stamps, 0), tau_r=s.yaw.at(stamps, 1),
+        F_hat=s.fhat.at(stamps, 0) + 1j * s.fhat.at(stamps, 1),
+        disturbance=s.disturbance.at(stamps, 0) + 1j * s.disturbance.at(stamps, 1),
     )

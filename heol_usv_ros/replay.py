@@ -81,7 +81,7 @@ def replay(bag: Path, params_file: Path, namespace: str = "") -> ReplayResult:
     ref = data.reference.sample
     seen: set[int] = set()
     rows = []
-    for ns, (x, y, psi, u, v, r) in data.odom_sequence:
+    for ns, (x, y, psi, u, v, r) in zip(data.odom.stamps.tolist(), data.odom.values.tolist()):
         if ns in seen:
             continue
         seen.add(ns)
@@ -90,11 +90,13 @@ def replay(bag: Path, params_file: Path, namespace: str = "") -> ReplayResult:
         cmd = guidance.step(t, x, y, psi, u, v, p_ref, v_ref, a_ref)
         tau_r = autopilot.step(t, psi, r, cmd.psi_ref)
         rows.append((ns, cmd.tau_u, cmd.psi_ref, tau_r))
-    recorded = {"tau_u": data.surge, "psi_ref": data.heading, "tau_r": data.yaw}
+    recorded = {"tau_u": (data.surge, 0), "psi_ref": (data.heading, 0), "tau_r": (data.yaw, 1)}
     max_abs, max_rel, t_worst = {}, {}, {}
     compared = 0
     for i, key in enumerate(("tau_u", "psi_ref", "tau_r"), start=1):
-        rec = recorded[key]
+        series, col = recorded[key]
+        rec = dict(zip(series.stamps.tolist(), series.values[:, col].tolist())) \
+            if len(series) else {}
         count, scale, m, worst_t = 0, 0.0, -1.0, math.nan
         for row in rows:
             if row[0] not in rec:

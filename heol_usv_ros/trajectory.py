@@ -221,6 +221,10 @@ class SampledReference:
     def t_end(self) -> float:
         return self.times[-1]
 
+    def positions(self, t: np.ndarray) -> np.ndarray:
+        """ζ*(t) for an array of times, vectorized (the same interpolation as `sample`)."""
+        return _positions(self, t)
+
     def in_range(self, t: float) -> bool:
         return self.times[0] <= t <= self.times[-1]
 
@@ -247,6 +251,29 @@ class SampledReference:
         dp = c1 + s * (2.0 * c2 + s * (3.0 * c3 + s * (4.0 * c4 + s * 5.0 * c5)))
         ddp = 2.0 * c2 + s * (6.0 * c3 + s * (12.0 * c4 + s * 20.0 * c5))
         return p, dp / h, ddp / (h * h)
+
+
+def _positions(ref: SampledReference, t: np.ndarray) -> np.ndarray:
+    times = np.asarray(ref.times)
+    p, v, a = (np.asarray(x, dtype=complex) for x in (ref.p, ref.v, ref.a))
+    t = np.asarray(t, dtype=float)
+    out = np.empty(t.shape, dtype=complex)
+    before, after = t <= times[0], t >= times[-1]
+    out[before], out[after] = p[0], p[-1]
+    inside = ~(before | after)
+    ti = t[inside]
+    i = np.searchsorted(times, ti, side="right") - 1
+    h = times[i + 1] - times[i]
+    s = (ti - times[i]) / h
+    c0, c1, c2 = p[i], h * v[i], 0.5 * h * h * a[i]
+    P = p[i + 1] - (c0 + c1 + c2)
+    V = h * v[i + 1] - (c1 + 2.0 * c2)
+    A = h * h * a[i + 1] - 2.0 * c2
+    c3 = 10.0 * P - 4.0 * V + 0.5 * A
+    c4 = -15.0 * P + 7.0 * V - A
+    c5 = 6.0 * P - 3.0 * V + 0.5 * A
+    out[inside] = c0 + s * (c1 + s * (c2 + s * (c3 + s * (c4 + s * c5))))
+    return out
 
 
 def sample_reference(ref: Reference, duration_s: float, period_s: float,

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 import yaml
 
-from heol_usv_ros.bag_reader import _fields_from_msg, cdr_fields, read_run
+from heol_usv_ros.bag_reader import decode, fields_of, read_run
 from heol_usv_ros.scenario import load_scenario
 from heol_usv_ros.simulate import run_offline
 
@@ -219,6 +219,14 @@ def test_corrupt_bag_is_one_line_and_exit_2(lockstep_run, tmp_path, damage):
     assert len(lines) == 1 and lines[0].startswith("heol-usv: error:"), proc.stderr
 
 
+def test_reference_positions_vectorized_equal_sample():
+    from heol_usv_ros.trajectory import Circle, sample_reference
+
+    ref = sample_reference(Circle(0j, 20.0, 0.1), 30.0, 0.1)
+    t = np.linspace(-1, 31, 3001)
+    np.testing.assert_allclose(ref.positions(t), [ref.sample(x)[0] for x in t], atol=1e-12)
+
+
 def test_cdr_fast_path_equals_deserialization():
     from rosbags.typesys import Stores, get_typestore
 
@@ -226,6 +234,7 @@ def test_cdr_fast_path_equals_deserialization():
     T = ts.types
     rng = np.random.default_rng(5)
     G = "geometry_msgs/msg/"
+    mixed: dict[str, list] = {}
     for frame in ("", "o", "odom", "a_much_longer_frame_name", "x" * 7):
         for child in ("", "b", "base_link"):
             v = rng.normal(size=20)
@@ -251,7 +260,16 @@ def test_cdr_fast_path_equals_deserialization():
             ]
             for m in msgs:
                 raw = ts.serialize_cdr(m, m.__msgtype__)
-                assert cdr_fields(m.__msgtype__, raw) == _fields_from_msg(m.__msgtype__, m)
+                got = decode(m.__msgtype__, [raw])
+                stamp, values = fields_of(m)
+                assert got.stamps.tolist() == [stamp]
+                assert got.values[0].tolist() == list(values)
+                mixed.setdefault(m.__msgtype__, []).append((raw, stamp, values))
+    # Several frame-id lengths on one topic: grouped by layout, order kept.
+    for msgtype, items in mixed.items():
+        got = decode(msgtype, [raw for raw, _, _ in items])
+        assert got.stamps.tolist() == [s for _, s, _ in items]
+        np.testing.assert_array_equal(got.values, np.array([v for _, _, v in items]))
 
 
 def _odom_publisher_script(count: int, rate: float, hold: float) -> str:
