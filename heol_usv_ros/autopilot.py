@@ -9,11 +9,11 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Any
 
 from .flatness import wrap_angle
-from .validation import ConfigError, choice, number, reject_unknown
+from .validation import ConfigError, dataclass_from_dict
 
 AUTOPILOTS = ("pd", "pid", "smc")
 
@@ -61,22 +61,10 @@ class AutopilotParams:
         return self
 
 
-_FIELDS = set(AutopilotParams.__dataclass_fields__)
-
-
 def autopilot_params_from_dict(data: Mapping[str, Any], base: AutopilotParams | None = None,
                                prefix: str = "autopilot.") -> AutopilotParams:
     """AutopilotParams from a mapping; keys absent keep the values of `base`."""
-    base = base or AutopilotParams()
-    reject_unknown(data, _FIELDS, prefix)
-    values: dict[str, Any] = {}
-    for key in data:
-        values[key] = (choice(data, key, AUTOPILOTS, prefix) if key == "type"
-                       else number(data, key, prefix))
-    try:
-        return replace(base, **values).validated()
-    except ConfigError as exc:
-        raise ConfigError(prefix + str(exc)) from None
+    return dataclass_from_dict(base or AutopilotParams(), data, prefix, {"type": AUTOPILOTS})
 
 
 class HeadingAutopilot:

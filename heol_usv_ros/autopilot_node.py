@@ -23,9 +23,9 @@ from .ros_common import (
     QOS_STREAM,
     Param,
     declare_all,
-    result,
     run_node,
     stamp_to_ns,
+    update_core,
     yaw_of_quaternion,
 )
 from .validation import ConfigError
@@ -78,18 +78,10 @@ class AutopilotNode(Node):
 
     def _on_set_parameters(self, params):
         updates = {p.name: p.value for p in params}
-        if "sync_heading" in updates:
-            self.sync = bool(updates.pop("sync_heading"))
-        if not updates:
-            return result(True)
-        current = {k: getattr(self.core.params, k) for k in _CORE}
-        current.update(updates)
-        try:
-            self.core.set_params(AutopilotParams(**current))
-        except (ConfigError, TypeError) as exc:
-            return result(False, str(exc))
-        self.get_logger().info(f"parameters updated: {updates}")
-        return result(True)
+        result_ = update_core(self, self.core, updates)
+        if result_.successful and "sync_heading" in updates:
+            self.sync = bool(updates["sync_heading"])
+        return result_
 
     def _on_odom(self, msg: Odometry) -> None:
         ns = stamp_to_ns(msg.header.stamp)

@@ -15,12 +15,12 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Any
 
 from .estimator import AlgebraicEstimator, window_samples
 from .flatness import HeadingSetpoint
-from .validation import ConfigError, choice, number, reject_unknown
+from .validation import ConfigError, dataclass_from_dict
 
 LAWS = ("heol", "heol-riachy", "pd", "pid")
 
@@ -93,26 +93,11 @@ class GuidanceParams:
         return self
 
 
-_FIELDS = set(GuidanceParams.__dataclass_fields__)
-
-
 def guidance_params_from_dict(data: Mapping[str, Any], base: GuidanceParams | None = None,
                               prefix: str = "controller.") -> GuidanceParams:
     """GuidanceParams from a mapping; keys absent keep the values of `base`."""
-    base = base or GuidanceParams()
-    reject_unknown(data, _FIELDS, prefix)
-    values: dict[str, Any] = {}
-    for key in data:
-        if key == "law":
-            values[key] = choice(data, key, LAWS, prefix)
-        elif key == "velocity_feedforward":
-            values[key] = choice(data, key, ("reference", "measured"), prefix)
-        else:
-            values[key] = number(data, key, prefix)
-    try:
-        return replace(base, **values).validated()
-    except ConfigError as exc:
-        raise ConfigError(prefix + str(exc)) from None
+    return dataclass_from_dict(base or GuidanceParams(), data, prefix,
+                               {"law": LAWS, "velocity_feedforward": ("reference", "measured")})
 
 
 @dataclass(frozen=True, slots=True)

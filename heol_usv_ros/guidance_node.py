@@ -27,6 +27,7 @@ from .ros_common import (
     run_node,
     set_yaw_quaternion,
     stamp_to_ns,
+    update_core,
     yaw_of_quaternion,
 )
 from .trajectory import SampledReference
@@ -91,17 +92,7 @@ class GuidanceNode(Node):
         updates = {p.name: p.value for p in params}
         if "frame_id" in updates:
             return result(False, "frame_id is read-only")
-        core = {k: v for k, v in updates.items() if k in _CORE}
-        if not core:
-            return result(True)
-        current = {k: getattr(self.core.params, k) for k in _CORE}
-        current.update(core)
-        try:
-            self.core.set_params(GuidanceParams(**current))
-        except (ConfigError, TypeError) as exc:
-            return result(False, str(exc))
-        self.get_logger().info(f"parameters updated: {core}")
-        return result(True)
+        return update_core(self, self.core, updates)
 
     def _on_reference(self, msg: MultiDOFJointTrajectory) -> None:
         try:

@@ -100,6 +100,23 @@ def result(ok: bool, reason: str = "") -> SetParametersResult:
     return SetParametersResult(successful=ok, reason=reason)
 
 
+def update_core(node: Node, core: Any, updates: dict[str, Any]) -> SetParametersResult:
+    """Apply parameter updates to a core object (`core.params`, `core.set_params`): the
+    new dataclass is validated first, so a refused update leaves the old values."""
+    from dataclasses import fields, replace
+
+    names = {f.name for f in fields(core.params)}
+    changes = {k: v for k, v in updates.items() if k in names}
+    if not changes:
+        return result(True)
+    try:
+        core.set_params(replace(core.params, **changes))
+    except (ConfigError, TypeError) as exc:
+        return result(False, str(exc))
+    node.get_logger().info(f"parameters updated: {changes}")
+    return result(True)
+
+
 def check_params_files(args: list[str]) -> None:
     """ConfigError for a `--params-file` that is missing or not YAML, before rcl sees it
     (rcl would log its own multi-line error first)."""

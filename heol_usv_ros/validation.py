@@ -76,6 +76,21 @@ def vector2(data: Mapping[str, Any], key: str, prefix: str = "", default=None) -
     return complex(float(value[0]), float(value[1]))
 
 
+def dataclass_from_dict(base: Any, data: Mapping[str, Any], prefix: str,
+                        choices: Mapping[str, tuple[str, ...]]) -> Any:
+    """A copy of the parameter dataclass `base` with the keys of `data` (numbers, or one of
+    `choices[key]`), checked by its `validated()`; ConfigError names the key."""
+    from dataclasses import fields, replace
+
+    reject_unknown(data, {f.name for f in fields(base)}, prefix)
+    values = {key: choice(data, key, choices[key], prefix) if key in choices
+              else number(data, key, prefix) for key in data}
+    try:
+        return replace(base, **values).validated()
+    except ConfigError as exc:
+        raise ConfigError(prefix + str(exc)) from None
+
+
 def choice(data: Mapping[str, Any], key: str, options: tuple[str, ...], prefix: str = "",
            default: str | None = None) -> str:
     """One of `options` from data[key]."""

@@ -10,12 +10,32 @@ import pytest
 REPO = Path(__file__).resolve().parent.parent
 
 
+class _NextDomain:
+    """Hands out each domain once per session (then wraps), so that a participant that
+    outlives its test cannot talk to the next one; domain_coordinator keeps other test
+    runs on this machine off the domain in use."""
+
+    def __init__(self):
+        self.value = os.getpid() % 100
+
+    def __call__(self):
+        self.value += 1
+        return self.value % 100 + 1
+
+
+_next_domain = _NextDomain()
+
+
+def fresh_domain():
+    from domain_coordinator import domain_id
+
+    return domain_id(_next_domain)
+
+
 @pytest.fixture
 def ros_env(monkeypatch, tmp_path):
     """Own ROS_DOMAIN_ID (domain_coordinator), loopback discovery, logs in tmp_path."""
-    from domain_coordinator import domain_id
-
-    with domain_id() as dom:
+    with fresh_domain() as dom:
         monkeypatch.setenv("ROS_DOMAIN_ID", str(dom))
         monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
         monkeypatch.setenv("ROS_LOG_DIR", str(tmp_path / "ros_log"))

@@ -24,12 +24,12 @@ HEOL_USV = [sys.executable, "-m", "heol_usv_ros.cli"]
 @pytest.fixture(scope="module")
 def lockstep_run(tmp_path_factory):
     """One lockstep S2 run shared by the tests of this module."""
-    from domain_coordinator import domain_id
-
-    out = tmp_path_factory.mktemp("bags") / "s2"
     import os
 
-    with domain_id() as dom:
+    from conftest import fresh_domain
+
+    out = tmp_path_factory.mktemp("bags") / "s2"
+    with fresh_domain() as dom:
         env = dict(os.environ, ROS_DOMAIN_ID=str(dom), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST",
                    ROS_LOG_DIR=str(out.parent / "log"))
         proc = subprocess.run(HEOL_USV + ["run", "s2_otter_circle", "--out", str(out),

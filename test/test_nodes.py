@@ -141,8 +141,8 @@ def test_installed_guidance_and_autopilot_drive_a_contract_vessel(ros_env, insta
 
     procs = [_start(installed, "guidance", ros_env), _start(installed, "autopilot", ros_env)]
     rclpy.init(args=[])
+    vessel = ContractVessel(rclpy)
     try:
-        vessel = ContractVessel(rclpy)
         executor = SingleThreadedExecutor()
         executor.add_node(vessel.node)
         errors = vessel.run(executor, 20.0)
@@ -163,6 +163,7 @@ def test_installed_guidance_and_autopilot_drive_a_contract_vessel(ros_env, insta
         more = vessel.run(executor, 1.0)
         assert all(err < 0.01 for _, err in more)
     finally:
+        vessel.node.destroy_node()  # its latched reference must not outlive the test
         rclpy.try_shutdown()
         _stop(procs)
     for p in procs:
