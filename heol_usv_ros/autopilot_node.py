@@ -20,6 +20,7 @@ from rclpy.node import Node
 from . import topics
 from .autopilot import AUTOPILOTS, AutopilotParams, HeadingAutopilot
 from .ros_common import (
+    QOS_PUB,
     QOS_STREAM,
     Param,
     declare_all,
@@ -68,7 +69,7 @@ class AutopilotNode(Node):
         self._psi_ref_ns: int | None = None
         self._done: int | None = None
         self._last_msg: WrenchStamped | None = None
-        self.pub = self.create_publisher(WrenchStamped, topics.YAW_MOMENT.name, QOS_STREAM)
+        self.pub = self.create_publisher(WrenchStamped, topics.YAW_MOMENT.name, QOS_PUB)
         self.create_subscription(Odometry, topics.ODOM.name, self._on_odom, QOS_STREAM)
         self.create_subscription(QuaternionStamped, topics.HEADING.name, self._on_heading,
                                  QOS_STREAM)

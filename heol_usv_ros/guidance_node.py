@@ -20,6 +20,7 @@ from . import topics
 from .guidance import LAWS, GuidanceParams, HeolGuidance
 from .ros_common import (
     QOS_LATCHED,
+    QOS_PUB,
     QOS_STREAM,
     Param,
     declare_all,
@@ -74,12 +75,12 @@ class GuidanceNode(Node):
         self._last_stamp: int | None = None
         self._last_msgs: tuple | None = None
         self._warned_end = False
-        self.pub_surge = self.create_publisher(WrenchStamped, topics.SURGE_FORCE.name, QOS_STREAM)
+        self.pub_surge = self.create_publisher(WrenchStamped, topics.SURGE_FORCE.name, QOS_PUB)
         self.pub_heading = self.create_publisher(QuaternionStamped, topics.HEADING.name,
-                                                 QOS_STREAM)
-        self.pub_fhat = self.create_publisher(Vector3Stamped, topics.F_HAT.name, QOS_STREAM)
+                                                 QOS_PUB)
+        self.pub_fhat = self.create_publisher(Vector3Stamped, topics.F_HAT.name, QOS_PUB)
         self.pub_error = self.create_publisher(Vector3Stamped, topics.TRACKING_ERROR.name,
-                                               QOS_STREAM)
+                                               QOS_PUB)
         self.create_subscription(MultiDOFJointTrajectory, topics.TRAJECTORY.name,
                                  self._on_reference, QOS_LATCHED)
         self.create_subscription(Odometry, topics.ODOM.name, self._on_odom, QOS_STREAM)

@@ -29,6 +29,11 @@ from .validation import ConfigError
 QOS_STREAM = QoSProfile(depth=20, history=HistoryPolicy.KEEP_LAST,
                         reliability=ReliabilityPolicy.RELIABLE,
                         durability=DurabilityPolicy.VOLATILE)
+#: Publishers keep a deep history: a slow reliable reader (the recorder on a loaded
+#: machine) catches up instead of losing samples. Control subscribers keep QOS_STREAM.
+QOS_PUB = QoSProfile(depth=1000, history=HistoryPolicy.KEEP_LAST,
+                     reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.VOLATILE)
 #: Latched (transient local, depth 1): references and paths for late joiners.
 QOS_LATCHED = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST,
                          reliability=ReliabilityPolicy.RELIABLE,

@@ -26,6 +26,7 @@ from rosgraph_msgs.msg import Clock
 
 from heol_usv_ros import topics
 from heol_usv_ros.ros_common import (
+    QOS_PUB,
     QOS_STREAM,
     Param,
     declare_all,
@@ -73,11 +74,11 @@ class _Vessel:
         prefix = f"{ns}/" if ns else ""
         self.name = ns or node.get_namespace()
         self.sim = sim
-        self.pub_odom = node.create_publisher(Odometry, prefix + topics.ODOM.name, QOS_STREAM)
+        self.pub_odom = node.create_publisher(Odometry, prefix + topics.ODOM.name, QOS_PUB)
         self.pub_truth = node.create_publisher(Odometry, prefix + topics.GROUND_TRUTH.name,
-                                               QOS_STREAM)
+                                               QOS_PUB)
         self.pub_dist = node.create_publisher(Vector3Stamped,
-                                              prefix + topics.TRUE_DISTURBANCE.name, QOS_STREAM)
+                                              prefix + topics.TRUE_DISTURBANCE.name, QOS_PUB)
         self.odom_topic = self.pub_odom.topic_name
         self.cmd_topics = (prefix + topics.SURGE_FORCE.name, prefix + topics.YAW_MOMENT.name)
         self.surge = (-1, 0.0)  # (stamp ns, τ_u)
@@ -141,7 +142,7 @@ class SimNode(Node):
             sim = VesselSimulator(scenario.vessel, (start.real, start.imag, psi, u, vv, r), env,
                                   scenario.limits)
             self.vessels.append(_Vessel(self, ns.strip("/"), sim))
-        self.pub_clock = self.create_publisher(Clock, topics.CLOCK.name, QOS_STREAM)
+        self.pub_clock = self.create_publisher(Clock, topics.CLOCK.name, QOS_PUB)
         self._odom = Odometry()
         self._odom.header.frame_id = v["frame_id"]
         self._odom.child_frame_id = v["child_frame_id"]
