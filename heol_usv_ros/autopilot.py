@@ -87,6 +87,10 @@ class HeadingAutopilot:
              psi_ref_rate: float = 0.0, psi_ref_acc: float = 0.0) -> float:
         """Yaw moment τ_r [N·m] at time t [s] for heading ψ [rad] and rate r [rad/s]."""
         p = self.params
+        if not all(map(math.isfinite, (t, psi, r, psi_ref, psi_ref_rate, psi_ref_acc))):
+            self.reset()
+            self.saturated = False
+            return 0.0
         psi_err = wrap_angle(psi - psi_ref)
         r_err = r - psi_ref_rate
         if p.type == "smc":
@@ -103,6 +107,9 @@ class HeadingAutopilot:
                 self._t_prev = t
                 Gamma -= p.k_i * self._integral
         tau = p.I_r * Gamma
+        if not math.isfinite(tau):  # e.g. r = 1e300 times a gain
+            self.reset()
+            return 0.0
         limit = p.yaw_moment_max
         self.saturated = abs(tau) > limit
         if self.saturated:

@@ -20,6 +20,7 @@ from typing import Any
 
 from .estimator import AlgebraicEstimator, window_samples
 from .flatness import HeadingSetpoint
+from .safety import reference_problem, state_problem
 from .validation import ConfigError, dataclass_from_dict
 
 LAWS = ("heol", "heol-riachy", "pd", "pid")
@@ -127,6 +128,7 @@ class HeolGuidance:
     def __init__(self, params: GuidanceParams):
         self.params = params.validated()
         self._heading = HeadingSetpoint(params.q_min)
+        self.refused = 0  # samples refused as implausible
         self._build()
 
     def _build(self) -> None:
@@ -168,6 +170,10 @@ class HeolGuidance:
              ) -> GuidanceCommand:
         """One control step at time t [s] from the measured pose (x, y [m], ψ [rad], world)
         and body velocities (u, v [m/s]), with the reference ζ*, ζ̇*, ζ̈* at t."""
+        problem = state_problem(t, x, y, psi, u, v) or reference_problem(
+            ref_position, ref_velocity, ref_acceleration)
+        if problem is not None:
+            return self._refuse(t, psi, f"rejected input: {problem}")
         p = self.params
         c, s = math.cos(psi), math.sin(psi)
         zeta = complex(x, y)
@@ -211,11 +217,23 @@ class HeolGuidance:
             w = q - p.beta * v_ff
             saturated = True
 
+        if not (math.isfinite(F_u) and math.isfinite(psi_ref) and math.isfinite(abs(F_hat))):
+            return self._refuse(t, psi, "non-finite command suppressed")
         if law == "heol":
             self._estimator.push_input(w)
         elif law == "heol-riachy":
             self._estimator.push_input(ref_acceleration - w)
         return GuidanceCommand(t, F_u, p.m_u * F_u, psi_ref, F_hat, w, e, saturated, event)
+
+    def _refuse(self, t: float, psi: float, reason: str) -> GuidanceCommand:
+        """Zero surge force, heading held; the past is dropped (a fresh window follows)."""
+        held = self._heading.psi_ref
+        if held is None or not math.isfinite(held):
+            held = psi if math.isfinite(psi) else 0.0
+        self.reset()
+        self._heading.psi_ref = held
+        self.refused += 1
+        return GuidanceCommand(t, 0.0, 0.0, held, 0j, 0j, 0j, False, reason)
 
     def _accumulate(self, t: float, e: complex) -> None:
         """Trapezoidal ∫e dt; an interval that is a gap or goes back in time adds nothing."""

@@ -125,16 +125,17 @@ class GuidanceNode(Node):
         x, y = pose.position.x, pose.position.y
         u, v = tw.linear.x, tw.linear.y
         psi = yaw_of_quaternion(q.x, q.y, q.z, q.w)
-        if not all(map(math.isfinite, (x, y, psi, u, v))):
-            self.get_logger().error("non-finite odometry rejected", throttle_duration_sec=1.0)
-            return
         t = ns / 1e9
         if t > ref.t_end and not self._warned_end:
             self.get_logger().warn(f"reference ended at t={ref.t_end:.3f} s: holding its end")
             self._warned_end = True
         p_ref, v_ref, a_ref = ref.sample(t)
         cmd = self.core.step(t, x, y, psi, u, v, p_ref, v_ref, a_ref)
-        if cmd.event:
+        if cmd.event and cmd.tau_u == 0.0 and cmd.event.startswith(("rejected", "non-finite")):
+            # Refused: zero surge force, heading held (logged at most once a second).
+            self.get_logger().error(f"{cmd.event}: zero surge force",
+                                    throttle_duration_sec=1.0)
+        elif cmd.event:
             self.get_logger().warn(f"estimator window restarted: {cmd.event}")
 
         surge = WrenchStamped()
