@@ -20,6 +20,7 @@
     q_min: 0.001
     m_u: 1.0
     velocity_feedforward: reference
+    armed: true
 /**/autopilot:
   ros__parameters:
     type: pd
@@ -32,6 +33,7 @@
     gamma: 1.0
     I_r: 1.0
     integral_limit: 1.0
+    armed: true
 /**/trajectory:
   ros__parameters:
     type: circle

@@ -10,6 +10,7 @@ message with the latest ψ* held.
 from __future__ import annotations
 
 import math
+import time
 from collections import OrderedDict
 from dataclasses import fields
 
@@ -19,6 +20,8 @@ from rclpy.node import Node
 
 from . import topics
 from .autopilot import AUTOPILOTS, AutopilotParams, HeadingAutopilot
+from .health import PARAMS as HEALTH_PARAMS
+from .health import Health
 from .ros_common import (
     QOS_PUB,
     QOS_STREAM,
@@ -49,6 +52,7 @@ PARAMS = (
           "[rad s] (pid)", 0.0, 1e3),
     Param("sync_heading", True, "compute when the heading of the same odometry stamp arrives "
           "(true) or on every odometry message with the last heading (false)"),
+    *HEALTH_PARAMS,
 )
 _CORE = tuple(f.name for f in fields(AutopilotParams))
 
@@ -63,6 +67,9 @@ class AutopilotNode(Node):
             raise ConfigError(f"{self.get_fully_qualified_name()}: {exc}") from None
         self.sync = bool(values["sync_heading"])
         self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.health = Health(self, values["armed"], values["odom_timeout_s"],
+                             on_stale=self._publish_zero, on_disarm=self._publish_zero,
+                             extra=lambda: {"saturated": str(self.core.saturated)})
         # Recent odometry by stamp, to pair each heading with the state it was computed from.
         self._odom: OrderedDict[int, tuple] = OrderedDict()
         self._psi_ref: float | None = None
@@ -80,9 +87,22 @@ class AutopilotNode(Node):
     def _on_set_parameters(self, params):
         updates = {p.name: p.value for p in params}
         result_ = update_core(self, self.core, updates)
-        if result_.successful and "sync_heading" in updates:
-            self.sync = bool(updates["sync_heading"])
+        if result_.successful:
+            if "sync_heading" in updates:
+                self.sync = bool(updates["sync_heading"])
+            if "odom_timeout_s" in updates:
+                self.health.timeout_s = updates["odom_timeout_s"]
+            if "armed" in updates:
+                self.health.set_armed(bool(updates["armed"]))
         return result_
+
+    def _publish_zero(self) -> None:
+        """Zero yaw moment, stamped with the last odometry."""
+        if self._last_msg is None:
+            return
+        out = WrenchStamped()
+        out.header = self._last_msg.header
+        self.pub.publish(out)
 
     def _on_odom(self, msg: Odometry) -> None:
         ns = stamp_to_ns(msg.header.stamp)
@@ -90,8 +110,20 @@ class AutopilotNode(Node):
         psi = yaw_of_quaternion(q.x, q.y, q.z, q.w)
         r = msg.twist.twist.angular.z
         if not (math.isfinite(psi) and math.isfinite(r)):
+            self.health.rejected += 1
             self.get_logger().error("non-finite odometry rejected", throttle_duration_sec=1.0)
             return
+        if not self.health.odometry():
+            out = WrenchStamped()  # disarmed: zero yaw moment for this sample
+            out.header.stamp = msg.header.stamp
+            out.header.frame_id = msg.child_frame_id or "base_link"
+            self.pub.publish(out)
+            return
+        last = next(reversed(self._odom), None)
+        if self.health.fresh_start or (last is not None and ns < last):
+            self.health.fresh_start = False
+            self.core.reset()
+            self._odom.clear()
         if ns == self._done and self._last_msg is not None:
             self.pub.publish(self._last_msg)  # lockstep retry of the same sample
             return
@@ -114,6 +146,9 @@ class AutopilotNode(Node):
             self._command(ns)
 
     def _command(self, ns: int) -> None:  # ns: the odometry stamp
+        if not self.health.armed or self.health.stale:
+            return
+        t0 = time.perf_counter()
         stamp, psi, r, child = self._odom[ns]
         t = ns / 1e9
         tau_r = self.core.step(t, psi, r, self._psi_ref)
@@ -123,6 +158,7 @@ class AutopilotNode(Node):
         out.wrench.torque.z = tau_r
         self.pub.publish(out)
         self._done, self._last_msg = ns, out
+        self.health.took(time.perf_counter() - t0)
 
 
 def main(args: list[str] | None = None) -> int:

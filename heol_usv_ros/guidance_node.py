@@ -9,6 +9,7 @@ reference at the odometry stamp, runs one `HeolGuidance.step` and publishes
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import fields
 
 from geometry_msgs.msg import QuaternionStamped, Vector3Stamped, WrenchStamped
@@ -18,6 +19,8 @@ from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 from . import topics
 from .guidance import LAWS, GuidanceParams, HeolGuidance
+from .health import PARAMS as HEALTH_PARAMS
+from .health import Health
 from .ros_common import (
     QOS_LATCHED,
     QOS_PUB,
@@ -57,6 +60,7 @@ PARAMS = (
     Param("velocity_feedforward", _D.velocity_feedforward,
           "velocity in q = w + beta v: reference (the paper's) or measured"),
     Param("frame_id", "odom", "world frame of odometry, reference and estimates", read_only=True),
+    *HEALTH_PARAMS,
 )
 _CORE = tuple(f.name for f in fields(GuidanceParams))
 
@@ -71,6 +75,10 @@ class GuidanceNode(Node):
         except ConfigError as exc:
             raise ConfigError(f"{self.get_fully_qualified_name()}: {exc}") from None
         self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.health = Health(self, values["armed"], values["odom_timeout_s"],
+                             on_stale=self._publish_zero, on_disarm=self._publish_zero,
+                             extra=self._diagnostic_values)
+        self._last_cmd = None
         self.reference: SampledReference | None = None
         self._last_stamp: int | None = None
         self._last_msgs: tuple | None = None
@@ -93,7 +101,41 @@ class GuidanceNode(Node):
         updates = {p.name: p.value for p in params}
         if "frame_id" in updates:
             return result(False, "frame_id is read-only")
-        return update_core(self, self.core, updates)
+        res = update_core(self, self.core, updates)
+        if res.successful:
+            if "odom_timeout_s" in updates:
+                self.health.timeout_s = updates["odom_timeout_s"]
+            if "armed" in updates:
+                self.health.set_armed(bool(updates["armed"]))
+        return res
+
+    def _diagnostic_values(self) -> dict[str, str]:
+        c = self._last_cmd
+        return {"fhat_norm_m_s2": f"{abs(c.F_hat):.3f}" if c else "nan",
+                "saturated": str(bool(c and c.saturated)),
+                "window_restarts": str(self.core.window_restarts),
+                "refused_samples": str(self.core.refused)}
+
+    def _publish_disarmed(self, odom: Odometry) -> None:
+        """Disarmed: zero surge force, heading setpoint = the measured heading."""
+        surge = WrenchStamped()
+        surge.header.stamp = odom.header.stamp
+        surge.header.frame_id = odom.child_frame_id or "base_link"
+        heading = QuaternionStamped()
+        heading.header.stamp = odom.header.stamp
+        heading.header.frame_id = self.frame_id
+        heading.quaternion = odom.pose.pose.orientation
+        self.pub_surge.publish(surge)
+        self.pub_heading.publish(heading)
+        self._last_stamp, self._last_msgs = None, (surge, heading)
+
+    def _publish_zero(self) -> None:
+        """Zero surge force (stamped with the last odometry); the heading is held."""
+        if self._last_msgs is None:
+            return
+        surge = WrenchStamped()
+        surge.header = self._last_msgs[0].header
+        self.pub_surge.publish(surge)
 
     def _on_reference(self, msg: MultiDOFJointTrajectory) -> None:
         try:
@@ -109,11 +151,22 @@ class GuidanceNode(Node):
     def _on_odom(self, msg: Odometry) -> None:
         stamp = msg.header.stamp
         ns = stamp_to_ns(stamp)
-        if ns == self._last_stamp and self._last_msgs is not None:
+        if ns == self._last_stamp and self._last_msgs is not None and self.health.armed:
             # The vessel re-sent the same sample (lockstep retry): answer it again, do not
             # step the estimator twice.
             for pub, m in zip((self.pub_surge, self.pub_heading), self._last_msgs):
                 pub.publish(m)
+            return
+        t0 = time.perf_counter()
+        armed = self.health.odometry()
+        if self._last_stamp is not None and ns < self._last_stamp:
+            self.get_logger().warn("odometry time went backwards: fresh window")
+            self.health.fresh_start = True
+        if self.health.fresh_start:
+            self.health.fresh_start = False
+            self.core.reset()
+        if not armed:
+            self._publish_disarmed(msg)
             return
         ref = self.reference
         if ref is None:
@@ -160,6 +213,8 @@ class GuidanceNode(Node):
         err.vector.x, err.vector.y, err.vector.z = cmd.error.real, cmd.error.imag, abs(cmd.error)
         self.pub_fhat.publish(fhat)
         self.pub_error.publish(err)
+        self._last_cmd = cmd
+        self.health.took(time.perf_counter() - t0)
 
 
 def main(args: list[str] | None = None) -> int:

@@ -37,8 +37,9 @@ def reference_params(spec: dict[str, Any]) -> dict[str, Any]:
 def scenario_params(scenario: Scenario, scenario_ref: str, mode: str = "lockstep",
                     reference_margin_s: float = 10.0) -> dict[str, Any]:
     """The params mapping for sim, guidance, autopilot and trajectory of a scenario."""
-    guidance = _finite(asdict(scenario.guidance))
-    autopilot = _finite(asdict(scenario.autopilot))
+    # The simulated scenarios arm at start; on a vessel the nodes start disarmed.
+    guidance = {**_finite(asdict(scenario.guidance)), "armed": True}
+    autopilot = {**_finite(asdict(scenario.autopilot)), "armed": True}
     trajectory = reference_params(dict(scenario.reference_spec))
     trajectory.update(duration_s=float(scenario.duration_s + reference_margin_s),
                       sample_period_s=0.1, start_now=False, start_time_s=0.0)

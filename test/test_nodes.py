@@ -56,6 +56,7 @@ class ContractVessel:
         self.pub_ref.publish(ref)
         self.state = [0.0, 10.0, 0.0, 0.0, 0.0, 0.0]  # x, y, psi, u, v, r
         self.k = 0  # steps done: time goes on across calls of run()
+        self.surge_log: list[float] = []  # the surge force applied at each step
 
     @staticmethod
     def _ns(stamp) -> int:
@@ -100,6 +101,7 @@ class ContractVessel:
                     f"no commands for t={k * h:.2f} s"
             t = k * h
             errors.append((t, math.hypot(2.0 * t - self.state[0], self.state[1])))
+            self.surge_log.append(self.surge[ns])
             self.integrate(self.surge.pop(ns), self.yaw.pop(ns), h)
         return errors
 
@@ -195,3 +197,66 @@ def test_missing_params_file(ros_env, installed, tmp_path):
                           text=True, timeout=60)
     assert proc.returncode == 2
     assert len([x for x in proc.stderr.splitlines() if x.strip()]) == 1
+
+
+class DiagnosticsProbe:
+    def __init__(self, node):
+        from diagnostic_msgs.msg import DiagnosticArray
+
+        self.levels: dict[str, list[int]] = {}
+        node.create_subscription(DiagnosticArray, "/diagnostics", self._on, 50)
+
+    def _on(self, msg):
+        for s in msg.status:
+            self.levels.setdefault(s.name, []).append(int.from_bytes(s.level, "little")
+                                                       if isinstance(s.level, bytes)
+                                                       else int(s.level))
+
+
+def test_stale_odometry_zero_commands_error_then_recovery(ros_env, installed):
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from std_srvs.srv import SetBool
+
+    procs = [_start(installed, "guidance", ros_env), _start(installed, "autopilot", ros_env)]
+    rclpy.init(args=[])
+    vessel = ContractVessel(rclpy)
+    try:
+        diag = DiagnosticsProbe(vessel.node)
+        executor = SingleThreadedExecutor()
+        executor.add_node(vessel.node)
+        vessel.run(executor, 12.0)
+        assert diag.levels.get("/guidance") and diag.levels["/guidance"][-1] == 0  # OK
+        # Odometry stops for 2 s: both nodes publish one zero command and report ERROR.
+        vessel.surge.clear()
+        vessel.yaw.clear()
+        t_end = time.monotonic() + 2.0
+        while time.monotonic() < t_end:
+            executor.spin_once(timeout_sec=0.05)
+        assert list(vessel.surge.values()) == [0.0] and list(vessel.yaw.values()) == [0.0]
+        assert 2 in diag.levels["/guidance"] and 2 in diag.levels["/autopilot"]
+        vessel.surge.clear()
+        vessel.yaw.clear()
+        # Back: the stamps jumped 0 s (the vessel's clock paused) and tracking goes on.
+        after = vessel.run(executor, 8.0)
+        assert after[-1][1] < 0.05 and after[-1][1] < max(e for _, e in after[:200])
+        assert diag.levels["/guidance"][-1] == 0
+        # Disarmed: zero commands on every sample; armed again: tracking resumes.
+        client = vessel.node.create_client(SetBool, "/guidance/arm")
+        assert client.wait_for_service(timeout_sec=10)
+        fut = client.call_async(SetBool.Request(data=False))
+        while not fut.done():
+            executor.spin_once(timeout_sec=0.05)
+        assert fut.result().success
+        k0 = vessel.k
+        vessel.run(executor, 0.5)
+        assert all(vessel_surge == 0.0 for vessel_surge in vessel.surge_log[k0:])
+        fut = client.call_async(SetBool.Request(data=True))
+        while not fut.done():
+            executor.spin_once(timeout_sec=0.05)
+        again = vessel.run(executor, 8.0)
+        assert again[-1][1] < 0.2 and again[-1][1] < 0.1 * max(e for _, e in again)
+    finally:
+        vessel.node.destroy_node()
+        rclpy.try_shutdown()
+        _stop(procs)

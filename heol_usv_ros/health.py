@@ -1,0 +1,123 @@
+"""Node health shared by the controller nodes: odometry watchdog, arming, /diagnostics.
+
+- Watchdog: no odometry for `odom_timeout_s` (wall clock) -> the node's `on_stale` runs
+  once (it publishes zero commands) and the node stops commanding until odometry returns.
+- Arming: parameter `armed` and service `~/arm` (std_srvs/SetBool); disarmed nodes command
+  zero.
+- /diagnostics (diagnostic_msgs/DiagnosticArray, 1 Hz): OK, WARN (disarmed, waiting for
+  input) or ERROR (stale odometry), with loop rate, processing latency and counters.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from std_srvs.srv import SetBool
+
+from .ros_common import Param
+
+PARAMS = (
+    Param("armed", False, "command the vessel (false: publish zero commands); also the "
+          "~/arm service"),
+    Param("odom_timeout_s", 0.5, "no odometry for this long [s, wall clock]: zero commands "
+          "once, stop commanding, diagnostics ERROR", 0.01, 60.0),
+)
+
+
+class Health:
+    """Watchdog, arming and diagnostics of one node (composition, not inheritance)."""
+
+    def __init__(self, node: Node, armed: bool, odom_timeout_s: float,
+                 on_stale: Callable[[], None], on_disarm: Callable[[], None],
+                 extra: Callable[[], dict[str, str]] | None = None):
+        self.node = node
+        self.armed = bool(armed)
+        self.timeout_s = odom_timeout_s
+        self.on_stale, self.on_disarm, self.extra = on_stale, on_disarm, extra
+        self.stale = False
+        self.fresh_start = False  # set when odometry returns: the caller restarts its window
+        self.stale_events = 0
+        self.rejected = 0
+        self._last_odom: float | None = None
+        self._count = 0
+        self._busy_s = 0.0
+        self._t_report = time.monotonic()
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        node.create_timer(0.02, self._watch, clock=steady)
+        node.create_timer(1.0, self._report, clock=steady)
+        self.pub = node.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        node.create_service(SetBool, "~/arm", self._on_arm)
+
+    # -- called by the node --------------------------------------------------------------
+    def odometry(self) -> bool:
+        """Note an odometry arrival; False while disarmed (command zero instead)."""
+        self._last_odom = time.monotonic()
+        if self.stale:
+            self.stale = False
+            self.fresh_start = True
+            self.node.get_logger().info("odometry is back: commanding again, fresh window")
+        return self.armed
+
+    def took(self, seconds: float) -> None:
+        self._count += 1
+        self._busy_s += seconds
+
+    def set_armed(self, armed: bool) -> None:
+        if armed == self.armed:
+            return
+        self.armed = armed
+        self.fresh_start = armed
+        self.node.get_logger().warn("ARMED: commanding" if armed else
+                                    "DISARMED: zero commands")
+        if not armed:
+            self.on_disarm()
+
+    # -- internals --------------------------------------------------------------------
+    def _on_arm(self, request: SetBool.Request, response: SetBool.Response):
+        from rclpy.parameter import Parameter
+
+        self.node.set_parameters([Parameter("armed", value=bool(request.data))])
+        response.success = self.armed == bool(request.data)
+        response.message = "armed" if self.armed else "disarmed"
+        return response
+
+    def _watch(self) -> None:
+        if self._last_odom is None or self.stale:
+            return
+        age = time.monotonic() - self._last_odom
+        if age > self.timeout_s:
+            self.stale = True
+            self.stale_events += 1
+            self.node.get_logger().error(f"no odometry for {age:.2f} s (timeout "
+                                         f"{self.timeout_s} s): zero commands, waiting")
+            self.on_stale()
+
+    def _report(self) -> None:
+        now = time.monotonic()
+        span = max(now - self._t_report, 1e-9)
+        rate = self._count / span
+        latency_ms = 1e3 * self._busy_s / self._count if self._count else 0.0
+        self._count, self._busy_s, self._t_report = 0, 0.0, now
+        if self.stale:
+            level, message = DiagnosticStatus.ERROR, "stale odometry: not commanding"
+        elif self._last_odom is None:
+            level, message = DiagnosticStatus.WARN, "waiting for odometry"
+        elif not self.armed:
+            level, message = DiagnosticStatus.WARN, "disarmed: zero commands"
+        else:
+            level, message = DiagnosticStatus.OK, "commanding"
+        values = {"rate_hz": f"{rate:.1f}", "latency_ms": f"{latency_ms:.3f}",
+                  "armed": str(self.armed), "stale_events": str(self.stale_events),
+                  "rejected_inputs": str(self.rejected)}
+        if self.extra is not None:
+            values.update(self.extra())
+        status = DiagnosticStatus(level=level, name=self.node.get_fully_qualified_name(),
+                                  message=message, hardware_id="heol_usv_ros",
+                                  values=[KeyValue(key=k, value=v) for k, v in values.items()])
+        msg = DiagnosticArray(status=[status])
+        msg.header.stamp = self.node.get_clock().now().to_msg()
+        self.pub.publish(msg)
