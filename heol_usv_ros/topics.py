@@ -41,8 +41,11 @@ TRUE_DISTURBANCE = Topic("sim/disturbance", "geometry_msgs/msg/Vector3Stamped", 
 CLOCK = Topic("/clock", "rosgraph_msgs/msg/Clock", False,
               "simulator: simulated time (best effort for subscribers, as rclpy does)")
 
+DIAGNOSTICS = Topic("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", False,
+                    "guidance, autopilot (1 Hz): OK / WARN / ERROR, rate, latency, counters")
+
 CONTRACT = (ODOM, SURGE_FORCE, HEADING, YAW_MOMENT, TRAJECTORY, PATH)
-EXTRAS = (F_HAT, TRACKING_ERROR, GROUND_TRUTH, TRUE_DISTURBANCE, CLOCK)
+EXTRAS = (F_HAT, TRACKING_ERROR, GROUND_TRUTH, TRUE_DISTURBANCE, CLOCK, DIAGNOSTICS)
 ALL = CONTRACT + EXTRAS
 BY_NAME = {t.name: t for t in ALL}
 

@@ -26,3 +26,12 @@ def test_launch_file_is_valid_python_with_a_launch_description():
     tree = ast.parse((REPO / "launch" / "heol_usv.launch.py").read_text())
     names = {n.name for n in tree.body if isinstance(n, ast.FunctionDef)}
     assert "generate_launch_description" in names
+
+
+def test_readme_tables_are_the_generated_ones():
+    from heol_usv_ros.docs import parameter_tables
+    from heol_usv_ros.topics import markdown_table
+
+    readme = (REPO / "README.md").read_text()
+    assert markdown_table() in readme and parameter_tables() in readme, \
+        "regenerate the README tables: python -m heol_usv_ros.docs"
