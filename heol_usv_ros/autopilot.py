@@ -91,7 +91,8 @@ class HeadingAutopilot:
             self.reset()
             self.saturated = False
             return 0.0
-        psi_err = wrap_angle(psi - psi_ref)
+        # Wrap each first: two huge unwrapped angles would overflow their difference.
+        psi_err = wrap_angle(wrap_angle(psi) - wrap_angle(psi_ref))
         r_err = r - psi_ref_rate
         if p.type == "smc":
             s = r_err + p.lambda_s * psi_err

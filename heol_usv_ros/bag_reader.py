@@ -21,14 +21,10 @@ import numpy as np
 from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
 
+from .errors import BagError
 from .metrics import RunLog
 from .stamps import stamp_to_ns, yaw_of_quaternion
 from .trajectory import SampledReference
-
-
-class BagError(Exception):
-    """The bag cannot be used: unreadable, truncated, or missing a needed topic."""
-
 
 TOPICS = ("odom", "sim/ground_truth", "reference/trajectory", "heol/disturbance_estimate",
           "sim/disturbance", "cmd/heading", "cmd/surge_force", "cmd/yaw_moment")

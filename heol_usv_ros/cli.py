@@ -7,7 +7,7 @@ import json
 import sys
 from pathlib import Path
 
-from .bag_reader import BagError
+from .errors import BagError
 from .guidance import LAWS
 from .validation import ConfigError
 

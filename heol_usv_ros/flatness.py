@@ -49,7 +49,7 @@ class HeadingSetpoint:
 
     def update(self, q: complex, psi_measured: float) -> float:
         """The next ψ* [rad]; before any usable q, the measured heading is held."""
-        last = psi_measured if self.psi_ref is None else self.psi_ref
+        last = wrap_angle(psi_measured) if self.psi_ref is None else self.psi_ref
         if abs(q) < self.q_min:
             self.psi_ref = last
         else:

@@ -11,6 +11,7 @@ import math
 MAX_POSITION_M = 1.0e8  # beyond any projected coordinate on Earth
 MAX_SPEED_M_S = 100.0
 MAX_YAW_RATE_RAD_S = 50.0
+MAX_HEADING_RAD = 1.0e6  # an unwrapped heading: some 160 000 turns
 MAX_ACCELERATION_M_S2 = 1.0e3
 MAX_TIME_S = 1.0e11  # seconds since the epoch, with a wide margin
 
@@ -26,7 +27,7 @@ def state_problem(t: float, x: float, y: float, psi: float, u: float, v: float,
         return f"time {t!r} s"
     if _bad(x, MAX_POSITION_M) or _bad(y, MAX_POSITION_M):
         return f"position ({x!r}, {y!r}) m"
-    if not math.isfinite(psi):
+    if _bad(psi, MAX_HEADING_RAD):
         return f"heading {psi!r} rad"
     if _bad(u, MAX_SPEED_M_S) or _bad(v, MAX_SPEED_M_S):
         return f"velocity ({u!r}, {v!r}) m/s"
