@@ -12,7 +12,6 @@ a whole topic at once, instead of one deserialization per message.
 from __future__ import annotations
 
 import sys
-import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -293,7 +292,7 @@ def _progress(bag: Path, total: int, enabled: bool | None) -> Callable[..., None
 
     bar = tqdm(total=total, unit="msg", unit_scale=True, desc=Path(bag).name, leave=False,
                mininterval=0.5)
-    state = {"n": 0, "t": time.monotonic()}
+    state = {"n": 0}
 
     def tick(n: int, done: bool = False) -> None:
         bar.update(n - state["n"])

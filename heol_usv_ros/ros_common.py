@@ -5,7 +5,9 @@ from __future__ import annotations
 import difflib
 import gc
 import math
+import signal
 import sys
+import threading
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from typing import Any
@@ -21,6 +23,7 @@ from rcl_interfaces.msg import (
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
 
 from .stamps import stamp_to_ns, stamp_to_s, yaw_of_quaternion  # noqa: F401 - re-exported
 from .validation import ConfigError
@@ -143,6 +146,19 @@ def check_params_files(args: list[str]) -> None:
             raise ConfigError(f"params file {path}:{where} {problem}") from None
 
 
+#: Set by SIGINT / SIGTERM: loops end, nodes close what they hold, the process exits 0.
+STOP = threading.Event()
+
+
+def running() -> bool:
+    """False once a stop was asked for (signal) or the context is shut down."""
+    return not STOP.is_set() and rclpy.ok()
+
+
+def _ask_stop(signum, frame) -> None:
+    STOP.set()
+
+
 def run_node(make_node: Callable[[], Node], args: list[str] | None = None) -> int:
     """Init rclpy, build the node, spin until Ctrl-C or SIGTERM, shut down cleanly.
 
@@ -158,9 +174,13 @@ def run_node(make_node: Callable[[], Node], args: list[str] | None = None) -> in
 
     args = sys.argv if args is None else args
     prog = args[0].rsplit("/", 1)[-1] if args else "node"
+    # Our own handlers, not rclpy's: a flag checked between spins cannot be lost, whatever
+    # the executor is doing when the signal comes.
+    signal.signal(signal.SIGINT, _ask_stop)
+    signal.signal(signal.SIGTERM, _ask_stop)
     try:
         check_params_files(args)
-        rclpy.init(args=args)
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     except ConfigError as exc:
         print(f"{prog}: error: {exc}", file=sys.stderr)
         return 2
@@ -181,7 +201,7 @@ def run_node(make_node: Callable[[], Node], args: list[str] | None = None) -> in
         if loop is not None:
             code = loop(executor) or 0
         else:
-            while rclpy.ok():
+            while running():
                 executor.spin_once(timeout_sec=0.1)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass

@@ -13,8 +13,7 @@ import signal
 import subprocess
 import sys
 import time
-from collections import deque
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 from .params_file import dump_params, scenario_params
@@ -61,7 +60,6 @@ class Proc:
     args: list[str]
     log: Path
     popen: subprocess.Popen | None = None
-    tail: deque = field(default_factory=lambda: deque(maxlen=15))
 
     def start(self, env: dict[str, str]) -> None:
         self.log.parent.mkdir(parents=True, exist_ok=True)

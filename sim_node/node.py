@@ -31,7 +31,9 @@ from heol_usv_ros.ros_common import (
     Param,
     declare_all,
     ns_to_stamp,
+    result,
     run_node,
+    running,
     set_yaw_quaternion,
     stamp_to_ns,
 )
@@ -161,8 +163,6 @@ class SimNode(Node):
             f"{'forever' if self.steps is None else f'{self.duration_s} s'}")
 
     def _on_set_parameters(self, params):
-        from heol_usv_ros.ros_common import result
-
         for p in params:
             self.values[p.name] = p.value
         return result(True)
@@ -205,14 +205,13 @@ class SimNode(Node):
         if need <= 0:
             return True
         t_log = time.monotonic()
-        import rclpy
 
         def extra(v: _Vessel) -> list[str]:
             if not self.values["wait_for_recorder"]:
                 return []
             return [v.pub_truth.topic_name, v.pub_dist.topic_name, self.pub_clock.topic_name]
 
-        while rclpy.ok():
+        while running():
             ready = all(
                 self.count_subscribers(v.odom_topic) >= need
                 and all(self.count_publishers(c) >= 1 for c in v.cmd_topics)
@@ -228,18 +227,16 @@ class SimNode(Node):
         return False
 
     def main_loop(self, executor) -> int:
-        import rclpy
-
         if not self._wait_for_graph(executor):
             return 0
         self.get_logger().info("graph ready: starting")
         t0 = time.monotonic()
         if self.values["mode"] == "lockstep":
-            self._run_lockstep(executor, rclpy)
+            self._run_lockstep(executor)
         else:
-            self._run_realtime(executor, rclpy)
+            self._run_realtime(executor)
         wall = time.monotonic() - t0
-        if rclpy.ok():
+        if running():
             self.get_logger().info(
                 f"done: {self.duration_s} s simulated in {wall:.2f} s wall "
                 f"({self.duration_s / wall:.1f}x real time); resent odometry {self.resends}, "
@@ -248,14 +245,14 @@ class SimNode(Node):
                 f"{self.max_late_s * 1e3:.1f} ms")
         return 0
 
-    def _run_lockstep(self, executor, rclpy) -> None:
+    def _run_lockstep(self, executor) -> None:
         k = 0
         resend_s = 0.5
-        while rclpy.ok():
+        while running():
             ns = self._publish(k)
             t_pub = t_resend = t_log = time.monotonic()
             pending = [v for v in self.vessels if not v.replied(ns)]
-            while pending and rclpy.ok():
+            while pending and running():
                 waited = time.monotonic() - t_pub
                 # The first step waits for as long as it takes (a guidance still waiting for
                 # its reference is not a fault); later ones time out.
@@ -292,16 +289,16 @@ class SimNode(Node):
             self._step_all(ns)
             k += 1
 
-    def _run_realtime(self, executor, rclpy) -> None:
+    def _run_realtime(self, executor) -> None:
         h = self.period_s
         k = 0
         ns = self._publish(0)
         start = time.monotonic()  # after the first publish, which loads type support
-        while rclpy.ok():
+        while running():
             if self.steps is not None and k >= self.steps:
                 return
             deadline = start + (k + 1) * h
-            while rclpy.ok():
+            while running():
                 remaining = deadline - time.monotonic()
                 if remaining <= 0.0:
                     break
