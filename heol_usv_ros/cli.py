@@ -73,6 +73,10 @@ def cmd_run(args: argparse.Namespace) -> int:
         raise ConfigError("--controller: set controller.law in the scenario for a ROS run")
     law = scenario.guidance.law
     out = Path(args.out or f"out/{scenario.name}-{args.mode}")
+    if args.out is None and (out / "bag").exists():
+        import time
+
+        out = out.with_name(out.name + time.strftime("-%Y%m%d-%H%M%S"))  # keep earlier runs
     if args.vessels < 1:
         raise ConfigError(f"--vessels: must be >= 1, got {args.vessels}")
     print(f"running {scenario.name} ({args.mode}, {args.vessels} vessel(s)) -> {out}",
@@ -259,8 +263,9 @@ def build_parser() -> argparse.ArgumentParser:
                           "lockstep)")
     run.add_argument("--vessels", type=int, default=1,
                      help="run N stacks in namespaces usv1..usvN, 60 m apart")
-    run.add_argument("--out", help="output folder (default out/SCENARIO-MODE); must not hold "
-                                   "a bag already")
+    run.add_argument("--out", help="output folder (default out/SCENARIO-MODE, or with the "
+                                   "date appended if that one holds a run); must not hold a "
+                                   "bag already")
     run.add_argument("--no-figures", action="store_true", help="write metrics.json only")
     run.set_defaults(func=cmd_run, controller=None)
 

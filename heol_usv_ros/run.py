@@ -184,6 +184,7 @@ def run_graph(scenario: Scenario, scenario_arg: str, out: Path, mode: str = "loc
             if time.monotonic() - t0 > 120.0:
                 raise RunError(f"the recorder did not discover the nodes within 120 s; "
                                f"last lines of {procs[0].log}:\n{procs[0].last_lines()}")
+        ready.unlink()
         sim.start(env)
         while True:
             time.sleep(0.1)
