@@ -111,12 +111,13 @@ def _layout(msgtype: str, raw) -> tuple[int, ...] | None:
     return (*probes, off)
 
 
-def _decode_block(msgtype: str, raws: list) -> tuple[np.ndarray, np.ndarray]:
-    """Stamps and fields of messages that share one byte layout, all at once."""
-    n = len(raws)
+def _decode_block(msgtype: str, raws: list, arr: np.ndarray | None = None
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """Stamps and fields of messages that share one byte layout, all at once (`arr`: their
+    bytes as an (n, length) array, when the caller has it already)."""
     layout = _layout(msgtype, raws[0])
-    width = len(raws[0])
-    arr = np.frombuffer(b"".join(raws), dtype=np.uint8).reshape(n, width)
+    if arr is None:
+        arr = np.frombuffer(b"".join(raws), dtype=np.uint8).reshape(len(raws), len(raws[0]))
     stamps = (arr[:, 4:8].copy().view("<i4").ravel().astype(np.int64) * 1_000_000_000
               + arr[:, 8:12].copy().view("<u4").ravel())
     base = layout[-1]
@@ -148,7 +149,7 @@ def decode(msgtype: str, raws: list) -> Series:
         arr = np.frombuffer(b"".join(raws), dtype=np.uint8).reshape(len(raws), -1)
         same = all(np.all(arr[:, p:p + 4] == arr[0, p:p + 4]) for p in first[:-1])
         if same and np.all(arr[:, 1] == 1):
-            return Series(*_decode_block(msgtype, raws))
+            return Series(*_decode_block(msgtype, raws, arr))
     groups: dict[tuple, list[int]] = {}
     for i, raw in enumerate(raws):
         key = _layout(msgtype, raw)

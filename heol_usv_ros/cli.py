@@ -66,7 +66,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
 def cmd_run(args: argparse.Namespace) -> int:
     from .bag_reader import read_run
-    from .run import RunError, run_graph, vessel_namespaces
+    from .run import RunError, fleet_namespaces, run_graph
 
     scenario = _load(args)
     if args.controller:
@@ -87,7 +87,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         print(f"heol-usv: error: {exc}", file=sys.stderr)
         return 1
     summary = {}
-    for ns in vessel_namespaces(args.vessels):
+    for ns in fleet_namespaces(args.vessels):
         log = read_run(bag, ns)
         target = out / ns if ns else out
         m = write_results(log, scenario.name, law, scenario.settle_after_s, target,

@@ -76,7 +76,8 @@ class Proc:
         return "\n".join("    " + x for x in lines)
 
 
-def vessel_namespaces(n: int) -> list[str]:
+def fleet_namespaces(n: int) -> list[str]:
+    """[''] for one vessel, else usv1..usvN (the namespaces `heol-usv run` starts)."""
     return [""] if n == 1 else [f"usv{i}" for i in range(1, n + 1)]
 
 
@@ -101,7 +102,7 @@ def plan(scenario: Scenario, scenario_arg: str, out: Path, mode: str, vessels: i
     base = ["--ros-args", "--params-file", str(params)]
     logs = out / "logs"
     bag = out / "bag"
-    names = vessel_namespaces(vessels)
+    names = fleet_namespaces(vessels)
     rec_topics = record_topics(names)
     # Publishers started before the simulator: the recorder must have found them all.
     early = [t for t in rec_topics if "/cmd/" in t or "/heol/" in t or "/reference/" in t]

@@ -87,20 +87,16 @@ class _Vessel:
         self.yaw = (-1, 0.0)  # (stamp ns, τ_r)
         self.responsive = True
         self.rejected = 0
-        node.create_subscription(WrenchStamped, self.cmd_topics[0], self._on_surge, QOS_STREAM)
-        node.create_subscription(WrenchStamped, self.cmd_topics[1], self._on_yaw, QOS_STREAM)
+        node.create_subscription(WrenchStamped, self.cmd_topics[0],
+                                 lambda m: self._on_command("surge", m, m.wrench.force.x),
+                                 QOS_STREAM)
+        node.create_subscription(WrenchStamped, self.cmd_topics[1],
+                                 lambda m: self._on_command("yaw", m, m.wrench.torque.z),
+                                 QOS_STREAM)
 
-    def _on_surge(self, msg: WrenchStamped) -> None:
-        value = msg.wrench.force.x
+    def _on_command(self, which: str, msg: WrenchStamped, value: float) -> None:
         if math.isfinite(value):
-            self.surge = (stamp_to_ns(msg.header.stamp), value)
-        else:
-            self.rejected += 1
-
-    def _on_yaw(self, msg: WrenchStamped) -> None:
-        value = msg.wrench.torque.z
-        if math.isfinite(value):
-            self.yaw = (stamp_to_ns(msg.header.stamp), value)
+            setattr(self, which, (stamp_to_ns(msg.header.stamp), value))
         else:
             self.rejected += 1
 
