@@ -20,6 +20,7 @@
     q_min: 0.001
     m_u: 1.0
     velocity_feedforward: reference
+    gap_policy: bridge
     armed: true
 /**/autopilot:
   ros__parameters:

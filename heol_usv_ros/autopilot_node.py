@@ -21,7 +21,7 @@ from rclpy.node import Node
 from . import topics
 from .autopilot import AUTOPILOTS, AutopilotParams, HeadingAutopilot
 from .health import PARAMS as HEALTH_PARAMS
-from .health import Health
+from .health import Health, has_listener
 from .ros_common import (
     QOS_PUB,
     QOS_STREAM,
@@ -69,7 +69,8 @@ class AutopilotNode(Node):
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.health = Health(self, values["armed"], values["odom_timeout_s"],
                              on_stale=self._publish_zero, on_disarm=self._publish_zero,
-                             extra=lambda: {"saturated": str(self.core.saturated)})
+                             extra=lambda: {"saturated": str(self.core.saturated)},
+                             checks=self._inputs_missing)
         # Recent odometry by stamp, to pair each heading with the state it was computed from.
         self._odom: OrderedDict[int, tuple] = OrderedDict()
         self._psi_ref: float | None = None
@@ -95,6 +96,21 @@ class AutopilotNode(Node):
             if "armed" in updates:
                 self.health.set_armed(bool(updates["armed"]))
         return result_
+
+    def _inputs_missing(self) -> list[str]:
+        """Problems upstream or downstream of the autopilot, for /diagnostics."""
+        problems = []
+        if self._psi_ref_ns is None:
+            problems.append("waiting for a heading setpoint on cmd/heading")
+        else:
+            last = next(reversed(self._odom), None)
+            age = 0.0 if last is None else (last - self._psi_ref_ns) * 1e-9
+            if age > self.health.timeout_s:
+                problems.append(f"heading setpoint {age:.1f} s older than the odometry: "
+                                "holding the last psi*")
+        if not has_listener(self, self.pub.topic_name):
+            problems.append(f"nobody subscribes to {self.pub.topic_name}: no vessel driver")
+        return problems
 
     def _publish_zero(self) -> None:
         """Zero yaw moment, stamped with the last odometry."""

@@ -88,17 +88,39 @@ class WindowEvent:
     reason: str
 
 
+GAP_POLICIES = ("bridge", "hold", "restart")
+
+
 class AlgebraicEstimator:
     """Sliding-window estimate F̂ of ζ̈ = w + F for a planar (complex) signal ζ.
 
     Each step: `update(t, zeta)` with the newest sample, read `F_hat`, then
     `push_input(w)` with the w applied from t until the next sample. F̂ is 0 until the
-    window holds N+1 samples of ζ and the N inputs between them.
+    window first holds N+1 samples of ζ and the N inputs between them.
+
+    A gap (> 1.5 T_s) restarts the window and is reported (SPEC §4). `gap_policy` says what
+    F̂ is meanwhile:
+
+    - ``restart``: 0 until the window is full again (SPEC §4 read literally);
+    - ``hold``: the last full-window F̂ while the window refills, if the gap is shorter
+      than the window (a longer gap, time going back or `reset` give F̂ = 0);
+    - ``bridge`` (default): as ``hold``, and a single missed sample (gap ≈ 2 T_s) does not
+      restart the window: ζ there is the quadratic through ζ_{k−2}, ζ_{k−1}, ζ_{k+1}
+      (−ζ_{k−2}/3 + ζ_{k−1} + ζ_{k+1}/3, exact for quadratic ζ) and w is the input
+      applied before, which the vessel held over the missed period.
+
+    Why not ``restart``: with 10 % of odometry lost at random, S2's window restarts about
+    a thousand times and F̂ = 0 for a tenth of a second each time; the RMS error grows
+    from 5 cm to 31 m. ``hold`` gives 0.15 m and ``bridge`` 0.06 m (see the README).
     """
 
-    def __init__(self, window_s: float, period_s: float, gap_factor: float = 1.5):
+    def __init__(self, window_s: float, period_s: float, gap_factor: float = 1.5,
+                 gap_policy: str = "bridge"):
+        if gap_policy not in GAP_POLICIES:
+            raise ValueError(f"gap_policy {gap_policy!r} is not one of {', '.join(GAP_POLICIES)}")
         self.period_s = float(period_s)
         self.n = window_samples(window_s, period_s)
+        self.gap_policy = gap_policy
         tap_z, tap_w = estimator_taps(window_s, period_s)
         self.tap_zeta = tuple(float(v) for v in tap_z)
         self.tap_w = tuple(float(v) for v in tap_w)
@@ -107,34 +129,52 @@ class AlgebraicEstimator:
         self._w: deque[complex] = deque(maxlen=self.n)
         self._t_last: float | None = None
         self._awaiting_input = False
+        self._held: complex | None = None
         self.restarts = 0
+        self.bridged = 0
         self.F_hat = 0j
 
     def reset(self) -> None:
-        """Empty the window: F̂ is 0 until it has filled again."""
+        """Empty the window: F̂ is 0 until it has filled again (nothing is held)."""
+        self._restart(hold=False)
+
+    def _restart(self, hold: bool) -> None:
+        if hold and self.full:
+            self._held = self.F_hat
+        elif not hold:
+            self._held = None
         self._zeta.clear()
         self._w.clear()
         self._t_last = None
         self._awaiting_input = False
-        self.F_hat = 0j
+        self.F_hat = self._held if self._held is not None else 0j
 
     @property
     def full(self) -> bool:
         return len(self._zeta) == self.n + 1
+
+    @property
+    def live(self) -> bool:
+        """True when F̂ is an estimate: the window is full or a full-window F̂ is held."""
+        return self.full or self._held is not None
 
     def update(self, t: float, zeta: complex) -> WindowEvent | None:
         """Add the sample ζ(t) and recompute F̂; returns the reason if the window restarted."""
         event = None
         if self._t_last is not None:
             dt = t - self._t_last
+            hold = False
             if dt <= 0.0:
                 event = WindowEvent(f"time went backwards or repeated ({dt:+.6f} s)")
-            elif dt > self._max_gap:
-                event = WindowEvent(f"gap of {dt:.4f} s in the samples (period {self.period_s} s)")
             elif self._awaiting_input:
                 event = WindowEvent("no input was recorded for the previous sample")
+            elif dt > self._max_gap:
+                if not self._bridge(dt, zeta):
+                    event = WindowEvent(
+                        f"gap of {dt:.4f} s in the samples (period {self.period_s} s)")
+                    hold = self.gap_policy != "restart" and dt <= self.n * self.period_s
             if event is not None:
-                self.reset()
+                self._restart(hold)
                 self.restarts += 1
         self._zeta.append(zeta)
         self._t_last = t
@@ -148,9 +188,22 @@ class AlgebraicEstimator:
             for c, w in zip(self.tap_w, self._w):
                 acc -= c * w
             self.F_hat = acc
+            self._held = None
         else:
-            self.F_hat = 0j
+            self.F_hat = self._held if self._held is not None else 0j
         return event
+
+    def _bridge(self, dt: float, zeta: complex) -> bool:
+        """Fill one missed sample (gap ≈ 2 T_s) before ζ(t) is appended; False if it can't."""
+        if self.gap_policy != "bridge" or abs(dt - 2.0 * self.period_s) > 0.5 * self.period_s:
+            return False
+        if len(self._zeta) < 2 or not self._w:
+            return False
+        z2, z1 = self._zeta[-2], self._zeta[-1]
+        self._zeta.append(-z2 / 3.0 + z1 + zeta / 3.0)
+        self._w.append(self._w[-1])
+        self.bridged += 1
+        return True
 
     def push_input(self, w: complex) -> None:
         """Record the input w applied from the latest sample until the next one."""

@@ -18,7 +18,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from .estimator import AlgebraicEstimator, window_samples
+from .estimator import GAP_POLICIES, AlgebraicEstimator, window_samples
 from .flatness import HeadingSetpoint
 from .safety import reference_problem, state_problem
 from .validation import ConfigError, dataclass_from_dict
@@ -52,6 +52,7 @@ class GuidanceParams:
     surge_force_max: float = math.inf
     surge_force_min: float = -math.inf
     velocity_feedforward: str = "reference"
+    gap_policy: str = "bridge"
 
     def validated(self) -> GuidanceParams:
         """Self, or ConfigError naming the first bad field."""
@@ -61,6 +62,9 @@ class GuidanceParams:
             raise ConfigError(
                 f"velocity_feedforward: {self.velocity_feedforward!r} is not reference or measured"
             )
+        if self.gap_policy not in GAP_POLICIES:
+            raise ConfigError(
+                f"gap_policy: {self.gap_policy!r} is not one of {', '.join(GAP_POLICIES)}")
         for name in ("beta", "Kp", "Kd", "window_s", "period_s", "Kp_pid", "Kd_pid", "Ki_pid",
                      "q_min", "m_u", "surge_force_max", "surge_force_min"):
             value = getattr(self, name)
@@ -98,7 +102,8 @@ def guidance_params_from_dict(data: Mapping[str, Any], base: GuidanceParams | No
                               prefix: str = "controller.") -> GuidanceParams:
     """GuidanceParams from a mapping; keys absent keep the values of `base`."""
     return dataclass_from_dict(base or GuidanceParams(), data, prefix,
-                               {"law": LAWS, "velocity_feedforward": ("reference", "measured")})
+                               {"law": LAWS, "velocity_feedforward": ("reference", "measured"),
+                                "gap_policy": GAP_POLICIES})
 
 
 @dataclass(frozen=True, slots=True)
@@ -133,7 +138,7 @@ class HeolGuidance:
 
     def _build(self) -> None:
         p = self.params
-        self._estimator = AlgebraicEstimator(p.window_s, p.period_s)
+        self._estimator = AlgebraicEstimator(p.window_s, p.period_s, gap_policy=p.gap_policy)
         self._integral = 0j
         self._e_prev: complex | None = None
         self._t_prev: float | None = None
@@ -153,7 +158,8 @@ class HeolGuidance:
         self._heading.q_min = params.q_min
         self._F_max = params.surge_force_max / params.m_u
         self._F_min = params.surge_force_min / params.m_u
-        if (params.window_s, params.period_s, params.law) != (old.window_s, old.period_s, old.law):
+        if ((params.window_s, params.period_s, params.law, params.gap_policy)
+                != (old.window_s, old.period_s, old.law, old.gap_policy)):
             self._build()
 
     @property
@@ -162,8 +168,18 @@ class HeolGuidance:
         return self._estimator.full
 
     @property
+    def estimate_live(self) -> bool:
+        """True when F̂ is an estimate (full window, or one held across a short gap)."""
+        return self._estimator.live
+
+    @property
     def window_restarts(self) -> int:
         return self._estimator.restarts
+
+    @property
+    def samples_bridged(self) -> int:
+        """Single missed samples filled in without restarting the window."""
+        return self._estimator.bridged
 
     def step(self, t: float, x: float, y: float, psi: float, u: float, v: float,
              ref_position: complex, ref_velocity: complex, ref_acceleration: complex
@@ -192,7 +208,7 @@ class HeolGuidance:
             restart = self._estimator.update(t, e + p.Kd * self._integral)
             G_hat = self._estimator.F_hat
             w = ref_acceleration + p.Kp * e + G_hat
-            F_hat = p.Kd * e_dot - G_hat if self._estimator.full else 0j
+            F_hat = p.Kd * e_dot - G_hat if self._estimator.live else 0j
         else:
             restart = None
             F_hat = 0j
@@ -236,10 +252,10 @@ class HeolGuidance:
         return GuidanceCommand(t, 0.0, 0.0, held, 0j, 0j, 0j, False, reason)
 
     def _accumulate(self, t: float, e: complex) -> None:
-        """Trapezoidal ∫e dt; an interval that is a gap or goes back in time adds nothing."""
+        """Trapezoidal ∫e dt; time going back, or a gap longer than the window, adds nothing."""
         if self._t_prev is not None:
             dt = t - self._t_prev
-            if 0.0 < dt <= 1.5 * self.params.period_s:
+            if 0.0 < dt <= self.params.window_s + 0.5 * self.params.period_s:
                 self._integral += 0.5 * dt * (e + self._e_prev)
         self._t_prev = t
         self._e_prev = e

@@ -20,7 +20,7 @@ from trajectory_msgs.msg import MultiDOFJointTrajectory
 from . import topics
 from .guidance import LAWS, GuidanceParams, HeolGuidance
 from .health import PARAMS as HEALTH_PARAMS
-from .health import Health
+from .health import Health, has_listener
 from .ros_common import (
     QOS_LATCHED,
     QOS_PUB,
@@ -59,6 +59,10 @@ PARAMS = (
           -math.inf, 0.0),
     Param("velocity_feedforward", _D.velocity_feedforward,
           "velocity in q = w + beta v: reference (the paper's) or measured"),
+    Param("gap_policy", _D.gap_policy,
+          "F_hat when odometry samples go missing: bridge (fill one missed sample, hold F_hat "
+          "across longer gaps shorter than the window), hold, or restart (F_hat = 0 until "
+          "the window refills: SPEC section 4 literally)"),
     Param("frame_id", "odom", "world frame of odometry, reference and estimates", read_only=True),
     *HEALTH_PARAMS,
 )
@@ -77,7 +81,7 @@ class GuidanceNode(Node):
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.health = Health(self, values["armed"], values["odom_timeout_s"],
                              on_stale=self._publish_zero, on_disarm=self._publish_zero,
-                             extra=self._diagnostic_values)
+                             extra=self._diagnostic_values, checks=self._listeners_missing)
         self._last_cmd = None
         self.reference: SampledReference | None = None
         self._last_stamp: int | None = None
@@ -114,7 +118,17 @@ class GuidanceNode(Node):
         return {"fhat_norm_m_s2": f"{abs(c.F_hat):.3f}" if c else "nan",
                 "saturated": str(bool(c and c.saturated)),
                 "window_restarts": str(self.core.window_restarts),
+                "samples_bridged": str(self.core.samples_bridged),
                 "refused_samples": str(self.core.refused)}
+
+    def _listeners_missing(self) -> list[str]:
+        """Commands nobody acts on (a recorder does not count): a crashed autopilot shows here."""
+        problems = []
+        for pub, what in ((self.pub_heading, "no autopilot follows psi*"),
+                          (self.pub_surge, "no vessel driver takes the surge force")):
+            if not has_listener(self, pub.topic_name):
+                problems.append(f"nobody subscribes to {pub.topic_name}: {what}")
+        return problems
 
     def _publish_disarmed(self, odom: Odometry) -> None:
         """Disarmed: zero surge force, heading setpoint = the measured heading."""
@@ -207,7 +221,7 @@ class GuidanceNode(Node):
         fhat.header.stamp = stamp
         fhat.header.frame_id = self.frame_id
         fhat.vector.x, fhat.vector.y = cmd.F_hat.real, cmd.F_hat.imag
-        fhat.vector.z = 1.0 if self.core.estimator_full else 0.0
+        fhat.vector.z = 1.0 if self.core.estimate_live else 0.0
         err = Vector3Stamped()
         err.header = fhat.header
         err.vector.x, err.vector.y, err.vector.z = cmd.error.real, cmd.error.imag, abs(cmd.error)

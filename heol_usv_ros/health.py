@@ -5,7 +5,8 @@
 - Arming: parameter `armed` and service `~/arm` (std_srvs/SetBool); disarmed nodes command
   zero.
 - /diagnostics (diagnostic_msgs/DiagnosticArray, 1 Hz): OK, WARN (disarmed, waiting for
-  input) or ERROR (stale odometry), with loop rate, processing latency and counters.
+  input, or a problem the node's `checks` report, such as nobody listening to its
+  commands) or ERROR (stale odometry), with loop rate, processing latency and counters.
 """
 
 from __future__ import annotations
@@ -13,11 +14,11 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from std_srvs.srv import SetBool
 
+from .diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, Status
 from .ros_common import Param
 
 PARAMS = (
@@ -28,13 +29,25 @@ PARAMS = (
 )
 
 
+# Nodes that subscribe to commands only to record them (ours, ros2 bag record).
+RECORDER_NODES = ("recorder", "rosbag2_recorder")
+
+
+def has_listener(node: Node, topic: str) -> bool:
+    """Whether a node other than a recorder subscribes to `topic` (fully qualified)."""
+    return any(i.node_name not in RECORDER_NODES
+               for i in node.get_subscriptions_info_by_topic(topic))
+
+
 class Health:
     """Watchdog, arming and diagnostics of one node (composition, not inheritance)."""
 
     def __init__(self, node: Node, armed: bool, odom_timeout_s: float,
                  on_stale: Callable[[], None], on_disarm: Callable[[], None],
-                 extra: Callable[[], dict[str, str]] | None = None):
+                 extra: Callable[[], dict[str, str]] | None = None,
+                 checks: Callable[[], list[str]] | None = None):
         self.node = node
+        self.checks = checks
         self.armed = bool(armed)
         self.timeout_s = odom_timeout_s
         self.on_stale, self.on_disarm, self.extra = on_stale, on_disarm, extra
@@ -46,10 +59,8 @@ class Health:
         self._count = 0
         self._busy_s = 0.0
         self._t_report = time.monotonic()
-        steady = Clock(clock_type=ClockType.STEADY_TIME)
-        node.create_timer(0.02, self._watch, clock=steady)
-        node.create_timer(1.0, self._report, clock=steady)
-        self.pub = node.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        node.create_timer(0.02, self._watch, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.diagnostics = DiagnosticsPublisher(node, self._status)
         node.create_service(SetBool, "~/arm", self._on_arm)
 
     # -- called by the node --------------------------------------------------------------
@@ -96,28 +107,26 @@ class Health:
                                          f"{self.timeout_s} s): zero commands, waiting")
             self.on_stale()
 
-    def _report(self) -> None:
+    def _status(self) -> Status:
         now = time.monotonic()
         span = max(now - self._t_report, 1e-9)
         rate = self._count / span
         latency_ms = 1e3 * self._busy_s / self._count if self._count else 0.0
         self._count, self._busy_s, self._t_report = 0, 0.0, now
+        problems = self.checks() if self.checks is not None else []
         if self.stale:
-            level, message = DiagnosticStatus.ERROR, "stale odometry: not commanding"
+            level, message = ERROR, "stale odometry: not commanding"
         elif self._last_odom is None:
-            level, message = DiagnosticStatus.WARN, "waiting for odometry"
+            level, message = WARN, "waiting for odometry"
         elif not self.armed:
-            level, message = DiagnosticStatus.WARN, "disarmed: zero commands"
+            level, message = WARN, "disarmed: zero commands"
+        elif problems:
+            level, message = WARN, "; ".join(problems)
         else:
-            level, message = DiagnosticStatus.OK, "commanding"
+            level, message = OK, "commanding"
         values = {"rate_hz": f"{rate:.1f}", "latency_ms": f"{latency_ms:.3f}",
                   "armed": str(self.armed), "stale_events": str(self.stale_events),
                   "rejected_inputs": str(self.rejected)}
         if self.extra is not None:
             values.update(self.extra())
-        status = DiagnosticStatus(level=level, name=self.node.get_fully_qualified_name(),
-                                  message=message, hardware_id="heol_usv_ros",
-                                  values=[KeyValue(key=k, value=v) for k, v in values.items()])
-        msg = DiagnosticArray(status=[status])
-        msg.header.stamp = self.node.get_clock().now().to_msg()
-        self.pub.publish(msg)
+        return level, message, values

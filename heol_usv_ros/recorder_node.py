@@ -26,6 +26,7 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
 from . import topics
+from .diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, Status
 from .ros_common import Param, declare_all, run_node
 from .validation import ConfigError
 
@@ -105,9 +106,21 @@ class RecorderNode(Node):
         if self._ready_file:
             self._ready_timer = self.create_timer(0.05, self._check_ready, clock=steady)
         self._open()
+        self.diagnostics = DiagnosticsPublisher(self, self._status)
         self.get_logger().info(f"recording {len(self._subscribed)} topic(s) into {self.output}"
                                + (f"; waiting to discover {self._pending}" if self._pending
                                   else ""))
+
+    def _status(self) -> Status:
+        silent = [t for t, n in self.counts.items() if n == 0]
+        values = {"messages": str(sum(self.counts.values())), "topics": str(len(self.counts)),
+                  "topics_without_messages": str(len(silent)), "split": str(self._split),
+                  "output": str(self.output)}
+        if self._writer is None:
+            return ERROR, "bag closed: not recording", values
+        if self._pending:
+            return WARN, f"waiting to discover {', '.join(self._pending)}", values
+        return OK, f"recording {len(self.counts)} topic(s)", values
 
     # -- subscriptions ----------------------------------------------------------------
     def _subscribe(self, topic: str, msgtype: str, latched: bool) -> None:

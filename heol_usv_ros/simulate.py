@@ -2,6 +2,8 @@
 
 Each control period: measure, guidance (F_u*, ψ*), autopilot (τ_r), then the vessel
 integrates over the period with both commands held. The nodes do the same over topics.
+A dropped odometry message (scenario `disturbances.dropout`) skips both loops for that
+period, as in the ROS graph where the message never arrives.
 """
 
 from __future__ import annotations
@@ -30,14 +32,17 @@ def run_offline(scenario: Scenario, guidance: HeolGuidance | None = None) -> Run
     steps = int(round(scenario.duration_s / h)) + 1
     rows = []
     append = rows.append
+    cmd = tau_r = None
     for k in range(steps):
         t = k * h
         sim.t = t  # no drift from summing h
         true_x, true_y, true_psi = sim.state[:3]
         x, y, psi, u, v, r = sim.measure()
         p_ref, v_ref, a_ref = ref(t)
-        cmd = guidance.step(t, x, y, psi, u, v, p_ref, v_ref, a_ref)
-        tau_r = autopilot.step(t, psi, r, cmd.psi_ref)
+        # A lost odometry message: neither loop runs and the vessel holds its commands.
+        if cmd is None or not sim.odom_dropped():
+            cmd = guidance.step(t, x, y, psi, u, v, p_ref, v_ref, a_ref)
+            tau_r = autopilot.step(t, psi, r, cmd.psi_ref)
         append((t, true_x, true_y, p_ref, true_psi, cmd.psi_ref, cmd.tau_u, tau_r, cmd.F_hat,
                 sim.disturbance_world(t)))
         sim.step(cmd.tau_u, tau_r, h)

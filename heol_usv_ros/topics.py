@@ -31,21 +31,26 @@ PATH = Topic("reference/path", "nav_msgs/msg/Path", True,
              "trajectory -> viewers: the same reference, for display")
 # Estimates and diagnostics (this project's).
 F_HAT = Topic("heol/disturbance_estimate", "geometry_msgs/msg/Vector3Stamped", False,
-              "guidance: F_hat (x, y) [m/s^2], world frame odom; z = 1 while the window is full")
+              "guidance: F_hat (x, y) [m/s^2], world frame odom; z = 1 while it is an estimate "
+              "(window full, or held across a short gap)")
 TRACKING_ERROR = Topic("heol/tracking_error", "geometry_msgs/msg/Vector3Stamped", False,
                        "guidance: e = zeta* - zeta (x, y) [m], odom; z = norm of e")
 GROUND_TRUTH = Topic("sim/ground_truth", "nav_msgs/msg/Odometry", False,
                      "simulator: the noise-free state, same layout as odom")
 TRUE_DISTURBANCE = Topic("sim/disturbance", "geometry_msgs/msg/Vector3Stamped", False,
                          "simulator: true disturbance acceleration (x, y) [m/s^2], odom")
+APPLIED_WRENCH = Topic("sim/applied_wrench", "geometry_msgs/msg/WrenchStamped", False,
+                       "simulator: force.x = tau_u [N], torque.z = tau_r [N.m] applied from "
+                       "the stamp on (after cmd_timeout_s and the actuator limits)")
 CLOCK = Topic("/clock", "rosgraph_msgs/msg/Clock", False,
               "simulator: simulated time (best effort for subscribers, as rclpy does)")
 
 DIAGNOSTICS = Topic("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", False,
-                    "guidance, autopilot (1 Hz): OK / WARN / ERROR, rate, latency, counters")
+                    "every node (1 Hz): OK / WARN / ERROR, rate, latency, counters")
 
 CONTRACT = (ODOM, SURGE_FORCE, HEADING, YAW_MOMENT, TRAJECTORY, PATH)
-EXTRAS = (F_HAT, TRACKING_ERROR, GROUND_TRUTH, TRUE_DISTURBANCE, CLOCK, DIAGNOSTICS)
+EXTRAS = (F_HAT, TRACKING_ERROR, GROUND_TRUTH, TRUE_DISTURBANCE, APPLIED_WRENCH, CLOCK,
+          DIAGNOSTICS)
 ALL = CONTRACT + EXTRAS
 BY_NAME = {t.name: t for t in ALL}
 

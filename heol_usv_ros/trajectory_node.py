@@ -13,6 +13,7 @@ from rclpy.node import Node
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 from . import topics
+from .diagnostics import OK, WARN, DiagnosticsPublisher, Status
 from .reference_msgs import path_msg, trajectory_msg
 from .ros_common import QOS_LATCHED, Param, declare_all, result, run_node
 from .trajectory import Offset, reference_from_dict, sample_reference
@@ -81,6 +82,16 @@ class TrajectoryNode(Node):
         except ConfigError as exc:
             raise ConfigError(f"{self.get_fully_qualified_name()}: {exc}") from None
         self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.diagnostics = DiagnosticsPublisher(self, self._status)
+
+    def _status(self) -> Status:
+        s = self._sampled
+        values = {"type": self.values["type"], "points": str(len(s.times)),
+                  "t_start_s": f"{s.times[0]:.3f}", "t_end_s": f"{s.t_end:.3f}"}
+        now = self.get_clock().now().nanoseconds * 1e-9
+        if now > s.t_end:
+            return WARN, f"reference ended at t={s.t_end:.1f} s (now {now:.1f} s)", values
+        return OK, f"publishing a {self.values['type']} reference", values
 
     def _build(self, values: dict):
         ref = reference_from_dict(reference_spec(values), prefix="")
@@ -95,6 +106,7 @@ class TrajectoryNode(Node):
 
     def _publish(self, values: dict) -> None:
         sampled = self._build(values)
+        self._sampled = sampled
         frame = values["frame_id"]
         self.pub_traj.publish(trajectory_msg(sampled, frame))
         self.pub_path.publish(path_msg(sampled, frame))

@@ -1,4 +1,5 @@
-"""Environmental disturbances: wind (constant or gusting), ocean current, sensor noise."""
+"""Environmental disturbances: wind (constant or gusting), ocean current, sensor noise and
+lost odometry messages (a fault to inject)."""
 
 from __future__ import annotations
 
@@ -70,18 +71,27 @@ class Noise:
 
 
 @dataclass(frozen=True)
+class Dropout:
+    """Each odometry message is lost with `probability`, independently (seeded)."""
+
+    probability: float = 0.0
+    seed: int = 0
+
+
+@dataclass(frozen=True)
 class Environment:
-    """Wind, a constant ocean current [m/s] (world frame) and measurement noise."""
+    """Wind, a constant ocean current [m/s] (world frame), measurement noise, dropout."""
 
     wind: Wind = Wind()
     current: complex = 0j
     noise: Noise = Noise()
+    dropout: Dropout = Dropout()
 
 
 def environment_from_dict(data: Mapping[str, Any], prefix: str = "disturbances.") -> Environment:
-    """Parse `{wind: {mean, gust_std, ...}, current: [x, y], noise: {...}}`."""
+    """Parse `{wind: {mean, gust_std, ...}, current: [x, y], noise: {...}, dropout: {...}}`."""
     data = section(data, prefix.rstrip("."))
-    reject_unknown(data, {"wind", "current", "noise"}, prefix)
+    reject_unknown(data, {"wind", "current", "noise", "dropout"}, prefix)
     w = section(data.get("wind"), prefix + "wind")
     wp = prefix + "wind."
     reject_unknown(w, {"mean", "gust_std", "period_min_s", "period_max_s", "components", "seed"},
@@ -101,5 +111,10 @@ def environment_from_dict(data: Mapping[str, Any], prefix: str = "disturbances."
     noise = Noise(**{k: number(n, k, np_, default=0.0, lo=0.0) for k in
                      ("position_std", "heading_std", "velocity_std", "yaw_rate_std")},
                   seed=int(number(n, "seed", np_, default=0, lo=0)))
+    d = section(data.get("dropout"), prefix + "dropout")
+    dp = prefix + "dropout."
+    reject_unknown(d, set(Dropout.__dataclass_fields__), dp)
+    dropout = Dropout(probability=number(d, "probability", dp, default=0.0, lo=0.0, hi=0.9),
+                      seed=int(number(d, "seed", dp, default=0, lo=0)))
     return Environment(wind=wind, current=vector2(data, "current", prefix, default=0j),
-                       noise=noise)
+                       noise=noise, dropout=dropout)

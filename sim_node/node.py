@@ -1,7 +1,7 @@
 """`sim` node: the vessel simulator behind the topic contract (one vessel or a fleet).
 
-Publishes `odom`, `sim/ground_truth`, `sim/disturbance` per vessel and `/clock`; takes
-`cmd/surge_force` and `cmd/yaw_moment`. Two modes:
+Publishes `odom`, `sim/ground_truth`, `sim/disturbance`, `sim/applied_wrench` per vessel,
+`/clock` and `/diagnostics`; takes `cmd/surge_force` and `cmd/yaw_moment`. Two modes:
 
 - lockstep: after publishing the odometry of t_k, waits until both commands stamped t_k
   have arrived from every vessel, then integrates to t_{k+1}; the odometry is re-sent
@@ -11,6 +11,9 @@ Publishes `odom`, `sim/ground_truth`, `sim/disturbance` per vessel and `/clock`;
 - realtime: steps on the wall clock every period with the latest commands held, as a
   vessel does; commands older than `cmd_timeout_s` (like diff_drive's cmd_vel_timeout)
   are replaced by zero.
+
+In both, a scenario's `disturbances.dropout` loses odometry messages at random (fault
+injection; ground truth is still published) and the vessel holds its commands.
 """
 
 from __future__ import annotations
@@ -25,6 +28,7 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
 from heol_usv_ros import topics
+from heol_usv_ros.diagnostics import OK, WARN, DiagnosticsPublisher, Status
 from heol_usv_ros.ros_common import (
     QOS_PUB,
     QOS_STREAM,
@@ -81,12 +85,20 @@ class _Vessel:
                                                QOS_PUB)
         self.pub_dist = node.create_publisher(Vector3Stamped,
                                               prefix + topics.TRUE_DISTURBANCE.name, QOS_PUB)
+        self.pub_applied = node.create_publisher(WrenchStamped,
+                                                 prefix + topics.APPLIED_WRENCH.name, QOS_PUB)
+        self.applied = WrenchStamped()
+        self.applied.header.frame_id = "base_link"
         self.odom_topic = self.pub_odom.topic_name
         self.cmd_topics = (prefix + topics.SURGE_FORCE.name, prefix + topics.YAW_MOMENT.name)
         self.surge = (-1, 0.0)  # (stamp ns, τ_u)
         self.yaw = (-1, 0.0)  # (stamp ns, τ_r)
         self.responsive = True
         self.rejected = 0
+        self.dropped = False  # this step's odometry was lost (fault injection)
+        self.drops = 0
+        self.zeroed: tuple[bool, bool] = (False, False)  # (surge, yaw) replaced by zero
+        self.logger = node.get_logger()
         node.create_subscription(WrenchStamped, self.cmd_topics[0],
                                  lambda m: self._on_command("surge", m, m.wrench.force.x),
                                  QOS_STREAM)
@@ -105,9 +117,19 @@ class _Vessel:
 
     def commands(self, now_ns: int, timeout_ns: int) -> tuple[float, float]:
         """(τ_u, τ_r) to apply at now: each zero once older than the timeout."""
-        tau_u = self.surge[1] if 0 <= now_ns - self.surge[0] <= timeout_ns else 0.0
-        tau_r = self.yaw[1] if 0 <= now_ns - self.yaw[0] <= timeout_ns else 0.0
-        return tau_u, tau_r
+        fresh_u = 0 <= now_ns - self.surge[0] <= timeout_ns
+        fresh_r = 0 <= now_ns - self.yaw[0] <= timeout_ns
+        zeroed = (not fresh_u and self.surge[0] >= 0, not fresh_r and self.yaw[0] >= 0)
+        if zeroed != self.zeroed:
+            for was, now, what in zip(self.zeroed, zeroed, ("surge force", "yaw moment")):
+                if now and not was:
+                    self.logger.warn(f"{self.name}: {what} command older than cmd_timeout_s "
+                                     f"at t={now_ns * 1e-9:.2f} s: applying zero")
+                elif was and not now:
+                    self.logger.info(f"{self.name}: {what} commands are back at "
+                                     f"t={now_ns * 1e-9:.2f} s")
+            self.zeroed = zeroed
+        return (self.surge[1] if fresh_u else 0.0), (self.yaw[1] if fresh_r else 0.0)
 
 
 class SimNode(Node):
@@ -151,12 +173,38 @@ class SimNode(Node):
         self.timeouts = 0
         self.late_replies = 0  # realtime: steps taken before that step's commands arrived
         self.max_late_s = 0.0  # realtime: worst lateness of a tick [s]
+        self.phase = "waiting for the graph"
+        self.sim_time_s = 0.0
+        self.diagnostics = DiagnosticsPublisher(self, self._status)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         names = ", ".join(x.name for x in self.vessels)
         self.get_logger().info(
             f"{scenario.name}: {len(self.vessels)} vessel(s) [{names}], {v['mode']}, "
             f"period {self.period_s} s, duration "
             f"{'forever' if self.steps is None else f'{self.duration_s} s'}")
+
+    def _status(self) -> Status:
+        problems = []
+        for v in self.vessels:
+            for zeroed, what in zip(v.zeroed, ("surge force", "yaw moment")):
+                if zeroed:
+                    problems.append(f"{v.name}: no fresh {what} command, applying zero")
+            if not v.responsive:
+                problems.append(f"{v.name}: commands missing in lockstep")
+        if self.phase != "stepping":
+            level, message = WARN, self.phase
+        elif problems:
+            level, message = WARN, "; ".join(problems)
+        else:
+            level, message = OK, f"stepping ({self.values['mode']})"
+        values = {"sim_time_s": f"{self.sim_time_s:.2f}", "vessels": str(len(self.vessels)),
+                  "resent_odometry": str(self.resends), "reply_timeouts": str(self.timeouts),
+                  "missed_realtime_ticks": str(self.missed_ticks),
+                  "late_replies": str(self.late_replies),
+                  "worst_tick_lateness_ms": f"{self.max_late_s * 1e3:.1f}",
+                  "odometry_dropped": str(sum(v.drops for v in self.vessels)),
+                  "rejected_commands": str(sum(v.rejected for v in self.vessels))}
+        return level, message, values
 
     def _on_set_parameters(self, params):
         for p in params:
@@ -166,9 +214,13 @@ class SimNode(Node):
     # -- publishing -------------------------------------------------------------------
     def _publish(self, k: int) -> int:
         ns = round(k * self.period_s * 1e9)
+        self.sim_time_s = ns * 1e-9
         stamp = ns_to_stamp(ns)
         self.pub_clock.publish(Clock(clock=stamp))
         for vessel in self.vessels:
+            # The first odometry is never lost (as offline): the loops need a first sample.
+            vessel.dropped = k > 0 and vessel.sim.odom_dropped()
+            vessel.drops += vessel.dropped
             self._publish_vessel(vessel, stamp)
         return ns
 
@@ -176,7 +228,10 @@ class SimNode(Node):
         sim = vessel.sim
         msg = self._odom
         msg.header.stamp = stamp
-        for pub, state in ((vessel.pub_odom, sim.measure()), (vessel.pub_truth, sim.state)):
+        measured = sim.measure()  # drawn even when lost, so the noise matches offline
+        for pub, state in ((vessel.pub_odom, measured), (vessel.pub_truth, sim.state)):
+            if vessel.dropped and pub is vessel.pub_odom:
+                continue
             x, y, psi, u, v, r = state
             msg.pose.pose.position.x, msg.pose.pose.position.y = x, y
             set_yaw_quaternion(msg.pose.pose.orientation, psi)
@@ -190,10 +245,16 @@ class SimNode(Node):
 
     def _step_all(self, now_ns: int) -> None:
         timeout_ns = round(self.values["cmd_timeout_s"] * 1e9)
+        stamp = ns_to_stamp(now_ns)
         for vessel in self.vessels:
-            vessel.sim.t = now_ns * 1e-9
-            tau_u, tau_r = vessel.commands(now_ns, timeout_ns)
-            vessel.sim.step(tau_u, tau_r, self.period_s)
+            sim = vessel.sim
+            sim.t = now_ns * 1e-9
+            tau_u, tau_r = sim.limits.clip(*vessel.commands(now_ns, timeout_ns))
+            sim.step(tau_u, tau_r, self.period_s)
+            msg = vessel.applied
+            msg.header.stamp = stamp
+            msg.wrench.force.x, msg.wrench.torque.z = tau_u, tau_r
+            vessel.pub_applied.publish(msg)
 
     # -- loops --------------------------------------------------------------------------
     def _wait_for_graph(self, executor) -> bool:
@@ -205,7 +266,8 @@ class SimNode(Node):
         def extra(v: _Vessel) -> list[str]:
             if not self.values["wait_for_recorder"]:
                 return []
-            return [v.pub_truth.topic_name, v.pub_dist.topic_name, self.pub_clock.topic_name]
+            return [v.pub_truth.topic_name, v.pub_dist.topic_name, v.pub_applied.topic_name,
+                    self.pub_clock.topic_name]
 
         while running():
             ready = all(
@@ -226,6 +288,7 @@ class SimNode(Node):
         if not self._wait_for_graph(executor):
             return 0
         self.get_logger().info("graph ready: starting")
+        self.phase = "stepping"
         t0 = time.monotonic()
         if self.values["mode"] == "lockstep":
             self._run_lockstep(executor)
@@ -238,7 +301,8 @@ class SimNode(Node):
                 f"({self.duration_s / wall:.1f}x real time); resent odometry {self.resends}, "
                 f"reply timeouts {self.timeouts}, missed realtime ticks {self.missed_ticks}, "
                 f"late replies {self.late_replies}, worst tick lateness "
-                f"{self.max_late_s * 1e3:.1f} ms")
+                f"{self.max_late_s * 1e3:.1f} ms, odometry dropped on purpose "
+                f"{sum(v.drops for v in self.vessels)}")
         return 0
 
     def _run_lockstep(self, executor) -> None:
@@ -247,7 +311,8 @@ class SimNode(Node):
         while running():
             ns = self._publish(k)
             t_pub = t_resend = t_log = time.monotonic()
-            pending = [v for v in self.vessels if not v.replied(ns)]
+            # A vessel whose odometry was lost cannot answer: it holds its commands.
+            pending = [v for v in self.vessels if not (v.dropped or v.replied(ns))]
             while pending and running():
                 waited = time.monotonic() - t_pub
                 # The first step waits for as long as it takes (a guidance still waiting for
@@ -306,7 +371,7 @@ class SimNode(Node):
                 self.get_logger().warn(f"realtime loop {late * 1e3:.1f} ms late at "
                                        f"t={k * h:.2f} s", throttle_duration_sec=1.0)
             if k > 0:  # the first step is taken before the graph answered
-                self.late_replies += sum(not v.replied(ns) for v in self.vessels)
+                self.late_replies += sum(not (v.dropped or v.replied(ns)) for v in self.vessels)
             self._step_all(ns)
             k += 1
             ns = self._publish(k)

@@ -46,6 +46,7 @@ class VesselSimulator:
         self.state: State = tuple(float(v) for v in state)  # type: ignore[assignment]
         self.t = float(t0)
         self._rng = np.random.default_rng(self.env.noise.seed)
+        self._drop_rng = np.random.default_rng(self.env.dropout.seed)
 
     def derivatives(self, t: float, s: State, tau_u: float, tau_r: float) -> State:
         """ṡ at time t for state s under τ_u [N], τ_r [N·m]."""
@@ -107,6 +108,11 @@ class VesselSimulator:
         return (x + n.position_std * e[0], y + n.position_std * e[1],
                 psi + n.heading_std * e[2], u + n.velocity_std * e[3],
                 v + n.velocity_std * e[4], r + n.yaw_rate_std * e[5])
+
+    def odom_dropped(self) -> bool:
+        """Whether this step's odometry message is lost (one draw per step, seeded)."""
+        p = self.env.dropout.probability
+        return p > 0.0 and bool(self._drop_rng.random() < p)
 
     def disturbance_world(self, t: float | None = None) -> complex:
         """True disturbance acceleration R(ψ)(δ_u, δ_v) [m/s²], world frame, at time t.

@@ -116,7 +116,7 @@ def test_naive_loop_gives_the_same_numbers():
 
 
 def test_restart_on_gap_and_on_time_going_backwards():
-    est = AlgebraicEstimator(0.1, 0.01)
+    est = AlgebraicEstimator(0.1, 0.01, gap_policy="restart")
     _feed(est, 0.0, 0.01, 15, lambda t: complex(t * t), lambda t: 0j)
     assert est.full
     ev = est.update(0.14 + 0.02, 0j)  # 2 periods later: > 1.5 T_s
@@ -132,6 +132,95 @@ def test_missing_input_restarts_instead_of_misaligning():
     est.update(0.0, 0j)
     ev = est.update(0.01, 0j)  # no push_input in between
     assert ev is not None and "no input" in ev.reason
+
+
+def _feed_skipping(est, h, steps, skip, zeta_of_t, w_of_k):
+    """Feed samples k = 0..steps-1 except those in `skip`; the input of a skipped sample is
+    the one before it (the vessel holds its commands). Returns {k: (F̂, event)}."""
+    out = {}
+    for k in range(steps):
+        if k in skip:
+            continue
+        ev = est.update(k * h, zeta_of_t(k * h))
+        out[k] = (est.F_hat, ev)
+        est.push_input(w_of_k(k))
+    return out
+
+
+def test_bridge_fills_one_missed_sample_exactly_on_a_quadratic():
+    # ζ̈ = w + F with w held over the missed period: ζ stays quadratic, so the filled
+    # window must give F exactly, with no restart.
+    h, T, F, w = 0.01, 0.1, complex(0.7, -50.0), complex(-2.5, 3.0)
+    zeta = lambda t: complex(3.0, -1.0) + complex(1.5, -0.2) * t + 0.5 * (w + F) * t * t
+    est = AlgebraicEstimator(T, h)  # default policy: bridge
+    out = _feed_skipping(est, h, 60, {20, 31, 45}, zeta, lambda k: w)
+    assert est.restarts == 0 and est.bridged == 3
+    for k, (f_hat, ev) in out.items():
+        if k >= 10:
+            assert ev is None and abs(f_hat - F) < 1e-9, k
+
+
+def test_bridge_uses_the_held_input_for_the_missed_period():
+    # w changes at every sample: the missed period's input is the previous one (held).
+    h, T, F = 0.01, 0.1, complex(0.3, 0.4)
+    ws = {k: complex(math.sin(k), math.cos(3 * k)) for k in range(40)}
+    held = dict(ws)
+    held[21] = ws[20]  # sample 21 is lost: the vessel keeps w_20 until t_22
+    # Exact trajectory under piecewise-constant inputs (ζ is piecewise quadratic).
+    z, v, zs = 0j, 0j, {}
+    for k in range(40):
+        zs[k] = z
+        a = held[k] + F
+        z, v = z + v * h + 0.5 * a * h * h, v + a * h
+    est = AlgebraicEstimator(T, h)
+    est_ref = AlgebraicEstimator(T, h)
+    out = _feed_skipping(est, h, 40, {21}, lambda t: zs[round(t / h)], lambda k: ws[k])
+    ref = _feed_skipping(est_ref, h, 40, set(), lambda t: zs[round(t / h)], lambda k: held[k])
+    # Only the filled ζ differs from the complete run (interpolated, not measured: the
+    # input jumps by ~1 m/s² at every sample, so ζ is not one quadratic over three periods).
+    # While it is in the window F̂ is off by a few % of |F| (a restart would lose all of it);
+    # once it has left, F̂ is the complete run's.
+    assert est.bridged == 1 and est.restarts == 0
+    for k in range(22, 32):
+        assert abs(out[k][0] - ref[k][0]) < 0.05 * abs(F), k
+    for k in range(32, 40):
+        assert abs(out[k][0] - ref[k][0]) < 1e-12, k
+
+
+def test_hold_keeps_the_last_full_window_estimate_while_refilling():
+    h, T, F, w = 0.01, 0.1, complex(0.0, -50.0), 0j
+    zeta = lambda t: 0.5 * (w + F) * t * t
+    for policy, expect in (("hold", F), ("bridge", F), ("restart", 0j)):
+        est = AlgebraicEstimator(T, h, gap_policy=policy)
+        out = _feed_skipping(est, h, 50, {20, 21}, zeta, lambda k: w)  # gap of 3 periods
+        assert out[22][1] is not None and "gap" in out[22][1].reason  # reported
+        for k in range(22, 32):  # refilling: N + 1 samples from k = 22
+            assert abs(out[k][0] - expect) < 1e-9, (policy, k)
+        assert abs(out[32][0] - F) < 1e-9  # full again: a fresh estimate
+
+
+@pytest.mark.parametrize("policy", ["hold", "bridge"])
+def test_nothing_is_held_across_a_long_gap_time_going_back_or_reset(policy):
+    h, T, F = 0.01, 0.1, complex(1.0, 2.0)
+    zeta = lambda t: 0.5 * F * t * t
+    est = AlgebraicEstimator(T, h, gap_policy=policy)
+    _feed_skipping(est, h, 20, set(), zeta, lambda k: 0j)
+    assert abs(est.F_hat - F) < 1e-9
+    est.update(0.19 + 0.2, zeta(0.39))  # 0.2 s gap > window: stale estimate
+    assert est.F_hat == 0 and not est.live
+    est = AlgebraicEstimator(T, h, gap_policy=policy)
+    _feed_skipping(est, h, 20, set(), zeta, lambda k: 0j)
+    est.update(0.05, zeta(0.05))  # time went back (a restarted simulator)
+    assert est.F_hat == 0 and not est.live
+    est = AlgebraicEstimator(T, h, gap_policy=policy)
+    _feed_skipping(est, h, 20, set(), zeta, lambda k: 0j)
+    est.reset()
+    assert est.F_hat == 0 and not est.live
+
+
+def test_unknown_gap_policy_is_refused():
+    with pytest.raises(ValueError, match="gap_policy"):
+        AlgebraicEstimator(0.1, 0.01, gap_policy="ignore")
 
 
 @pytest.mark.parametrize("window,period,msg", [

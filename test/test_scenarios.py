@@ -94,3 +94,42 @@ def test_missing_scenario_file_is_one_line(tmp_path):
                            str(tmp_path / "nope.yaml")], capture_output=True, text=True)
     assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1
     assert "cannot read" in proc.stderr
+
+
+def _s2_with_dropout(policy, probability=0.1):
+    from dataclasses import replace
+
+    from heol_usv_ros.guidance import HeolGuidance
+    from sim_node.disturbances import Dropout
+
+    s = load_scenario("s2_otter_circle")
+    s = replace(s, environment=replace(s.environment, dropout=Dropout(probability, seed=1)))
+    g = HeolGuidance(replace(s.guidance, gap_policy=policy))
+    return tracking_metrics(run_offline(s, g), s.settle_after_s, s.name, "heol"), g
+
+
+def test_s2_with_10_percent_of_odometry_lost_stays_below_twice_the_bar():
+    m, g = _s2_with_dropout("bridge")
+    assert m["rms_error_m"] < 2 * 0.1, m
+    # About 1 sample in 10 lost: most are single (bridged), the rest restart the window.
+    assert 800 < g.samples_bridged < 1200 and 50 < g.window_restarts < 200
+
+
+def test_spec_literal_restart_policy_is_what_breaks_under_dropout():
+    # Why the default departs from SPEC §4's wording: F̂ = 0 during each refill.
+    restart, _ = _s2_with_dropout("restart")
+    hold, _ = _s2_with_dropout("hold")
+    bridge, _ = _s2_with_dropout("bridge")
+    assert restart["rms_error_m"] > 10.0
+    assert bridge["rms_error_m"] < hold["rms_error_m"] < 2 * 0.1
+
+
+def test_dropout_probability_is_validated(tmp_path):
+    from heol_usv_ros.validation import ConfigError
+
+    data = yaml.safe_load(resolve_scenario_path("s2_otter_circle").read_text())
+    data["disturbances"]["dropout"] = {"probability": 1.5}
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump(data))
+    with pytest.raises(ConfigError, match="disturbances.dropout.probability"):
+        load_scenario(str(path))

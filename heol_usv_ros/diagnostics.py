@@ -1,0 +1,49 @@
+"""/diagnostics (diagnostic_msgs/DiagnosticArray) at 1 Hz for any node of the package.
+
+Each node gives a function returning (level, message, values); the level is one of OK,
+WARN, ERROR. A change of level or message is also logged once, so a problem shows in the
+console without a diagnostics viewer.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+
+OK, WARN, ERROR = DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR
+Status = tuple[bytes, str, dict[str, str]]
+_LEVEL_NAMES = {OK: "OK", WARN: "WARN", ERROR: "ERROR"}
+
+
+def level_name(level: bytes | int) -> str:
+    key = level if isinstance(level, bytes) else bytes([level])
+    return _LEVEL_NAMES.get(key, str(level))
+
+
+class DiagnosticsPublisher:
+    """Publishes `status()` every `period_s` on a steady clock (so also before /clock)."""
+
+    def __init__(self, node: Node, status: Callable[[], Status], period_s: float = 1.0):
+        self.node = node
+        self.status = status
+        self.pub = node.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        self._last: tuple[bytes, str] | None = None
+        node.create_timer(period_s, self.publish, clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    def publish(self) -> None:
+        level, message, values = self.status()
+        if (level, message) != self._last:
+            if self._last is not None or level != OK:
+                log = self.node.get_logger()
+                {OK: log.info, WARN: log.warn}.get(level, log.error)(
+                    f"diagnostics {level_name(level)}: {message}")
+            self._last = (level, message)
+        status = DiagnosticStatus(level=level, name=self.node.get_fully_qualified_name(),
+                                  message=message, hardware_id="heol_usv_ros",
+                                  values=[KeyValue(key=k, value=v) for k, v in values.items()])
+        msg = DiagnosticArray(status=[status])
+        msg.header.stamp = self.node.get_clock().now().to_msg()
+        self.pub.publish(msg)
