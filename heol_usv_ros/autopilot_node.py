@@ -106,8 +106,8 @@ class AutopilotNode(Node):
             last = next(reversed(self._odom), None)
             age = 0.0 if last is None else (last - self._psi_ref_ns) * 1e-9
             if age > self.health.timeout_s:
-                problems.append(f"heading setpoint {age:.1f} s older than the odometry: "
-                                "holding the last psi*")
+                problems.append(f"heading setpoint over {self.health.timeout_s} s older than "
+                                "the odometry: holding the last psi*")
         if not has_listener(self, self.pub.topic_name):
             problems.append(f"nobody subscribes to {self.pub.topic_name}: no vessel driver")
         return problems

@@ -26,7 +26,8 @@ from .stamps import stamp_to_ns, yaw_of_quaternion
 from .trajectory import SampledReference
 
 TOPICS = ("odom", "sim/ground_truth", "reference/trajectory", "heol/disturbance_estimate",
-          "sim/disturbance", "cmd/heading", "cmd/surge_force", "cmd/yaw_moment")
+          "sim/disturbance", "cmd/heading", "cmd/surge_force", "cmd/yaw_moment",
+          "sim/applied_wrench")
 _TYPES = {
     "odom": "nav_msgs/msg/Odometry", "sim/ground_truth": "nav_msgs/msg/Odometry",
     "heol/disturbance_estimate": "geometry_msgs/msg/Vector3Stamped",
@@ -34,6 +35,7 @@ _TYPES = {
     "cmd/heading": "geometry_msgs/msg/QuaternionStamped",
     "cmd/surge_force": "geometry_msgs/msg/WrenchStamped",
     "cmd/yaw_moment": "geometry_msgs/msg/WrenchStamped",
+    "sim/applied_wrench": "geometry_msgs/msg/WrenchStamped",
     "reference/trajectory": "trajectory_msgs/msg/MultiDOFJointTrajectory",
 }
 
@@ -68,7 +70,8 @@ class Series:
 class BagSamples:
     """One vessel's topics. odom: (x, y, ψ, u, v, r) in recorded order, repeats included, as
     the guidance received them; truth: (x, y, ψ, u, v, r); fhat, disturbance: (x, y);
-    heading: (ψ*,); surge, yaw: (force.x, torque.z); reference: the last one recorded."""
+    heading: (ψ*,); surge, yaw, applied (what the simulator applied): (force.x, torque.z);
+    reference: the last one recorded."""
 
     odom: Series = field(default_factory=Series)
     truth: Series = field(default_factory=Series)
@@ -77,6 +80,7 @@ class BagSamples:
     heading: Series = field(default_factory=Series)
     surge: Series = field(default_factory=Series)
     yaw: Series = field(default_factory=Series)
+    applied: Series = field(default_factory=Series)
     reference: SampledReference | None = None
     messages: int = 0
 
@@ -270,7 +274,8 @@ def read_samples(bag: Path, namespace: str = "", progress: bool | None = None,
         out.messages = n
         attr = {"odom": "odom", "sim/ground_truth": "truth", "heol/disturbance_estimate":
                 "fhat", "sim/disturbance": "disturbance", "cmd/heading": "heading",
-                "cmd/surge_force": "surge", "cmd/yaw_moment": "yaw"}
+                "cmd/surge_force": "surge", "cmd/yaw_moment": "yaw",
+                "sim/applied_wrench": "applied"}
         for key, items in raws.items():
             if key in attr:
                 setattr(out, attr[key], decode(_TYPES[key], items))
@@ -309,6 +314,14 @@ def read_run(bag: Path, namespace: str = "", progress: bool | None = None) -> Ru
     return run_log(read_samples(bag, namespace, progress, odometry=False), bag)
 
 
+def unwrap_gappy(angle: np.ndarray) -> np.ndarray:
+    """np.unwrap over the finite samples only; NaN (no message at that stamp) stays NaN."""
+    out = np.full(angle.shape, np.nan)
+    ok = np.isfinite(angle)
+    out[ok] = np.unwrap(angle[ok])
+    return out
+
+
 def run_log(s: BagSamples, bag: Path | str = "bag") -> RunLog:
     if s.reference is None:
         raise BagError(f"{bag}: reference/trajectory has no message")
@@ -317,11 +330,10 @@ def run_log(s: BagSamples, bag: Path | str = "bag") -> RunLog:
         raise BagError(f"{bag}: odom has no message")
     stamps = np.unique(pose.stamps)
     ts = stamps / 1e9  # correctly rounded: 110 s stays 110.0
-    heading = s.heading.at(stamps, 0)
     return RunLog(
         t=ts, position=pose.at(stamps, 0) + 1j * pose.at(stamps, 1),
-        reference=s.reference.positions(ts), psi=np.unwrap(pose.at(stamps, 2)),
-        psi_ref=np.where(np.isnan(heading), np.nan, np.unwrap(np.nan_to_num(heading))),
+        reference=s.reference.positions(ts), psi=unwrap_gappy(pose.at(stamps, 2)),
+        psi_ref=unwrap_gappy(s.heading.at(stamps, 0)),
         tau_u=s.surge.at(stamps, 0), tau_r=s.yaw.at(stamps, 1),
         F_hat=s.fhat.at(stamps, 0) + 1j * s.fhat.at(stamps, 1),
         disturbance=s.disturbance.at(stamps, 0) + 1j * s.disturbance.at(stamps, 1),

@@ -37,9 +37,14 @@ class DiagnosticsPublisher:
         level, message, values = self.status()
         if (level, message) != self._last:
             if self._last is not None or level != OK:
-                log = self.node.get_logger()
-                {OK: log.info, WARN: log.warn}.get(level, log.error)(
-                    f"diagnostics {level_name(level)}: {message}")
+                # rclpy wants one severity per call site, hence three calls.
+                log, text = self.node.get_logger(), f"diagnostics {level_name(level)}: {message}"
+                if level == OK:
+                    log.info(text)
+                elif level == WARN:
+                    log.warn(text)
+                else:
+                    log.error(text)
             self._last = (level, message)
         status = DiagnosticStatus(level=level, name=self.node.get_fully_qualified_name(),
                                   message=message, hardware_id="heol_usv_ros",

@@ -15,6 +15,7 @@ from dataclasses import fields
 from geometry_msgs.msg import QuaternionStamped, Vector3Stamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
+from rclpy.qos import qos_profile_sensor_data
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 from . import topics
@@ -96,6 +97,9 @@ class GuidanceNode(Node):
         self.create_subscription(MultiDOFJointTrajectory, topics.TRAJECTORY.name,
                                  self._on_reference, QOS_LATCHED)
         self.create_subscription(Odometry, topics.ODOM.name, self._on_odom, QOS_STREAM)
+        self._yaw_seen: float | None = None  # wall time of the last cmd/yaw_moment
+        self.create_subscription(WrenchStamped, topics.YAW_MOMENT.name, self._on_yaw_moment,
+                                 qos_profile_sensor_data)  # liveness only: best effort
         p = self.core.params
         self.get_logger().info(
             f"law {p.law}, beta {p.beta} 1/s, Kp {p.Kp}, Kd {p.Kd}, window {p.window_s} s "
@@ -122,13 +126,27 @@ class GuidanceNode(Node):
                 "refused_samples": str(self.core.refused)}
 
     def _listeners_missing(self) -> list[str]:
-        """Commands nobody acts on (a recorder does not count): a crashed autopilot shows here."""
+        """Commands nobody acts on (a recorder does not count), or an autopilot gone quiet.
+
+        The graph shows a node that exited cleanly at once, but one that crashed only after
+        the DDS lease expires (Fast DDS: 20 s); the silence on cmd/yaw_moment shows it
+        within odom_timeout_s. A vessel with its own autopilot never publishes there.
+        """
         problems = []
+        if self._yaw_seen is not None and self.health.armed and not self.health.stale:
+            age = time.monotonic() - self._yaw_seen
+            if age > self.health.timeout_s:
+                problems.append(f"no {topics.YAW_MOMENT.name} for over {self.health.timeout_s} "
+                                "s: the heading autopilot is down (the vessel zeroes its yaw "
+                                "moment)")
         for pub, what in ((self.pub_heading, "no autopilot follows psi*"),
                           (self.pub_surge, "no vessel driver takes the surge force")):
             if not has_listener(self, pub.topic_name):
                 problems.append(f"nobody subscribes to {pub.topic_name}: {what}")
         return problems
+
+    def _on_yaw_moment(self, _msg: WrenchStamped) -> None:
+        self._yaw_seen = time.monotonic()
 
     def _publish_disarmed(self, odom: Odometry) -> None:
         """Disarmed: zero surge force, heading setpoint = the measured heading."""
@@ -203,7 +221,8 @@ class GuidanceNode(Node):
             self.get_logger().error(f"{cmd.event}: zero surge force",
                                     throttle_duration_sec=1.0)
         elif cmd.event:
-            self.get_logger().warn(f"estimator window restarted: {cmd.event}")
+            self.get_logger().warn(f"estimator window restarted ({self.core.window_restarts} "
+                                   f"so far): {cmd.event}", throttle_duration_sec=1.0)
 
         surge = WrenchStamped()
         surge.header.stamp = stamp

@@ -24,7 +24,8 @@ SURGE_FORCE = Topic("cmd/surge_force", "geometry_msgs/msg/WrenchStamped", False,
 HEADING = Topic("cmd/heading", "geometry_msgs/msg/QuaternionStamped", False,
                 "guidance -> autopilot: psi* as a yaw quaternion in odom")
 YAW_MOMENT = Topic("cmd/yaw_moment", "geometry_msgs/msg/WrenchStamped", False,
-                   "autopilot -> vessel: torque.z = tau_r [N.m], frame base_link")
+                   "autopilot -> vessel: torque.z = tau_r [N.m], frame base_link (guidance "
+                   "listens, to report a silent autopilot)")
 TRAJECTORY = Topic("reference/trajectory", "trajectory_msgs/msg/MultiDOFJointTrajectory", True,
                    "trajectory -> guidance: time-stamped position, velocity, acceleration")
 PATH = Topic("reference/path", "nav_msgs/msg/Path", True,
