@@ -54,6 +54,7 @@ class ContractVessel:
                 transforms=[tf], velocities=[vel], accelerations=[acc],
                 time_from_start=Duration(sec=ns // 10**9, nanosec=ns % 10**9)))
         self.pub_ref.publish(ref)
+        self.ref = ref
         self.state = [0.0, 10.0, 0.0, 0.0, 0.0, 0.0]  # x, y, psi, u, v, r
         self.k = 0  # steps done: time goes on across calls of run()
         self.surge_log: list[float] = []  # the surge force applied at each step
@@ -256,6 +257,84 @@ def test_stale_odometry_zero_commands_error_then_recovery(ros_env, installed):
             executor.spin_once(timeout_sec=0.05)
         again = vessel.run(executor, 8.0)
         assert again[-1][1] < 0.2 and again[-1][1] < 0.1 * max(e for _, e in again)
+    finally:
+        vessel.node.destroy_node()
+        rclpy.try_shutdown()
+        _stop(procs)
+
+
+def test_hostile_odometry_and_reference_never_reach_a_command(ros_env, installed):
+    """Hypothesis sequences (NaN, Inf, 1e300, jumps, reordered stamps) over the topics."""
+    import rclpy
+    from hypothesis import HealthCheck, given, settings
+    from hypothesis import strategies as st
+    from rclpy.executors import SingleThreadedExecutor
+
+    limits = ["-p", "surge_force_max:=200.0", "-p", "surge_force_min:=-100.0", "-p",
+              "m_u:=2.0", "-p", "yaw_moment_max:=50.0"]
+    procs = [_start(installed, "guidance", ros_env, extra=limits[:6]),
+             _start(installed, "autopilot", ros_env, extra=limits[6:])]
+    rclpy.init(args=[])
+    vessel = ContractVessel(rclpy)
+    executor = SingleThreadedExecutor()
+    executor.add_node(vessel.node)
+    received = []
+    hostile = st.one_of(st.floats(allow_nan=True, allow_infinity=True),
+                        st.sampled_from([1e300, -1e300, 5e6, math.nan, math.inf, -math.inf]),
+                        st.floats(-100.0, 100.0))
+    sample = st.tuples(st.sampled_from([10, 10, 10, -500, 0, 3000]),  # stamp step [ms]
+                       *[hostile] * 7)  # x, y, q.z, q.w, u, v, r
+
+    @settings(max_examples=6, deadline=None, database=None,
+              suppress_health_check=list(HealthCheck))
+    @given(st.lists(sample, min_size=20, max_size=200))
+    def feed(seq):
+        ns = 10**10
+        for step_ms, x, y, qz, qw, u, v, r in seq:
+            ns = max(0, ns + step_ms * 10**6)
+            m = vessel.Odometry()
+            m.header.stamp = vessel.Time(sec=ns // 10**9, nanosec=ns % 10**9)
+            m.header.frame_id, m.child_frame_id = "odom", "base_link"
+            m.pose.pose.position.x, m.pose.pose.position.y = x, y
+            m.pose.pose.orientation.z, m.pose.pose.orientation.w = qz, qw
+            m.twist.twist.linear.x, m.twist.twist.linear.y, m.twist.twist.angular.z = u, v, r
+            vessel.pub_odom.publish(m)
+            executor.spin_once(timeout_sec=0.001)
+        t_end = time.monotonic() + 0.3
+        while time.monotonic() < t_end:
+            executor.spin_once(timeout_sec=0.02)
+        received.extend(vessel.surge.values())
+        received.extend(("yaw", v) for v in vessel.yaw.values())
+        for tau_u in vessel.surge.values():
+            assert math.isfinite(tau_u) and -100.0 <= tau_u <= 200.0, tau_u
+        for tau_r in vessel.yaw.values():
+            assert math.isfinite(tau_r) and abs(tau_r) <= 50.0, tau_r
+        vessel.surge.clear()
+        vessel.yaw.clear()
+
+    try:
+        vessel.run(executor, 1.0)  # nodes up and commanding (the reference is latched)
+        feed()
+        assert any(isinstance(v, tuple) for v in received) and any(
+            not isinstance(v, tuple) for v in received), "no command came back at all"
+        # Hostile references: refused (NaN) or refused per sample (1e300): zero surge force.
+        import copy
+
+        vessel.state = [0.0, 10.0, 0.0, 0.0, 0.0, 0.0]
+        vessel.k = 5000  # t = 50 s: later than every hostile stamp
+        for bad in (math.nan, 1e300, -math.inf):
+            ref = copy.deepcopy(vessel.ref)
+            for pt in ref.points[::7]:
+                pt.transforms[0].translation.y = bad
+                pt.accelerations[0].linear.x = bad
+            vessel.pub_ref.publish(ref)
+            vessel.surge_log.clear()
+            vessel.run(executor, 0.3)
+            assert all(math.isfinite(f) and -100.0 <= f <= 200.0 for f in vessel.surge_log)
+        # Still alive and tracking with a sane reference and odometry afterwards.
+        vessel.pub_ref.publish(vessel.ref)
+        vessel.run(executor, 1.0)
+        assert all(p.poll() is None for p in procs)
     finally:
         vessel.node.destroy_node()
         rclpy.try_shutdown()
