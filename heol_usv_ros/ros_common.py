@@ -8,6 +8,7 @@ import math
 import signal
 import sys
 import threading
+import time
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from typing import Any
@@ -159,6 +160,23 @@ def _ask_stop(signum, frame) -> None:
     STOP.set()
 
 
+def flush_publishers(node: Node, timeout_s: float = 2.0) -> None:
+    """Wait (bounded) until subscribers acknowledged what was published: a process that
+    exits right after its last publish would otherwise take it with it (a recorder
+    still catching up loses the end of the run)."""
+    from rclpy.duration import Duration
+
+    deadline = time.monotonic() + timeout_s
+    for pub in list(node.publishers):
+        left = deadline - time.monotonic()
+        if left <= 0.0:
+            break
+        try:
+            pub.wait_for_all_acked(Duration(nanoseconds=int(left * 1e9)))
+        except Exception:  # noqa: BLE001 - best effort at shutdown
+            pass
+
+
 def run_node(make_node: Callable[[], Node], args: list[str] | None = None) -> int:
     """Init rclpy, build the node, spin until Ctrl-C or SIGTERM, shut down cleanly.
 
@@ -214,6 +232,7 @@ def run_node(make_node: Callable[[], Node], args: list[str] | None = None) -> in
             close = getattr(node, "close", None)
             if close is not None:
                 close()
+            flush_publishers(node)
             node.destroy_node()
         rclpy.try_shutdown()
     return code
