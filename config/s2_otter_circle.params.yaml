@@ -21,6 +21,7 @@
     m_u: 1.0
     velocity_feedforward: reference
     gap_policy: bridge
+    actuator_lag_s: 0.0
     armed: true
 /**/autopilot:
   ros__parameters:

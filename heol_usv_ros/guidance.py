@@ -53,6 +53,7 @@ class GuidanceParams:
     surge_force_min: float = -math.inf
     velocity_feedforward: str = "reference"
     gap_policy: str = "bridge"
+    actuator_lag_s: float = 0.0
 
     def validated(self) -> GuidanceParams:
         """Self, or ConfigError naming the first bad field."""
@@ -66,11 +67,11 @@ class GuidanceParams:
             raise ConfigError(
                 f"gap_policy: {self.gap_policy!r} is not one of {', '.join(GAP_POLICIES)}")
         for name in ("beta", "Kp", "Kd", "window_s", "period_s", "Kp_pid", "Kd_pid", "Ki_pid",
-                     "q_min", "m_u", "surge_force_max", "surge_force_min"):
+                     "q_min", "m_u", "surge_force_max", "surge_force_min", "actuator_lag_s"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or math.isnan(value):
                 raise ConfigError(f"{name}: expected a number, got {value!r}")
-        for name in ("beta", "q_min"):
+        for name in ("beta", "q_min", "actuator_lag_s"):
             if getattr(self, name) < 0.0 or math.isinf(getattr(self, name)):
                 raise ConfigError(f"{name}: must be finite and >= 0, got {getattr(self, name)}")
         if not (self.Kp > 0.0 and self.Kd > 0.0 and math.isfinite(self.Kp + self.Kd)):
@@ -144,6 +145,25 @@ class HeolGuidance:
         self._t_prev: float | None = None
         self._F_max = p.surge_force_max / p.m_u
         self._F_min = p.surge_force_min / p.m_u
+        self._w_lagged = 0j  # what the actuators deliver at the latest sample
+        self._set_lag(p)
+
+    def _set_lag(self, p: GuidanceParams) -> None:
+        # w_f(s) = w + (w_f(0) − w) e^(−s/τ) over a period: its mean and its end value.
+        if p.actuator_lag_s > 0.0:
+            decay = math.exp(-p.period_s / p.actuator_lag_s)
+            self._lag = (decay, p.actuator_lag_s / p.period_s * (1.0 - decay))
+        else:
+            self._lag = None
+
+    def _delivered(self, w: complex) -> complex:
+        """The w the actuators deliver, on average, over the coming period."""
+        if self._lag is None:
+            return w
+        decay, mean = self._lag
+        start = self._w_lagged - w
+        self._w_lagged = w + start * decay
+        return w + start * mean
 
     def reset(self) -> None:
         """Forget the past: empty estimator window, integrals and ψ* hold."""
@@ -158,6 +178,7 @@ class HeolGuidance:
         self._heading.q_min = params.q_min
         self._F_max = params.surge_force_max / params.m_u
         self._F_min = params.surge_force_min / params.m_u
+        self._set_lag(params)
         if ((params.window_s, params.period_s, params.law, params.gap_policy)
                 != (old.window_s, old.period_s, old.law, old.gap_policy)):
             self._build()
@@ -236,9 +257,9 @@ class HeolGuidance:
         if not (math.isfinite(F_u) and math.isfinite(psi_ref) and math.isfinite(abs(F_hat))):
             return self._refuse(t, psi, "non-finite command suppressed")
         if law == "heol":
-            self._estimator.push_input(w)
+            self._estimator.push_input(self._delivered(w))
         elif law == "heol-riachy":
-            self._estimator.push_input(ref_acceleration - w)
+            self._estimator.push_input(ref_acceleration - self._delivered(w))
         return GuidanceCommand(t, F_u, p.m_u * F_u, psi_ref, F_hat, w, e, saturated, event)
 
     def _refuse(self, t: float, psi: float, reason: str) -> GuidanceCommand:

@@ -64,6 +64,9 @@ PARAMS = (
           "F_hat when odometry samples go missing: bridge (fill one missed sample, hold F_hat "
           "across longer gaps shorter than the window), hold, or restart (F_hat = 0 until "
           "the window refills: SPEC section 4 literally)"),
+    Param("actuator_lag_s", _D.actuator_lag_s,
+          "first-order lag of the thrusters [s] (0: none); the estimator is fed the w they "
+          "deliver (Fossen's Otter: 0.1)", 0.0, 10.0),
     Param("frame_id", "odom", "world frame of odometry, reference and estimates", read_only=True),
     *HEALTH_PARAMS,
 )

@@ -13,7 +13,8 @@ class RunLog:
 
     t [s]; position (true, not measured), reference [m], F_hat, disturbance [m/s²] as
     complex x + iy (world); missing samples are NaN;
-    psi, psi_ref [rad]; tau_u [N], tau_r [N·m] commanded.
+    psi, psi_ref [rad]; tau_u [N], tau_r [N·m] commanded; thrust [N] (left, right) the
+    thrust commands of a twin-thruster vessel (N × 2; None on other vessels).
     """
 
     t: np.ndarray
@@ -25,6 +26,7 @@ class RunLog:
     tau_r: np.ndarray
     F_hat: np.ndarray
     disturbance: np.ndarray
+    thrust: np.ndarray | None = None
 
     @property
     def error(self) -> np.ndarray:

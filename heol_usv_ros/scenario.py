@@ -94,11 +94,16 @@ def scenario_from_dict(data: Mapping[str, Any], default_name: str = "scenario") 
 
     lim = section(data.get("limits"), "limits")
     reject_unknown(lim, set(ActuatorLimits.__dataclass_fields__), "limits.")
+    # A thruster vessel's limits are its propellers' (each wrench limit taken alone).
+    th = vessel.thrusters
     limits = ActuatorLimits(
-        surge_force_max=number(lim, "surge_force_max", "limits.", default=math.inf, lo=0.0,
+        surge_force_max=number(lim, "surge_force_max", "limits.",
+                               default=th.surge_force_max if th else math.inf, lo=0.0,
                                lo_open=True),
-        surge_force_min=number(lim, "surge_force_min", "limits.", default=-math.inf, hi=0.0),
-        yaw_moment_max=number(lim, "yaw_moment_max", "limits.", default=math.inf, lo=0.0,
+        surge_force_min=number(lim, "surge_force_min", "limits.",
+                               default=th.surge_force_min if th else -math.inf, hi=0.0),
+        yaw_moment_max=number(lim, "yaw_moment_max", "limits.",
+                              default=th.yaw_moment_max if th else math.inf, lo=0.0,
                               lo_open=True),
     )
     init = section(data.get("initial_state"), "initial_state")
@@ -111,6 +116,7 @@ def scenario_from_dict(data: Mapping[str, Any], default_name: str = "scenario") 
 
     # The controller knows the vessel: its β defaults to β_u, its masses to the vessel's.
     base = GuidanceParams(beta=vessel.beta_u, period_s=period, m_u=vessel.m_u,
+                          actuator_lag_s=th.time_constant_s if th else 0.0,
                           surge_force_max=limits.surge_force_max,
                           surge_force_min=limits.surge_force_min if limits.surge_force_min < 0
                           else -math.inf)

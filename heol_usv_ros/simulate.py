@@ -43,15 +43,17 @@ def run_offline(scenario: Scenario, guidance: HeolGuidance | None = None) -> Run
         if cmd is None or not sim.odom_dropped():
             cmd = guidance.step(t, x, y, psi, u, v, p_ref, v_ref, a_ref)
             tau_r = autopilot.step(t, psi, r, cmd.psi_ref)
+        dist = sim.disturbance_world(t)
+        sim.step(cmd.tau_u, tau_r, h)  # on a thruster vessel, sets the thrust commands
         append((t, true_x, true_y, p_ref, true_psi, cmd.psi_ref, cmd.tau_u, tau_r, cmd.F_hat,
-                sim.disturbance_world(t)))
-        sim.step(cmd.tau_u, tau_r, h)
-    return log_from_rows(rows)
+                dist, *sim.thrust_command))
+    return log_from_rows(rows, thrusters=scenario.vessel.thrusters is not None)
 
 
-def log_from_rows(rows: list[tuple]) -> RunLog:
+def log_from_rows(rows: list[tuple], thrusters: bool = False) -> RunLog:
     cols = list(zip(*rows))
     f = lambda i: np.asarray(cols[i], dtype=float)  # noqa: E731
     c = lambda i: np.asarray(cols[i], dtype=complex)  # noqa: E731
     return RunLog(t=f(0), position=f(1) + 1j * f(2), reference=c(3), psi=f(4), psi_ref=f(5),
-                  tau_u=f(6), tau_r=f(7), F_hat=c(8), disturbance=c(9))
+                  tau_u=f(6), tau_r=f(7), F_hat=c(8), disturbance=c(9),
+                  thrust=np.column_stack([f(10), f(11)]) if thrusters else None)

@@ -4,6 +4,11 @@ State (x, y, ψ, u, v, r): pose in `odom` (ENU) [m, m, rad], body velocities in 
 [m/s, m/s, rad/s]. Inputs: τ_u [N], τ_r [N·m] (normalized on reduced vessels), held over
 each step. Wind is a world-frame force rotated into the body frame; the current is a
 world-frame velocity, and damping acts on the velocity relative to the water.
+
+A vessel with twin thrusters is driven by the thrusts (T_L, T_R) [N] (a wrench command is
+allocated first, yaw before surge): each propeller speed follows its command with a
+first-order lag, which is integrated exactly over the step (the propellers do not depend
+on the hull's state), and the RK4 stages see the thrust at their own time.
 """
 
 from __future__ import annotations
@@ -13,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from heol_usv_ros.allocation import allocate, propeller_speed, thrust_of_speed, wrench
 from heol_usv_ros.vessel import VesselParams
 
 from .disturbances import Environment
@@ -46,6 +52,8 @@ class VesselSimulator:
         self.state: State = tuple(float(v) for v in state)  # type: ignore[assignment]
         self.t = float(t0)
         self._rng = np.random.default_rng(self.env.noise.seed)
+        self.propeller_speeds = (0.0, 0.0)  # [rad/s] (left, right), thruster vessels only
+        self.thrust_command = (0.0, 0.0)  # [N] (left, right), the latest
         self._drop_rng = np.random.default_rng(self.env.dropout.seed)
 
     def derivatives(self, t: float, s: State, tau_u: float, tau_r: float) -> State:
@@ -70,22 +78,62 @@ class VesselSimulator:
             r,
             (tau_u + fu) / p.m_u + p.a * v * r - p.beta_u * ur,
             fv / p.m_v + p.b * u * r - p.beta_v * vr,
-            tau_r / p.I_r + p.c * u * v - p.gamma * r,
+            tau_r / p.I_r + p.c * u * v - p.gamma * r - p.gamma_rr * abs(r) * r,
         )
 
     def step(self, tau_u: float, tau_r: float, h: float) -> State:
-        """Advance h [s] with the commands clipped to the limits and held; returns the state."""
+        """Advance h [s] with the commands clipped to the limits and held; returns the state.
+
+        On a thruster vessel the wrench is allocated to the propellers first."""
+        th = self.params.thrusters
+        if th is not None:
+            return self.step_thrusters(*allocate(tau_u, tau_r, th), h)
         tau_u, tau_r = self.limits.clip(tau_u, tau_r)
+        return self._rk4(((tau_u, tau_r),) * 3, h)
+
+    def step_thrusters(self, left: float, right: float, h: float) -> State:
+        """Advance h [s] with the thrust commands (T_L, T_R) [N] held (clipped to the limits)."""
+        th = self.params.thrusters
+        if th is None:
+            raise ValueError("this vessel has no thrusters: use step(tau_u, tau_r, h)")
+        if not (math.isfinite(left) and math.isfinite(right)):
+            left = right = 0.0
+        n_cmd = (propeller_speed(left, th), propeller_speed(right, th))
+        self.thrust_command = (thrust_of_speed(n_cmd[0], th), thrust_of_speed(n_cmd[1], th))
+        n0 = self.propeller_speeds
+        T = th.time_constant_s
+
+        def speeds(s: float) -> tuple[float, float]:
+            decay = math.exp(-s / T) if T > 0.0 else 0.0
+            return tuple(nc + (n - nc) * decay for n, nc in zip(n0, n_cmd))
+
+        taus = []
+        for s in (0.0, 0.5 * h, h):
+            nl, nr = speeds(s)
+            taus.append(wrench(thrust_of_speed(nl, th), thrust_of_speed(nr, th), th))
+        self.propeller_speeds = speeds(h)
+        return self._rk4(tuple(taus), h)
+
+    def thrusts(self) -> tuple[float, float]:
+        """Thrust (T_L, T_R) [N] the propellers give now."""
+        th = self.params.thrusters
+        if th is None:
+            return 0.0, 0.0
+        return tuple(thrust_of_speed(n, th) for n in self.propeller_speeds)
+
+    def _rk4(self, taus: tuple, h: float) -> State:
+        """One RK4 step; taus = the (τ_u, τ_r) at the start, middle and end of the step."""
+        (tu0, tr0), (tu1, tr1), (tu2, tr2) = taus
         f, t = self._rates, self.t
         x, y, psi, u, v, r = self.state
         h2 = 0.5 * h
-        x1, y1, p1, u1, v1, r1 = f(t, psi, u, v, r, tau_u, tau_r)
+        x1, y1, p1, u1, v1, r1 = f(t, psi, u, v, r, tu0, tr0)
         x2, y2, p2, u2, v2, r2 = f(t + h2, psi + h2 * p1, u + h2 * u1, v + h2 * v1, r + h2 * r1,
-                                   tau_u, tau_r)
+                                   tu1, tr1)
         x3, y3, p3, u3, v3, r3 = f(t + h2, psi + h2 * p2, u + h2 * u2, v + h2 * v2, r + h2 * r2,
-                                   tau_u, tau_r)
+                                   tu1, tr1)
         x4, y4, p4, u4, v4, r4 = f(t + h, psi + h * p3, u + h * u3, v + h * v3, r + h * r3,
-                                   tau_u, tau_r)
+                                   tu2, tr2)
         h6 = h / 6.0
         self.state = (
             x + h6 * (x1 + 2.0 * (x2 + x3) + x4),

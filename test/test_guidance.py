@@ -107,3 +107,34 @@ def test_runtime_update_keeps_window_unless_taps_change():
     with pytest.raises(ConfigError):
         g.set_params(replace(g.params, Kd=-1.0))
     assert g.params.Kd == 2.0
+
+
+def test_actuator_lag_feeds_the_estimator_what_a_lagged_actuator_delivers():
+    # A double integrator whose input goes through a first-order lag τ: with the lag in
+    # the estimator, F̂ equals the true constant disturbance; without it, F̂ is off while
+    # w changes.
+    import math
+
+    tau, h, F = 0.1, 0.01, complex(0.3, -0.2)
+    out = {}
+    for lag in (0.0, tau):
+        g = HeolGuidance(GuidanceParams(beta=0.0, actuator_lag_s=lag, law="heol"))
+        pos, vel, w_act = 0j, 0j, 0j
+        errs = []
+        for k in range(3000):
+            t = k * h
+            ref = complex(math.sin(0.5 * t), 0.2 * t)
+            ref_v = complex(0.5 * math.cos(0.5 * t), 0.2)
+            ref_a = complex(-0.25 * math.sin(0.5 * t), 0.0)
+            cmd = g.step(t, pos.real, pos.imag, 0.0, vel.real, vel.imag, ref, ref_v, ref_a)
+            # Exact lag of the ZOH command over the period, then exact double integration.
+            for _ in range(20):
+                w_act += (cmd.w - w_act) * (1 - math.exp(-h / 20 / tau))
+                acc = w_act + F
+                pos += vel * h / 20 + 0.5 * acc * (h / 20) ** 2
+                vel += acc * h / 20
+            if t > 10:
+                errs.append(abs(cmd.F_hat - F))
+        out[lag] = max(errs)
+    assert out[tau] < 0.01 * abs(F)  # the lagged input is what the vessel got
+    assert out[0.0] > 3 * out[tau]

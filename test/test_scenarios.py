@@ -4,6 +4,7 @@ import json
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 import yaml
 
@@ -133,3 +134,28 @@ def test_dropout_probability_is_validated(tmp_path):
     path.write_text(yaml.safe_dump(data))
     with pytest.raises(ConfigError, match="disturbances.dropout.probability"):
         load_scenario(str(path))
+
+
+@pytest.mark.parametrize("name", ["s3_otter_figure8", "s4_otter_survey"])
+def test_otter_scenarios_track_within_5_cm_and_never_command_beyond_the_thrusters(name):
+    s = load_scenario(name)
+    log = run_offline(s)
+    m = tracking_metrics(log, s.settle_after_s, s.name, "heol")
+    assert m["rms_error_m"] < 0.05, m  # S3: after the first lap
+    th = s.vessel.thrusters
+    assert log.thrust.shape == (log.t.size, 2)
+    assert np.all((log.thrust >= th.thrust_min_n) & (log.thrust <= th.thrust_max_n))
+    assert np.all(np.isfinite(log.thrust))
+
+
+def test_s3_needs_the_actuator_lag_in_the_estimator():
+    # Without it, F̂ and w chase each other through the 0.1 s propeller lag.
+    from dataclasses import replace
+
+    s = load_scenario("s3_otter_figure8")
+    rms = {}
+    for lag in (0.0, 0.1):
+        s_lag = replace(s, guidance=replace(s.guidance, actuator_lag_s=lag))
+        rms[lag] = tracking_metrics(run_offline(s_lag), s.settle_after_s, s.name,
+                                    "heol")["rms_error_m"]
+    assert rms[0.0] > 10 * rms[0.1], rms

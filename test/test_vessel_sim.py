@@ -121,3 +121,37 @@ def test_noise_is_seeded_and_has_the_given_std():
     assert ma[:, 0].std() == pytest.approx(0.1, rel=0.1)
     assert ma[:, 2].std() == pytest.approx(0.01, rel=0.1)
     assert np.all(ma[:, 3:] == 0)
+
+
+def test_otter_propellers_lag_and_top_speed_closed_form():
+    from heol_usv_ros.allocation import propeller_speed
+    from heol_usv_ros.vessel import otter_fossen
+
+    v = otter_fossen()
+    th = v.thrusters
+    sim = VesselSimulator(v, (0.0, 0.0, 0.0, 0.0, 0.0, 0.0))
+    sim.step_thrusters(th.thrust_max_n, th.thrust_max_n, 0.05)
+    n_max = propeller_speed(th.thrust_max_n, th)
+    # First-order lag of the propeller speed, exact: n(t) = n_cmd (1 − e^(−t/T)).
+    assert sim.propeller_speeds[0] == pytest.approx(n_max * (1 - math.exp(-0.05 / 0.1)),
+                                                    rel=1e-12)
+    for _ in range(6000):
+        sim.step_thrusters(th.thrust_max_n, th.thrust_max_n, 0.01)
+    # Full thrust on both propellers: 6 knots, the top speed the damping was set from.
+    assert sim.state[3] == pytest.approx(6 * 0.5144, rel=1e-6)
+    assert sim.state[4] == 0.0 and sim.state[5] == 0.0
+
+
+def test_otter_steady_yaw_rate_with_nonlinear_damping():
+    from heol_usv_ros.vessel import otter_fossen
+
+    v = otter_fossen()
+    tau_r = 30.0
+    sim = VesselSimulator(v, (0.0, 0.0, 0.0, 0.0, 0.0, 0.0))
+    for _ in range(3000):
+        sim.step_thrusters(-tau_r / (2 * 0.395), tau_r / (2 * 0.395), 0.01)  # pure yaw
+    # u = v = 0, so ṙ = τ_r/I_r − γ r − γ_rr r²: r = root of the quadratic.
+    g, grr, q = v.gamma, v.gamma_rr, tau_r / v.I_r
+    r_ss = (-g + np.sqrt(g * g + 4 * grr * q)) / (2 * grr)
+    assert sim.state[5] == pytest.approx(r_ss, rel=1e-9)
+    assert abs(sim.state[3]) < 1e-12

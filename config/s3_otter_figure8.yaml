@@ -1,0 +1,30 @@
+# Issue 6, S3: Fossen's Otter (physical parameters, two propellers with limits and lag) on a
+# figure-eight, with gusting wind and a current.
+name: s3_otter_figure8
+description: Fossen's Otter on a 60 m x 30 m figure-eight at 1.5 m/s top speed, gusting wind about 20 N, current 0.3 m/s at 30 deg.
+duration_s: 360.0                # two laps (one lap: 177.7 s)
+settle_after_s: 177.7            # the metrics count from the second lap
+control_period_s: 0.01
+vessel:
+  model: otter_fossen            # 55 kg hull + payload, propellers at +-0.395 m
+  payload_kg: 25.0
+initial_state: {x: 0.0, y: 0.0, psi: 0.7853981633974483, u: 0.0, v: 0.0, r: 0.0}
+disturbances:
+  wind: {mean: [-14.142, -14.142], gust_std: 5.0, period_min_s: 3.0, period_max_s: 60.0, seed: 3}
+  current: [0.2598, 0.15]       # 0.3 m/s towards 30 deg (ENU)
+reference:
+  type: figure8
+  centre: [0.0, 0.0]
+  length: 60.0
+  width: 30.0
+  speed: 1.5
+controller:
+  law: heol
+  Kp: 1.0
+  Kd: 2.0                        # double pole at -1 (as S1, S2)
+  window_s: 0.1
+  actuator_lag_s: 0.1            # the propellers' time constant: F_hat sees what they deliver
+autopilot:
+  type: pd
+  k_psi: 9.0                     # double pole at -3: faster than the outer loop, and
+  k_r: 6.0                       # inside the yaw authority (73.6 N.m) most of the time

@@ -1,0 +1,27 @@
+# Issue 6, S4: Fossen's Otter on a lawnmower survey, through the C2-smooth waypoint path.
+name: s4_otter_survey
+description: Fossen's Otter surveying a 60 m x 40 m area in 10 m lanes at 1.5 m/s (C2 spline through the waypoints), gusting wind about 20 N, current 0.3 m/s at 30 deg.
+duration_s: 240.0
+settle_after_s: 20.0             # after the start-up transient
+control_period_s: 0.01
+vessel:
+  model: otter_fossen
+  payload_kg: 25.0
+initial_state: {x: -5.0, y: -3.0, psi: 0.0, u: 0.0, v: 0.0, r: 0.0}
+disturbances:
+  wind: {mean: [-14.142, -14.142], gust_std: 5.0, period_min_s: 3.0, period_max_s: 60.0, seed: 4}
+  current: [0.2598, 0.15]
+reference:
+  type: waypoints
+  speed: 1.5
+  points: [[0, 0], [60, 0], [60, 10], [0, 10], [0, 20], [60, 20], [60, 30], [0, 30], [0, 40], [60, 40]]
+controller:
+  law: heol
+  Kp: 1.0
+  Kd: 2.0
+  window_s: 0.1
+  actuator_lag_s: 0.1
+autopilot:
+  type: pd
+  k_psi: 9.0
+  k_r: 6.0
