@@ -29,6 +29,7 @@ setup(
             "autopilot = heol_usv_ros.autopilot_node:main",
             "trajectory = heol_usv_ros.trajectory_node:main",
             "recorder = heol_usv_ros.recorder_node:main",
+            "allocator = heol_usv_ros.allocator_node:main",
         ],
     },
 )

@@ -6,6 +6,7 @@
   ros__parameters:
     scenario: s4_otter_survey
     mode: lockstep
+    command_input: thrusters
 /**/guidance:
   ros__parameters:
     law: heol
@@ -68,3 +69,8 @@
     sample_period_s: 0.1
     start_now: false
     start_time_s: 0.0
+/**/allocator:
+  ros__parameters:
+    arm_m: 0.395
+    thrust_max_n: 119.7
+    thrust_min_n: -66.7

@@ -51,18 +51,20 @@ class Series:
         return int(self.stamps.size)
 
     def at(self, stamps: np.ndarray, column: int) -> np.ndarray:
-        """values[:, column] at the given stamps (the last sample of a repeated stamp), NaN
-        where this topic has no sample."""
+        """values[:, column] at the given stamps, NaN where this topic has no sample.
+
+        Of several samples with one stamp the first counts: it is the one computed from
+        that odometry (later ones are lockstep re-sends or a watchdog's zero command
+        stamped with the last odometry).
+        """
         out = np.full(stamps.size, np.nan)
         if not len(self):
             return out
-        rev = self.stamps[::-1]
-        uniq, first_in_rev = np.unique(rev, return_index=True)
-        last = self.stamps.size - 1 - first_in_rev
+        uniq, first = np.unique(self.stamps, return_index=True)
         idx = np.searchsorted(uniq, stamps)
         idx_c = np.minimum(idx, uniq.size - 1)
         hit = uniq[idx_c] == stamps
-        out[hit] = self.values[last[idx_c[hit]], column]
+        out[hit] = self.values[first[idx_c[hit]], column]
         return out
 
 

@@ -43,13 +43,21 @@ def scenario_params(scenario: Scenario, scenario_ref: str, mode: str = "lockstep
     trajectory = reference_params(dict(scenario.reference_spec))
     trajectory.update(duration_s=float(scenario.duration_s + reference_margin_s),
                       sample_period_s=0.1, start_now=False, start_time_s=0.0)
-    return {
+    sim = {"scenario": scenario_ref, "mode": mode}
+    out = {
         "/**": {"ros__parameters": {"use_sim_time": True}},
-        "/**/sim": {"ros__parameters": {"scenario": scenario_ref, "mode": mode}},
+        "/**/sim": {"ros__parameters": sim},
         "/**/guidance": {"ros__parameters": guidance},
         "/**/autopilot": {"ros__parameters": autopilot},
         "/**/trajectory": {"ros__parameters": trajectory},
     }
+    th = scenario.vessel.thrusters
+    if th is not None:  # driven through the allocator, as on the boat
+        sim["command_input"] = "thrusters"
+        out["/**/allocator"] = {"ros__parameters": {
+            "arm_m": th.arm_m, "thrust_max_n": th.thrust_max_n,
+            "thrust_min_n": th.thrust_min_n}}
+    return out
 
 
 def dump_params(params: dict[str, Any], header: str = "") -> str:

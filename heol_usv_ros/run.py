@@ -1,8 +1,9 @@
 """`heol-usv run`: the ROS 2 graph of a scenario, each node its own process.
 
-Starts the installed executables (recorder, trajectory, guidance and autopilot per vessel,
-then the simulator), waits for the simulator to finish the scenario, stops everything
-cleanly, and analyses the bag into the same metrics.json and figures as `simulate`.
+Starts the installed executables (recorder, trajectory, guidance, autopilot and, for a
+twin-thruster vessel, allocator per vessel, then the simulator), waits for the simulator
+to finish the scenario, stops everything cleanly, and analyses the bag into the same
+metrics.json and figures as `simulate`.
 """
 
 from __future__ import annotations
@@ -105,7 +106,9 @@ def plan(scenario: Scenario, scenario_arg: str, out: Path, mode: str, vessels: i
     names = fleet_namespaces(vessels)
     rec_topics = record_topics(names)
     # Publishers started before the simulator: the recorder must have found them all.
-    early = [t for t in rec_topics if "/cmd/" in t or "/heol/" in t or "/reference/" in t]
+    thrusters = scenario.vessel.thrusters is not None
+    early = [t for t in rec_topics if any(k in t for k in ("/cmd/", "/heol/", "/reference/"))
+             or ("/thrusters/" in t and thrusters)]
     procs = [Proc("recorder", [str(executable("recorder")), *base, "-p",
                                f"output:={bag}", "-p", f"topics:={rec_topics!r}",
                                "-p", f"ready_topics:={early!r}",
@@ -118,7 +121,7 @@ def plan(scenario: Scenario, scenario_arg: str, out: Path, mode: str, vessels: i
         procs.append(Proc(f"{tag}trajectory", [str(executable("trajectory")), *base, *ns_args,
                                                "-p", f"offset:={off!r}"],
                           logs / f"{tag.replace('/', '_')}trajectory.log"))
-        for node in ("guidance", "autopilot"):
+        for node in ("guidance", "autopilot") + (("allocator",) if thrusters else ()):
             procs.append(Proc(f"{tag}{node}", [str(executable(node)), *base, *ns_args],
                               logs / f"{tag.replace('/', '_')}{node}.log"))
     sim_args = [str(executable("sim")), *base, "-p", f"vessels:={names!r}",

@@ -30,6 +30,11 @@ TRAJECTORY = Topic("reference/trajectory", "trajectory_msgs/msg/MultiDOFJointTra
                    "trajectory -> guidance: time-stamped position, velocity, acceleration")
 PATH = Topic("reference/path", "nav_msgs/msg/Path", True,
              "trajectory -> viewers: the same reference, for display")
+# Twin-thruster vessels (issue 6): the allocator between the controllers and the vessel.
+THRUST_LEFT = Topic("thrusters/left/thrust", "std_msgs/msg/Float64", False,
+                    "allocator -> vessel: left propeller thrust [N] (+ ahead)")
+THRUST_RIGHT = Topic("thrusters/right/thrust", "std_msgs/msg/Float64", False,
+                     "allocator -> vessel: right propeller thrust [N] (+ ahead)")
 # Estimates and diagnostics (this project's).
 F_HAT = Topic("heol/disturbance_estimate", "geometry_msgs/msg/Vector3Stamped", False,
               "guidance: F_hat (x, y) [m/s^2], world frame odom; z = 1 while it is an estimate "
@@ -49,7 +54,8 @@ CLOCK = Topic("/clock", "rosgraph_msgs/msg/Clock", False,
 DIAGNOSTICS = Topic("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", False,
                     "every node (1 Hz): OK / WARN / ERROR, rate, latency, counters")
 
-CONTRACT = (ODOM, SURGE_FORCE, HEADING, YAW_MOMENT, TRAJECTORY, PATH)
+CONTRACT = (ODOM, SURGE_FORCE, HEADING, YAW_MOMENT, TRAJECTORY, PATH, THRUST_LEFT,
+            THRUST_RIGHT)
 EXTRAS = (F_HAT, TRACKING_ERROR, GROUND_TRUTH, TRUE_DISTURBANCE, APPLIED_WRENCH, CLOCK,
           DIAGNOSTICS)
 ALL = CONTRACT + EXTRAS

@@ -26,8 +26,10 @@ from geometry_msgs.msg import Vector3Stamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Float64
 
 from heol_usv_ros import topics
+from heol_usv_ros.allocation import wrench
 from heol_usv_ros.diagnostics import OK, WARN, DiagnosticsPublisher, Status
 from heol_usv_ros.ros_common import (
     QOS_PUB,
@@ -68,6 +70,9 @@ PARAMS = (
     Param("wait_for_recorder", False, "also wait for a subscriber on every other topic of "
           "the simulator (ground truth, disturbance, /clock) before the first step",
           read_only=True),
+    Param("command_input", "wrench", "wrench (cmd/surge_force + cmd/yaw_moment; a thruster "
+          "vessel allocates them itself) or thrusters (thrusters/left|right/thrust from "
+          "the allocator)", read_only=True),
     Param("frame_id", "odom", "world frame", read_only=True),
     Param("child_frame_id", "base_link", "body frame", read_only=True),
 )
@@ -76,7 +81,7 @@ PARAMS = (
 class _Vessel:
     """One simulated vessel: model, its publishers and its latest commands."""
 
-    def __init__(self, node: Node, ns: str, sim: VesselSimulator):
+    def __init__(self, node: Node, ns: str, sim: VesselSimulator, thrusters: bool = False):
         prefix = f"{ns}/" if ns else ""
         self.name = ns or node.get_namespace()
         self.sim = sim
@@ -99,12 +104,36 @@ class _Vessel:
         self.drops = 0
         self.zeroed: tuple[bool, bool] = (False, False)  # (surge, yaw) replaced by zero
         self.logger = node.get_logger()
+        # Thrust commands (Float64, no stamp): (receive step ns, value, messages so far).
+        self.thrusters = thrusters
+        self.left = self.right = (-1, 0.0, 0)
+        self.expected = (0, 0)  # message counts that answer the current step (lockstep)
+        self.now_ns = 0
+        if thrusters:
+            self.cmd_topics = (prefix + topics.THRUST_LEFT.name, prefix + topics.THRUST_RIGHT.name)
+            for side, topic in zip(("left", "right"), self.cmd_topics):
+                node.create_subscription(Float64, topic,
+                                         lambda m, s=side: self._on_thrust(s, m.data),
+                                         QOS_STREAM)
+            return
         node.create_subscription(WrenchStamped, self.cmd_topics[0],
                                  lambda m: self._on_command("surge", m, m.wrench.force.x),
                                  QOS_STREAM)
         node.create_subscription(WrenchStamped, self.cmd_topics[1],
                                  lambda m: self._on_command("yaw", m, m.wrench.torque.z),
                                  QOS_STREAM)
+
+    def _on_thrust(self, side: str, value: float) -> None:
+        if not math.isfinite(value):
+            self.rejected += 1
+            return
+        count = getattr(self, side)[2] + 1
+        setattr(self, side, (self.now_ns, value, count))
+
+    def expect_reply(self, ns: int) -> None:
+        """Odometry of step ns published: the next thrust message of each side answers it."""
+        self.now_ns = ns
+        self.expected = (self.left[2] + 1, self.right[2] + 1)
 
     def _on_command(self, which: str, msg: WrenchStamped, value: float) -> None:
         if math.isfinite(value):
@@ -113,15 +142,19 @@ class _Vessel:
             self.rejected += 1
 
     def replied(self, ns: int) -> bool:
+        if self.thrusters:
+            return self.left[2] >= self.expected[0] and self.right[2] >= self.expected[1]
         return self.surge[0] == ns and self.yaw[0] == ns
 
     def commands(self, now_ns: int, timeout_ns: int) -> tuple[float, float]:
-        """(τ_u, τ_r) to apply at now: each zero once older than the timeout."""
-        fresh_u = 0 <= now_ns - self.surge[0] <= timeout_ns
-        fresh_r = 0 <= now_ns - self.yaw[0] <= timeout_ns
-        zeroed = (not fresh_u and self.surge[0] >= 0, not fresh_r and self.yaw[0] >= 0)
+        """(τ_u, τ_r), or (T_L, T_R) from the allocator, to apply at now: each zero once
+        older than the timeout."""
+        first, second = (self.left, self.right) if self.thrusters else (self.surge, self.yaw)
+        fresh_u = 0 <= now_ns - first[0] <= timeout_ns
+        fresh_r = 0 <= now_ns - second[0] <= timeout_ns
+        zeroed = (not fresh_u and first[0] >= 0, not fresh_r and second[0] >= 0)
         if zeroed != self.zeroed:
-            for was, now, what in zip(self.zeroed, zeroed, ("surge force", "yaw moment")):
+            for was, now, what in zip(self.zeroed, zeroed, self.command_names):
                 if now and not was:
                     self.logger.warn(f"{self.name}: {what} command older than cmd_timeout_s "
                                      f"at t={now_ns * 1e-9:.2f} s: applying zero")
@@ -129,7 +162,12 @@ class _Vessel:
                     self.logger.info(f"{self.name}: {what} commands are back at "
                                      f"t={now_ns * 1e-9:.2f} s")
             self.zeroed = zeroed
-        return (self.surge[1] if fresh_u else 0.0), (self.yaw[1] if fresh_r else 0.0)
+        return (first[1] if fresh_u else 0.0), (second[1] if fresh_r else 0.0)
+
+    @property
+    def command_names(self) -> tuple[str, str]:
+        return ("left thrust", "right thrust") if self.thrusters else ("surge force",
+                                                                      "yaw moment")
 
 
 class SimNode(Node):
@@ -140,11 +178,18 @@ class SimNode(Node):
         if v["mode"] not in ("lockstep", "realtime"):
             raise ConfigError(f"{self.get_fully_qualified_name()}: mode: {v['mode']!r} is not "
                               "lockstep or realtime")
+        if v["command_input"] not in ("wrench", "thrusters"):
+            raise ConfigError(f"{self.get_fully_qualified_name()}: command_input: "
+                              f"{v['command_input']!r} is not wrench or thrusters")
         try:
             scenario = load_scenario(v["scenario"])
         except ConfigError as exc:
             raise ConfigError(f"{self.get_fully_qualified_name()}: scenario: {exc}") from None
         self.scenario = scenario
+        thrusters = v["command_input"] == "thrusters"
+        if thrusters and scenario.vessel.thrusters is None:
+            raise ConfigError(f"{self.get_fully_qualified_name()}: command_input: thrusters, "
+                              f"but the vessel of {scenario.name} has no thrusters")
         self.period_s = v["period_s"] or scenario.period_s
         self.duration_s = v["duration_s"] or scenario.duration_s
         self.steps = None if self.duration_s < 0 else int(round(self.duration_s / self.period_s))
@@ -161,7 +206,7 @@ class SimNode(Node):
                 if env.noise.active else env
             sim = VesselSimulator(scenario.vessel, (start.real, start.imag, psi, u, vv, r), env,
                                   scenario.limits)
-            self.vessels.append(_Vessel(self, ns.strip("/"), sim))
+            self.vessels.append(_Vessel(self, ns.strip("/"), sim, thrusters))
         self.pub_clock = self.create_publisher(Clock, topics.CLOCK.name, QOS_PUB)
         self._odom = Odometry()
         self._odom.header.frame_id = v["frame_id"]
@@ -186,7 +231,7 @@ class SimNode(Node):
     def _status(self) -> Status:
         problems = []
         for v in self.vessels:
-            for zeroed, what in zip(v.zeroed, ("surge force", "yaw moment")):
+            for zeroed, what in zip(v.zeroed, v.command_names):
                 if zeroed:
                     problems.append(f"{v.name}: no fresh {what} command, applying zero")
             if not v.responsive:
@@ -221,6 +266,7 @@ class SimNode(Node):
             # The first odometry is never lost (as offline): the loops need a first sample.
             vessel.dropped = k > 0 and vessel.sim.odom_dropped()
             vessel.drops += vessel.dropped
+            vessel.expect_reply(ns)
             self._publish_vessel(vessel, stamp)
         return ns
 
@@ -249,8 +295,15 @@ class SimNode(Node):
         for vessel in self.vessels:
             sim = vessel.sim
             sim.t = now_ns * 1e-9
-            tau_u, tau_r = sim.limits.clip(*vessel.commands(now_ns, timeout_ns))
-            sim.step(tau_u, tau_r, self.period_s)
+            th = sim.params.thrusters
+            if vessel.thrusters:
+                sim.step_thrusters(*vessel.commands(now_ns, timeout_ns), self.period_s)
+                tau_u, tau_r = wrench(*sim.thrust_command, th)
+            else:
+                tau_u, tau_r = sim.limits.clip(*vessel.commands(now_ns, timeout_ns))
+                sim.step(tau_u, tau_r, self.period_s)
+                if th is not None:  # allocated inside the vessel
+                    tau_u, tau_r = wrench(*sim.thrust_command, th)
             msg = vessel.applied
             msg.header.stamp = stamp
             msg.wrench.force.x, msg.wrench.torque.z = tau_u, tau_r

@@ -101,3 +101,36 @@ def test_sigint_stops_every_process_of_the_run(ros_env, tmp_path):
     assert proc.returncode != 0
     assert processes_mentioning(str(out)) == []
     assert (out / "bag" / "metadata.yaml").exists()  # the recorder closed its bag
+
+
+def test_otter_through_the_allocator_reproduces_offline_and_respects_thrust_limits(
+        ros_env, tmp_path):
+    import yaml
+    from rosbags.highlevel import AnyReader
+
+    from heol_usv_ros.scenario import resolve_scenario_path
+
+    data = yaml.safe_load(resolve_scenario_path("s3_otter_figure8").read_text())
+    data.update(name="s3_short", duration_s=40.0, settle_after_s=20.0)
+    scenario = tmp_path / "s3_short.yaml"
+    scenario.write_text(yaml.safe_dump(data))
+    out = tmp_path / "s3"
+    _run(["run", str(scenario), "--out", str(out), "--no-figures"], ros_env)
+    assert "allocator" in (out / "params.yaml").read_text()
+    off = run_offline(load_scenario(str(scenario)))
+    _assert_same_run(read_run(out / "bag"), off)
+    thrust = {}
+    with AnyReader([out / "bag"]) as reader:
+        for side in ("left", "right"):
+            conns = [c for c in reader.connections if c.topic == f"/thrusters/{side}/thrust"]
+            thrust[side] = np.array([reader.deserialize(raw, c.msgtype).data
+                                     for c, _t, raw in reader.messages(connections=conns)])
+    th = load_scenario(str(scenario)).vessel.thrusters
+    for side, col in (("left", 0), ("right", 1)):
+        values = thrust[side]
+        if values.size == off.t.size + 1:  # the allocator's zero once the run has ended
+            assert values[-1] == 0.0
+            values = values[:-1]
+        assert values.size == off.t.size  # one allocation per step
+        assert np.all((values >= th.thrust_min_n) & (values <= th.thrust_max_n))
+        np.testing.assert_allclose(values, off.thrust[:, col], atol=1e-9)
