@@ -243,12 +243,27 @@ def cmd_params(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_compare(args: argparse.Namespace) -> int:
+    from .compare import CONTROLLERS, SCENARIOS, compare, markdown, write
+
+    controllers = args.controllers.split(",") if args.controllers else list(CONTROLLERS)
+    unknown = [c for c in controllers if c not in CONTROLLERS]
+    if unknown:
+        raise ConfigError(f"--controllers: {', '.join(unknown)} not one of "
+                          f"{', '.join(CONTROLLERS)}")
+    rows = compare(args.scenarios or list(SCENARIOS), controllers)
+    print(markdown(rows))
+    for path in write(rows, Path(args.out), figures=not args.no_figures):
+        print(f"wrote {path}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="heol-usv", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
     sim = sub.add_parser("simulate", help="run a scenario offline (no ROS) and write metrics")
     sim.add_argument("scenario", help="YAML file, or a name under config/ (s1_hovercraft_line, "
-                                      "s2_otter_circle)")
+                                      "s2_otter_circle, s3_otter_figure8, s4_otter_survey)")
     sim.add_argument("--controller", choices=LAWS,
                      help="guidance law (default: the scenario's, heol)")
     sim.add_argument("--out", help="output folder (default out/SCENARIO-CONTROLLER)")
@@ -291,6 +306,17 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--namespace", help="vessel namespace (default: every vessel)")
     rep.add_argument("--json", action="store_true")
     rep.set_defaults(func=cmd_replay)
+
+    cmp_ = sub.add_parser("compare", help="HEOL against flatness + PID and line-of-sight + "
+                                          "PID, offline: one table and figure per scenario")
+    cmp_.add_argument("scenarios", nargs="*", help="YAML files or names under config/ "
+                                                  "(default: all four scenarios)")
+    cmp_.add_argument("--controllers", help="comma-separated subset of heol, flatness-pid, "
+                                            "los-pid (default: all)")
+    cmp_.add_argument("--out", default="out/compare",
+                      help="folder for compare.md, compare.json, compare.png")
+    cmp_.add_argument("--no-figures", action="store_true")
+    cmp_.set_defaults(func=cmd_compare)
 
     par = sub.add_parser("params", help="print the ROS 2 params file of a scenario (all nodes, "
                                         "any namespace)")

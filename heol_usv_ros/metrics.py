@@ -79,3 +79,48 @@ def _nanmean(z: np.ndarray) -> complex:
 def _nanmax_abs(x: np.ndarray) -> float:
     ok = np.isfinite(x)
     return float(np.abs(x[ok]).max()) if ok.any() else float("nan")
+
+
+def cross_track_errors(position: np.ndarray, path: np.ndarray) -> np.ndarray:
+    """Distance [m] from each position to the polyline `path` (complex arrays, world).
+
+    The nearest vertex comes from a k-d tree; the distance is then the exact one to the
+    two segments that meet there, so a 1.5 cm vertex spacing costs no resolution.
+    """
+    from scipy.spatial import cKDTree
+
+    path = path[np.isfinite(path)]
+    pos = position[np.isfinite(position)]
+    pts = np.column_stack([path.real, path.imag])
+    _, k = cKDTree(pts).query(np.column_stack([pos.real, pos.imag]))
+    best = np.abs(pos - path[k])
+    for lo in (k - 1, k):
+        lo = np.clip(lo, 0, path.size - 2)
+        a, b = path[lo], path[lo + 1]
+        seg = b - a
+        length2 = np.maximum(np.abs(seg) ** 2, 1e-18)
+        s = np.clip(((pos - a) * seg.conjugate()).real / length2, 0.0, 1.0)
+        best = np.minimum(best, np.abs(pos - (a + s * seg)))
+    return best
+
+
+def effort_metrics(log: RunLog, settle_after_s: float, thrust_limits: tuple[float, float]
+                   | None = None, yaw_moment_max: float = np.inf,
+                   surge_limits: tuple[float, float] = (-np.inf, np.inf)) -> dict:
+    """∫τ_u² dt [N²·s], ∫τ_r² dt [N²·m²·s] and the time at an actuator limit [s], over
+    t >= settle_after_s. A limit is a thrust limit on a twin-thruster vessel (either
+    propeller), else a wrench limit."""
+    eps = 1e-9
+    sel = log.t >= settle_after_s - eps
+    dt = float(np.median(np.diff(log.t))) if log.t.size > 1 else 0.0
+    tau_u, tau_r = np.nan_to_num(log.tau_u[sel]), np.nan_to_num(log.tau_r[sel])
+    if thrust_limits is not None and log.thrust is not None:
+        lo, hi = thrust_limits
+        th = log.thrust[sel]
+        at_limit = np.any((th <= lo + 1e-9) | (th >= hi - 1e-9), axis=1)
+    else:
+        at_limit = ((tau_u <= surge_limits[0] + 1e-9) | (tau_u >= surge_limits[1] - 1e-9)
+                    | (np.abs(tau_r) >= yaw_moment_max - 1e-9))
+    return {"effort_tau_u": float(np.sum(tau_u**2) * dt),
+            "effort_tau_r": float(np.sum(tau_r**2) * dt),
+            "time_at_limit_s": float(np.sum(at_limit) * dt)}

@@ -1,0 +1,122 @@
+"""Line-of-sight path following with a PID surge-speed loop (baseline, Fossen's handbook §12).
+
+The path is the reference's track, sampled densely; time along it is ignored (path
+following, not trajectory tracking). Each step: the closest point of the path ahead of the
+last one, its tangent angle π_p and the signed cross-track error y_e (> 0 left of the path);
+then the lookahead-based steering law
+
+    ψ* = π_p − atan(y_e / Δ)                                        (Δ [m] lookahead)
+
+and the surge force τ_u = m_u (β_u u_d + k_p ũ + k_i ∫ũ), ũ = u_d − u, with the desired
+speed u_d the path's speed at that point. The heading loop is the autopilot's (PID for
+this baseline). Same `step` signature as `HeolGuidance`, so the same loops run it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .flatness import HeadingSetpoint
+from .guidance import GuidanceCommand
+from .safety import state_problem
+from .validation import ConfigError
+
+
+@dataclass(frozen=True)
+class LosParams:
+    """lookahead_m Δ [m]; kp_u [1/s], ki_u [1/s²] surge-speed PI gains (with the β_u u_d
+    feed-forward and the m_u mass that make it a PID on the speed error); beta_u [1/s];
+    m_u [kg]; surge_force_max / min [N]; path_step_s [s] sampling of the path;
+    search_ahead_m [m] how far along the path the closest point is looked for."""
+
+    lookahead_m: float = 5.0
+    kp_u: float = 2.0
+    ki_u: float = 1.0
+    beta_u: float = 10.0
+    m_u: float = 1.0
+    surge_force_max: float = math.inf
+    surge_force_min: float = -math.inf
+    period_s: float = 0.01
+    path_step_s: float = 0.05
+    search_ahead_m: float = 20.0
+
+    def validated(self) -> LosParams:
+        for name in ("lookahead_m", "kp_u", "m_u", "period_s", "path_step_s",
+                     "search_ahead_m"):
+            v = getattr(self, name)
+            if not (v > 0.0 and math.isfinite(v)):
+                raise ConfigError(f"{name}: must be a positive number, got {v}")
+        if not (self.ki_u >= 0.0 and self.beta_u >= 0.0):
+            raise ConfigError("ki_u and beta_u must be >= 0")
+        if not (self.surge_force_min < 0.0 < self.surge_force_max):
+            raise ConfigError("need surge_force_min < 0 < surge_force_max")
+        return self
+
+
+class LosGuidance:
+    """LOS steering + PID surge speed along the track of a reference (baseline)."""
+
+    def __init__(self, params: LosParams, reference, t_start: float, t_end: float):
+        self.params = params.validated()
+        times = np.arange(t_start, t_end + 1e-9, params.path_step_s)
+        samples = [reference.sample(float(t)) for t in times]
+        self.path = np.array([s[0] for s in samples], dtype=complex)
+        self.speed = np.array([abs(s[1]) for s in samples])
+        self._i = 0  # index of the segment the vessel was last closest to
+        self._integral = 0.0
+        self._t_prev: float | None = None
+        self._heading = HeadingSetpoint()
+        self.refused = 0
+        self.cross_track = 0.0
+
+    def _closest(self, zeta: complex) -> tuple[int, float, complex]:
+        """(segment index, fraction along it, closest point), searched from the last one
+        on: at a crossing of the path (figure-eight) the vessel keeps its branch."""
+        p = self.params
+        step = max(float(np.mean(self.speed)) * p.path_step_s, 1e-6)
+        i0 = max(0, self._i - 2)
+        i1 = min(len(self.path) - 1, self._i + int(p.search_ahead_m / step) + 2)
+        a, b = self.path[i0:i1], self.path[i0 + 1:i1 + 1]
+        seg = b - a
+        length2 = np.maximum(np.abs(seg) ** 2, 1e-18)
+        s = np.clip(((zeta - a) * seg.conjugate()).real / length2, 0.0, 1.0)
+        points = a + s * seg
+        k = int(np.argmin(np.abs(zeta - points)))
+        return i0 + k, float(s[k]), complex(points[k])
+
+    def step(self, t: float, x: float, y: float, psi: float, u: float, v: float,
+             ref_position: complex, ref_velocity: complex, ref_acceleration: complex
+             ) -> GuidanceCommand:
+        problem = state_problem(t, x, y, psi, u, v)
+        p = self.params
+        if problem is not None or len(self.path) < 2:
+            self.refused += 1
+            held = self._heading.psi_ref if self._heading.psi_ref is not None else 0.0
+            return GuidanceCommand(t, 0.0, 0.0, held, 0j, 0j, 0j, False, problem)
+        zeta = complex(x, y)
+        i, s, closest = self._closest(zeta)
+        self._i = i
+        tangent = self.path[i + 1] - self.path[i]
+        pi_p = math.atan2(tangent.imag, tangent.real)
+        # Signed cross-track error, > 0 when the vessel is left of the path.
+        y_e = ((zeta - closest) * tangent.conjugate()).imag / max(abs(tangent), 1e-12)
+        self.cross_track = y_e
+        psi_ref = self._heading.update(
+            complex(math.cos(pi_p - math.atan(y_e / p.lookahead_m)),
+                    math.sin(pi_p - math.atan(y_e / p.lookahead_m))), psi)
+        u_d = (1.0 - s) * self.speed[i] + s * self.speed[i + 1]
+        err = u_d - u
+        dt = t - self._t_prev if self._t_prev is not None else 0.0
+        self._t_prev = t
+        integral = self._integral + (dt * err if 0.0 < dt <= 1.5 * p.period_s else 0.0)
+        tau_u = p.m_u * (p.beta_u * u_d + p.kp_u * err + p.ki_u * integral)
+        saturated = not (p.surge_force_min <= tau_u <= p.surge_force_max)
+        if saturated:  # conditional integration: no windup against the limits
+            tau_u = min(p.surge_force_max, max(p.surge_force_min, tau_u))
+        else:
+            self._integral = integral
+        return GuidanceCommand(t, tau_u / p.m_u, tau_u, psi_ref, 0j, 0j, ref_position - zeta,
+                               saturated, None)
