@@ -30,6 +30,8 @@ setup(
             "trajectory = heol_usv_ros.trajectory_node:main",
             "recorder = heol_usv_ros.recorder_node:main",
             "allocator = heol_usv_ros.allocator_node:main",
+            "guidance_flatness_pid = heol_usv_ros.guidance_node:main_flatness_pid",
+            "guidance_los = heol_usv_ros.los_node:main",
         ],
     },
 )

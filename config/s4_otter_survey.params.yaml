@@ -69,6 +69,37 @@
     sample_period_s: 0.1
     start_now: false
     start_time_s: 0.0
+/**/flatness_pid_guidance:
+  ros__parameters:
+    beta: 0.9072058061171593
+    Kp: 1.0
+    Kd: 2.0
+    window_s: 0.1
+    period_s: 0.01
+    Kp_pid: 3.0
+    Kd_pid: 3.0
+    Ki_pid: 1.0
+    q_min: 0.001
+    m_u: 85.5
+    surge_force_max: 239.4
+    surge_force_min: -133.4
+    velocity_feedforward: reference
+    gap_policy: bridge
+    actuator_lag_s: 0.1
+    armed: true
+/**/los_guidance:
+  ros__parameters:
+    lookahead_m: 5.0
+    kp_u: 2.0
+    ki_u: 1.0
+    beta_u: 0.9072058061171593
+    m_u: 85.5
+    surge_force_max: 239.4
+    surge_force_min: -133.4
+    period_s: 0.01
+    path_step_s: 0.05
+    search_ahead_m: 20.0
+    armed: true
 /**/allocator:
   ros__parameters:
     arm_m: 0.395

@@ -71,8 +71,9 @@ def cmd_run(args: argparse.Namespace) -> int:
     scenario = _load(args)
     if args.controller:
         raise ConfigError("--controller: set controller.law in the scenario for a ROS run")
-    law = scenario.guidance.law
-    out = Path(args.out or f"out/{scenario.name}-{args.mode}")
+    law = scenario.guidance.law if args.guidance == "heol" else args.guidance
+    out = Path(args.out or f"out/{scenario.name}-{args.mode}"
+               + ("" if args.guidance == "heol" else f"-{args.guidance}"))
     if args.out is None and (out / "bag").exists():
         import time
 
@@ -82,7 +83,8 @@ def cmd_run(args: argparse.Namespace) -> int:
     print(f"running {scenario.name} ({args.mode}, {args.vessels} vessel(s)) -> {out}",
           flush=True)
     try:
-        bag = run_graph(scenario, args.scenario, out, args.mode, args.vessels)
+        bag = run_graph(scenario, args.scenario, out, args.mode, args.vessels,
+                        guidance=args.guidance)
     except RunError as exc:
         print(f"heol-usv: error: {exc}", file=sys.stderr)
         return 1
@@ -281,6 +283,9 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--out", help="output folder (default out/SCENARIO-MODE, or with the "
                                    "date appended if that one holds a run); must not hold a "
                                    "bag already")
+    run.add_argument("--guidance", choices=("heol", "flatness-pid", "los-pid"), default="heol",
+                     help="guidance executable: guidance (HEOL, default), "
+                          "guidance_flatness_pid or guidance_los (with a PID autopilot)")
     run.add_argument("--no-figures", action="store_true", help="write metrics.json only")
     run.set_defaults(func=cmd_run, controller=None)
 

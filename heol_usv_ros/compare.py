@@ -28,13 +28,21 @@ CONTROLLERS = ("heol", "flatness-pid", "los-pid")
 SCENARIOS = ("s1_hovercraft_line", "s2_otter_circle", "s3_otter_figure8", "s4_otter_survey")
 
 
-def los_guidance(scenario: Scenario) -> LosGuidance:
-    """The LOS baseline for a scenario: the vessel's β_u, m_u and surge limits."""
+def los_params(scenario: Scenario) -> LosParams:
+    """The LOS baseline's parameters for a scenario: the vessel's β_u, m_u, surge limits."""
     g = scenario.guidance
-    params = LosParams(beta_u=scenario.vessel.beta_u, m_u=scenario.vessel.m_u,
-                       surge_force_max=g.surge_force_max, surge_force_min=g.surge_force_min,
-                       period_s=scenario.period_s)
-    return LosGuidance(params, scenario.reference, 0.0, scenario.duration_s)
+    return LosParams(beta_u=scenario.vessel.beta_u, m_u=scenario.vessel.m_u,
+                     surge_force_max=g.surge_force_max, surge_force_min=g.surge_force_min,
+                     period_s=scenario.period_s)
+
+
+def los_autopilot(scenario: Scenario):
+    """The handbook's heading loop for the LOS baseline: the scenario's PD plus an integral."""
+    return replace(scenario.autopilot, type="pid", k_i=max(scenario.autopilot.k_i, 1.0))
+
+
+def los_guidance(scenario: Scenario) -> LosGuidance:
+    return LosGuidance(los_params(scenario), scenario.reference, 0.0, scenario.duration_s)
 
 
 def controller_setup(scenario: Scenario, controller: str):
@@ -44,9 +52,7 @@ def controller_setup(scenario: Scenario, controller: str):
     if controller == "flatness-pid":
         return scenario.with_law("pid"), None
     if controller == "los-pid":
-        # The handbook's heading loop is a PID: the scenario's PD plus an integral term.
-        ap = replace(scenario.autopilot, type="pid", k_i=max(scenario.autopilot.k_i, 1.0))
-        return replace(scenario, autopilot=ap), los_guidance(scenario)
+        return replace(scenario, autopilot=los_autopilot(scenario)), los_guidance(scenario)
     raise ValueError(f"controller {controller!r} is not one of {', '.join(CONTROLLERS)}")
 
 

@@ -9,11 +9,19 @@ from __future__ import annotations
 def parameter_tables() -> str:
     from sim_node import node as sim
 
-    from . import autopilot_node, guidance_node, recorder_node, trajectory_node
+    from . import (
+        allocator_node,
+        autopilot_node,
+        guidance_node,
+        los_node,
+        recorder_node,
+        trajectory_node,
+    )
 
     out = []
     for mod, name in ((sim, "sim"), (guidance_node, "guidance"), (autopilot_node, "autopilot"),
-                      (trajectory_node, "trajectory"), (recorder_node, "recorder")):
+                      (trajectory_node, "trajectory"), (recorder_node, "recorder"),
+                      (allocator_node, "allocator"), (los_node, "guidance_los")):
         out.append(f"#### `{name}`\n\n| parameter | default | range | description |\n"
                    "|---|---|---|---|")
         for p in mod.PARAMS:

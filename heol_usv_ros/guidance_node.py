@@ -74,12 +74,17 @@ _CORE = tuple(f.name for f in fields(GuidanceParams))
 
 
 class GuidanceNode(Node):
+    """HEOL guidance; subclasses swap the core (`make_core`) for a baseline."""
+
+    NAME = "guidance"
+    PARAMS = PARAMS
+
     def __init__(self) -> None:
-        super().__init__("guidance")
-        values = declare_all(self, PARAMS)
+        super().__init__(self.NAME)
+        values = declare_all(self, self.PARAMS)
         self.frame_id = values["frame_id"]
         try:
-            self.core = HeolGuidance(GuidanceParams(**{k: values[k] for k in _CORE}))
+            self.core = self.make_core(values)
         except ConfigError as exc:
             raise ConfigError(f"{self.get_fully_qualified_name()}: {exc}") from None
         self.add_on_set_parameters_callback(self._on_set_parameters)
@@ -103,10 +108,19 @@ class GuidanceNode(Node):
         self._yaw_seen: float | None = None  # wall time of the last cmd/yaw_moment
         self.create_subscription(WrenchStamped, topics.YAW_MOMENT.name, self._on_yaw_moment,
                                  qos_profile_sensor_data)  # liveness only: best effort
+        self.get_logger().info(f"{self.describe()}; waiting for {topics.TRAJECTORY.name} and "
+                               f"{topics.ODOM.name}")
+
+    def describe(self) -> str:
         p = self.core.params
-        self.get_logger().info(
-            f"law {p.law}, beta {p.beta} 1/s, Kp {p.Kp}, Kd {p.Kd}, window {p.window_s} s "
-            f"at {p.period_s} s; waiting for {topics.TRAJECTORY.name} and {topics.ODOM.name}")
+        return (f"law {p.law}, beta {p.beta} 1/s, Kp {p.Kp}, Kd {p.Kd}, window {p.window_s} s "
+                f"at {p.period_s} s")
+
+    def make_core(self, values: dict):
+        return HeolGuidance(GuidanceParams(**{k: values[k] for k in _CORE}))
+
+    def on_reference(self, ref: SampledReference) -> None:
+        """A new reference arrived (the LOS baseline samples its track here)."""
 
     def _on_set_parameters(self, params):
         updates = {p.name: p.value for p in params}
@@ -179,6 +193,7 @@ class GuidanceNode(Node):
             self.get_logger().error(f"rejected reference: {exc}")
             return
         self.reference = ref
+        self.on_reference(ref)
         self._warned_end = False
         self.get_logger().info(f"reference: {len(ref.times)} points from t={ref.times[0]:.3f} "
                                f"to {ref.t_end:.3f} s")
@@ -253,8 +268,23 @@ class GuidanceNode(Node):
         self.health.took(time.perf_counter() - t0)
 
 
+class FlatnessPidGuidanceNode(GuidanceNode):
+    """Baseline: flatness + PID (no F̂), the guidance's parameters with law fixed to pid."""
+
+    NAME = "flatness_pid_guidance"
+    PARAMS = tuple(p for p in PARAMS if p.name != "law")
+
+    def make_core(self, values: dict):
+        return HeolGuidance(GuidanceParams(**{k: values[k] for k in _CORE if k != "law"},
+                                           law="pid"))
+
+
 def main(args: list[str] | None = None) -> int:
     return run_node(GuidanceNode, args)
+
+
+def main_flatness_pid(args: list[str] | None = None) -> int:
+    return run_node(FlatnessPidGuidanceNode, args)
 
 
 if __name__ == "__main__":

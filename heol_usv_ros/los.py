@@ -59,18 +59,39 @@ class LosParams:
 class LosGuidance:
     """LOS steering + PID surge speed along the track of a reference (baseline)."""
 
-    def __init__(self, params: LosParams, reference, t_start: float, t_end: float):
+    # What the nodes read from a guidance core (no estimator here).
+    window_restarts = 0
+    samples_bridged = 0
+    estimate_live = False
+
+    def __init__(self, params: LosParams, reference=None, t_start: float = 0.0,
+                 t_end: float = 0.0):
         self.params = params.validated()
-        times = np.arange(t_start, t_end + 1e-9, params.path_step_s)
-        samples = [reference.sample(float(t)) for t in times]
-        self.path = np.array([s[0] for s in samples], dtype=complex)
-        self.speed = np.array([abs(s[1]) for s in samples])
-        self._i = 0  # index of the segment the vessel was last closest to
-        self._integral = 0.0
-        self._t_prev: float | None = None
+        self.path = np.zeros(0, dtype=complex)
+        self.speed = np.zeros(0)
         self._heading = HeadingSetpoint()
         self.refused = 0
         self.cross_track = 0.0
+        self.reset()
+        if reference is not None:
+            self.set_reference(reference, t_start, t_end)
+
+    def set_reference(self, reference, t_start: float, t_end: float) -> None:
+        """Sample the track of `reference` (anything with `sample(t)`) over [t_start, t_end]."""
+        times = np.arange(t_start, t_end + 1e-9, self.params.path_step_s)
+        samples = [reference.sample(float(t)) for t in times]
+        self.path = np.array([s[0] for s in samples], dtype=complex)
+        self.speed = np.array([abs(s[1]) for s in samples])
+        self._i = 0
+
+    def reset(self) -> None:
+        """Forget the speed integral and the branch of the path the vessel was on."""
+        self._i = 0
+        self._integral = 0.0
+        self._t_prev = None
+
+    def set_params(self, params: LosParams) -> None:
+        self.params = params.validated()
 
     def _closest(self, zeta: complex) -> tuple[int, float, complex]:
         """(segment index, fraction along it, closest point), searched from the last one
@@ -95,7 +116,8 @@ class LosGuidance:
         if problem is not None or len(self.path) < 2:
             self.refused += 1
             held = self._heading.psi_ref if self._heading.psi_ref is not None else 0.0
-            return GuidanceCommand(t, 0.0, 0.0, held, 0j, 0j, 0j, False, problem)
+            reason = f"rejected input: {problem or 'no reference track yet'}"
+            return GuidanceCommand(t, 0.0, 0.0, held, 0j, 0j, 0j, False, reason)
         zeta = complex(x, y)
         i, s, closest = self._closest(zeta)
         self._i = i

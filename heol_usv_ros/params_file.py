@@ -51,6 +51,13 @@ def scenario_params(scenario: Scenario, scenario_ref: str, mode: str = "lockstep
         "/**/autopilot": {"ros__parameters": autopilot},
         "/**/trajectory": {"ros__parameters": trajectory},
     }
+    # The baselines, for `guidance_flatness_pid` and `guidance_los` on the same vessel.
+    out["/**/flatness_pid_guidance"] = {"ros__parameters": {
+        k: v for k, v in guidance.items() if k != "law"}}
+    from .compare import los_params
+
+    los = los_params(scenario)
+    out["/**/los_guidance"] = {"ros__parameters": {**_finite(asdict(los)), "armed": True}}
     th = scenario.vessel.thrusters
     if th is not None:  # driven through the allocator, as on the boat
         sim["command_input"] = "thrusters"

@@ -92,9 +92,14 @@ def record_topics(namespaces: list[str]) -> list[str]:
     return names + [t.name for t in topics.ALL if t.name.startswith("/")]
 
 
-def plan(scenario: Scenario, scenario_arg: str, out: Path, mode: str, vessels: int
-         ) -> tuple[list[Proc], Path]:
-    """The processes of the run, in start order, and the bag path."""
+GUIDANCE_EXECUTABLES = {"heol": "guidance", "flatness-pid": "guidance_flatness_pid",
+                        "los-pid": "guidance_los"}
+
+
+def plan(scenario: Scenario, scenario_arg: str, out: Path, mode: str, vessels: int,
+         guidance: str = "heol") -> tuple[list[Proc], Path]:
+    """The processes of the run, in start order, and the bag path. `guidance` picks HEOL
+    or a baseline (its executable replaces `guidance`)."""
     params = out / "params.yaml"
     path = resolve_scenario_path(scenario_arg)
     ref = str(path.resolve()) if path.exists() else scenario_arg
@@ -122,7 +127,14 @@ def plan(scenario: Scenario, scenario_arg: str, out: Path, mode: str, vessels: i
                                                "-p", f"offset:={off!r}"],
                           logs / f"{tag.replace('/', '_')}trajectory.log"))
         for node in ("guidance", "autopilot") + (("allocator",) if thrusters else ()):
-            procs.append(Proc(f"{tag}{node}", [str(executable(node)), *base, *ns_args],
+            exe = GUIDANCE_EXECUTABLES[guidance] if node == "guidance" else node
+            extra = []
+            if node == "autopilot" and guidance == "los-pid":
+                from .compare import los_autopilot
+
+                ap = los_autopilot(scenario)
+                extra = ["-p", f"type:={ap.type}", "-p", f"k_i:={ap.k_i}"]
+            procs.append(Proc(f"{tag}{node}", [str(executable(exe)), *base, *ns_args, *extra],
                               logs / f"{tag.replace('/', '_')}{node}.log"))
     sim_args = [str(executable("sim")), *base, "-p", f"vessels:={names!r}",
                 "-p", f"vessel_offset:={list(VESSEL_SPACING)!r}",
@@ -164,10 +176,11 @@ def stop(procs: list[Proc], grace_s: float = 10.0) -> None:
 
 
 def run_graph(scenario: Scenario, scenario_arg: str, out: Path, mode: str = "lockstep",
-              vessels: int = 1, wall_timeout_s: float | None = None) -> Path:
+              vessels: int = 1, wall_timeout_s: float | None = None,
+              guidance: str = "heol") -> Path:
     """Run the graph until the simulator exits; returns the bag path. RunError on failure."""
     out.mkdir(parents=True, exist_ok=True)
-    procs, bag = plan(scenario, scenario_arg, out, mode, vessels)
+    procs, bag = plan(scenario, scenario_arg, out, mode, vessels, guidance)
     if bag.exists():
         raise RunError(f"{bag} already exists: choose another --out")
     env = _child_env()

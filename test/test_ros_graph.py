@@ -134,3 +134,22 @@ def test_otter_through_the_allocator_reproduces_offline_and_respects_thrust_limi
         assert values.size == off.t.size  # one allocation per step
         assert np.all((values >= th.thrust_min_n) & (values <= th.thrust_max_n))
         np.testing.assert_allclose(values, off.thrust[:, col], atol=1e-9)
+
+
+def test_baseline_guidance_executables_run_the_baselines(ros_env, tmp_path):
+    from heol_usv_ros.compare import controller_setup, run_metrics
+
+    scenario = load_scenario("s1_hovercraft_line")
+    for controller in ("flatness-pid", "los-pid"):
+        out = tmp_path / controller
+        _run(["run", "s1_hovercraft_line", "--guidance", controller, "--out", str(out),
+              "--no-figures"], ros_env)
+        m = json.loads((out / "metrics.json").read_text())
+        assert m["controller"] == controller
+        offline = run_metrics(scenario, controller, run_offline(*controller_setup(scenario,
+                                                                                  controller)))
+        if controller == "flatness-pid":  # the same core: the same run
+            _assert_same_run(read_run(out / "bag"), run_offline(scenario.with_law("pid")))
+        # LOS follows the track sampled from the reference message (0.1 s, quintic), offline
+        # the exact line: close, not equal.
+        assert m["rms_error_m"] == pytest.approx(offline["rms_error_m"], rel=0.02)
