@@ -15,11 +15,11 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import yaml
 
 from .autopilot import AutopilotParams, HeadingAutopilot, autopilot_params_from_dict
 from .bag_reader import BagError, read_samples
-from .flatness import wrap_angle
 from .guidance import GuidanceParams, HeolGuidance, guidance_params_from_dict
 from .validation import ConfigError
 
@@ -93,25 +93,26 @@ def replay(bag: Path, params_file: Path, namespace: str = "") -> ReplayResult:
     recorded = {"tau_u": (data.surge, 0), "psi_ref": (data.heading, 0), "tau_r": (data.yaw, 1)}
     max_abs, max_rel, t_worst = {}, {}, {}
     compared = 0
+    stamps = np.array([row[0] for row in rows], dtype=np.int64)
     for i, key in enumerate(("tau_u", "psi_ref", "tau_r"), start=1):
         series, col = recorded[key]
-        rec = dict(zip(series.stamps.tolist(), series.values[:, col].tolist())) \
-            if len(series) else {}
-        count, scale, m, worst_t = 0, 0.0, -1.0, math.nan
-        for row in rows:
-            if row[0] not in rec:
-                continue
-            value = rec[row[0]]
-            d = abs(wrap_angle(row[i] - value)) if key == "psi_ref" else abs(row[i] - value)
-            count += 1
-            scale = max(scale, abs(value))
-            if d > m:
-                m, worst_t = d, row[0] / 1e9
+        # The command computed from each odometry sample: the first with its stamp.
+        rec = series.at(stamps, col)
+        mine = np.array([row[i] for row in rows])
+        ok = np.isfinite(rec)
+        d = np.abs(mine - rec)
+        if key == "psi_ref":
+            d = np.abs(np.angle(np.exp(1j * (mine - rec))))
+        count = int(ok.sum())
         compared = max(compared, count)
-        m = m if count else math.nan
-        max_abs[key] = m
-        max_rel[key] = m / scale if scale > 0 else m
-        t_worst[key] = worst_t
+        if count:
+            k = int(np.argmax(np.where(ok, d, -1.0)))
+            scale = float(np.abs(rec[ok]).max())
+            max_abs[key] = float(d[k])
+            max_rel[key] = float(d[k]) / scale if scale > 0 else float(d[k])
+            t_worst[key] = stamps[k] / 1e9
+        else:
+            max_abs[key] = max_rel[key] = t_worst[key] = math.nan
     if compared == 0:
         raise BagError(f"{bag}: no recorded command shares a stamp with the odometry")
     return ReplayResult(len(rows), compared, max_abs, max_rel, t_worst)

@@ -22,7 +22,17 @@ PACKAGE = "heol_usv_ros"
 SPACING = (60.0, 0.0)
 TOPICS = ("odom", "cmd/surge_force", "cmd/heading", "cmd/yaw_moment", "reference/trajectory",
           "reference/path", "heol/disturbance_estimate", "heol/tracking_error",
-          "sim/ground_truth", "sim/disturbance")
+          "sim/ground_truth", "sim/disturbance", "sim/applied_wrench")
+THRUST_TOPICS = ("thrusters/left/thrust", "thrusters/right/thrust")
+
+
+def _has_allocator(params_file: str) -> bool:
+    """A twin-thruster scenario's params file has an allocator section (and the simulator
+    then takes thrust commands only)."""
+    import yaml
+
+    with open(params_file) as f:
+        return "/**/allocator" in (yaml.safe_load(f) or {})
 
 
 def _graph(context):
@@ -33,11 +43,13 @@ def _graph(context):
     params = os.path.join(get_package_share_directory(PACKAGE), "config",
                           f"{scenario}.params.yaml")
     namespaces = [""] if n == 1 else [f"usv{i}" for i in range(1, n + 1)]
+    thrusters = _has_allocator(params)
     actions = []
     if record:
-        topics = [f"/{ns}/{t}" if ns else f"/{t}" for ns in namespaces for t in TOPICS]
+        names = TOPICS + (THRUST_TOPICS if thrusters else ())
+        topics = [f"/{ns}/{t}" if ns else f"/{t}" for ns in namespaces for t in names]
         actions.append(Node(package=PACKAGE, executable="recorder", name="recorder",
-                            parameters=[params, {"topics": topics + ["/clock"],
+                            parameters=[params, {"topics": topics + ["/clock", "/diagnostics"],
                                                  "output": LaunchConfiguration("bag")}],
                             output="screen"))
     for i, ns in enumerate(namespaces):
@@ -50,6 +62,9 @@ def _graph(context):
             Node(package=PACKAGE, executable="autopilot", name="autopilot", namespace=ns,
                  parameters=[params], output="screen"),
         ]
+        if thrusters:
+            actions.append(Node(package=PACKAGE, executable="allocator", name="allocator",
+                                namespace=ns, parameters=[params], output="screen"))
     sim = Node(package=PACKAGE, executable="sim", name="sim", output="screen",
                parameters=[params, {"mode": mode, "vessels": namespaces,
                                     "vessel_offset": list(SPACING)}])

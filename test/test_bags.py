@@ -61,7 +61,10 @@ def test_bag_opens_with_rosbags_and_mcap_and_counts_agree(lockstep_run):
         first = reader.deserialize(next(reader.messages(connections=[odom]))[2], odom.msgtype)
         assert first.child_frame_id == "base_link"
     assert counted == declared
-    assert declared["/odom"] == 12001 and declared["/cmd/yaw_moment"] == 12001
+    assert declared["/odom"] == 12001
+    # One command per step, plus at most the watchdog's zero once the simulator has stopped.
+    for topic in ("/cmd/yaw_moment", "/cmd/surge_force"):
+        assert 12001 <= declared[topic] <= 12002, (topic, declared[topic])
     # Type hashes as rclpy advertises them, and the publishers' QoS.
     topic_meta = {t["topic_metadata"]["name"]: t["topic_metadata"]
                   for t in meta["topics_with_message_count"]}
