@@ -10,7 +10,8 @@ from conftest import REPO
 from heol_usv_ros.cli import main
 
 
-@pytest.mark.parametrize("name", ["s1_hovercraft_line", "s2_otter_circle"])
+@pytest.mark.parametrize("name", ["s1_hovercraft_line", "s2_otter_circle", "s3_otter_figure8",
+                                  "s4_otter_survey"])
 def test_config_params_file_matches_scenario(name, tmp_path):
     out = tmp_path / "p.yaml"
     assert main(["params", name, "--out", str(out)]) == 0
@@ -18,8 +19,10 @@ def test_config_params_file_matches_scenario(name, tmp_path):
         f"regenerate with: heol-usv params {name} --out config/{name}.params.yaml"
     data = yaml.safe_load(out.read_text())
     assert all(key.startswith("/**") for key in data)  # any namespace
-    for node in ("guidance", "autopilot", "trajectory", "sim"):
+    for node in ("guidance", "autopilot", "trajectory", "sim", "flatness_pid_guidance",
+                 "los_guidance"):
         assert f"/**/{node}" in data
+    assert ("/**/allocator" in data) == name.startswith(("s3", "s4"))  # thruster vessels
 
 
 def test_launch_file_is_valid_python_with_a_launch_description():
