@@ -98,7 +98,7 @@ def _relay_main() -> None:
         rclpy.try_shutdown()
 
 
-def _measure_latency(seconds: float, rate_hz: float) -> list[float]:
+def _measure_latency(seconds: float, rate_hz: float, odom_subscribers: int = 1) -> list[float]:
     import rclpy
     from builtin_interfaces.msg import Time
     from geometry_msgs.msg import WrenchStamped
@@ -123,7 +123,10 @@ def _measure_latency(seconds: float, rate_hz: float) -> list[float]:
     ex = EventsExecutor()
     ex.add_node(node)
     deadline = time.monotonic() + 30
-    while node.count_subscribers("odom") < 1 or node.count_publishers("cmd/yaw_moment") < 1:
+    # Every node of the graph must have matched before the clock starts (else the first
+    # seconds go unanswered and count as lost replies).
+    while (node.count_subscribers("odom") < odom_subscribers
+           or node.count_publishers("cmd/yaw_moment") < 1):
         ex.spin_once(timeout_sec=0.05)
         if time.monotonic() > deadline:
             raise SystemExit("the graph did not come up")
@@ -158,8 +161,8 @@ def _measure_latency(seconds: float, rate_hz: float) -> list[float]:
     return lat
 
 
-def _latency_child(seconds: float, rate: float, out: str) -> None:
-    Path(out).write_text(json.dumps(_measure_latency(seconds, rate)))
+def _latency_child(seconds: float, rate: float, out: str, odom_subscribers: int) -> None:
+    Path(out).write_text(json.dumps(_measure_latency(seconds, rate, odom_subscribers)))
 
 
 def bench_latency(args) -> None:
@@ -188,8 +191,9 @@ def bench_latency(args) -> None:
                                           stderr=subprocess.DEVNULL)
                          for n in ("trajectory", "guidance", "autopilot")]
             res = Path(tmp) / "lat.json"
+            subscribers = 1 if label.startswith("baseline") else 2  # guidance, autopilot
             subprocess.run([sys.executable, __file__, "_probe", str(args.seconds),
-                            str(args.rate), str(res)], env=env, check=True)
+                            str(args.rate), str(res), str(subscribers)], env=env, check=True)
             for p in procs:
                 p.send_signal(2)
             for p in procs:
@@ -258,7 +262,8 @@ def main() -> None:
     if len(sys.argv) > 1 and sys.argv[1] == "_relay":
         return _relay_main()
     if len(sys.argv) > 1 and sys.argv[1] == "_probe":
-        return _latency_child(float(sys.argv[2]), float(sys.argv[3]), sys.argv[4])
+        return _latency_child(float(sys.argv[2]), float(sys.argv[3]), sys.argv[4],
+                              int(sys.argv[5]))
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="what", required=True)
     sub.add_parser("lockstep").set_defaults(func=bench_lockstep)

@@ -106,8 +106,9 @@ class GuidanceNode(Node):
                                  self._on_reference, QOS_LATCHED)
         self.create_subscription(Odometry, topics.ODOM.name, self._on_odom, QOS_STREAM)
         self._yaw_seen: float | None = None  # wall time of the last cmd/yaw_moment
+        # Liveness only: best effort, and raw (no deserialization at 100 Hz).
         self.create_subscription(WrenchStamped, topics.YAW_MOMENT.name, self._on_yaw_moment,
-                                 qos_profile_sensor_data)  # liveness only: best effort
+                                 qos_profile_sensor_data, raw=True)
         self.get_logger().info(f"{self.describe()}; waiting for {topics.TRAJECTORY.name} and "
                                f"{topics.ODOM.name}")
 
@@ -150,6 +151,8 @@ class GuidanceNode(Node):
         within odom_timeout_s. A vessel with its own autopilot never publishes there.
         """
         problems = []
+        if self.reference is None:
+            problems.append(f"no {topics.TRAJECTORY.name} yet: not commanding")
         if self._yaw_seen is not None and self.health.armed and not self.health.stale:
             age = time.monotonic() - self._yaw_seen
             if age > self.health.timeout_s:
@@ -162,7 +165,7 @@ class GuidanceNode(Node):
                 problems.append(f"nobody subscribes to {pub.topic_name}: {what}")
         return problems
 
-    def _on_yaw_moment(self, _msg: WrenchStamped) -> None:
+    def _on_yaw_moment(self, _msg: bytes) -> None:
         self._yaw_seen = time.monotonic()
 
     def _publish_disarmed(self, odom: Odometry) -> None:
