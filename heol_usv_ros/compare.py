@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from .los import LosGuidance, LosParams
-from .metrics import RunLog, cross_track_errors, effort_metrics, json_safe
+from .metrics import RunLog, cross_track_errors, effort_metrics, json_safe, tracking_metrics
 from .scenario import Scenario, load_scenario
 from .simulate import run_offline
 
@@ -58,8 +58,8 @@ def controller_setup(scenario: Scenario, controller: str):
 
 def run_metrics(scenario: Scenario, controller: str, log: RunLog) -> dict:
     settle = scenario.settle_after_s
+    track = tracking_metrics(log, settle, scenario.name, controller)
     sel = log.t >= settle - 1e-9
-    err = np.abs(log.error[sel])
     xte = cross_track_errors(log.position[sel], log.reference)
     th = scenario.vessel.thrusters
     lim = scenario.limits
@@ -68,7 +68,7 @@ def run_metrics(scenario: Scenario, controller: str, log: RunLog) -> dict:
                          yaw_moment_max=lim.yaw_moment_max,
                          surge_limits=(lim.surge_force_min, lim.surge_force_max))
     return {"scenario": scenario.name, "controller": controller,
-            "rms_error_m": float(np.sqrt(np.mean(err**2))), "max_error_m": float(err.max()),
+            "rms_error_m": track["rms_error_m"], "max_error_m": track["max_error_m"],
             "rms_cross_track_m": float(np.sqrt(np.mean(xte**2))), **eff}
 
 

@@ -90,7 +90,7 @@ class GuidanceNode(Node):
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.health = Health(self, values["armed"], values["odom_timeout_s"],
                              on_stale=self._publish_zero, on_disarm=self._publish_zero,
-                             extra=self._diagnostic_values, checks=self._listeners_missing)
+                             extra=self._diagnostic_values, checks=self._problems)
         self._last_cmd = None
         self.reference: SampledReference | None = None
         self._last_stamp: int | None = None
@@ -143,8 +143,9 @@ class GuidanceNode(Node):
                 "samples_bridged": str(self.core.samples_bridged),
                 "refused_samples": str(self.core.refused)}
 
-    def _listeners_missing(self) -> list[str]:
-        """Commands nobody acts on (a recorder does not count), or an autopilot gone quiet.
+    def _problems(self) -> list[str]:
+        """No reference yet, commands nobody acts on (a recorder does not count), or an
+        autopilot gone quiet.
 
         The graph shows a node that exited cleanly at once, but one that crashed only after
         the DDS lease expires (Fast DDS: 20 s); the silence on cmd/yaw_moment shows it

@@ -82,6 +82,10 @@ class LosGuidance:
         samples = [reference.sample(float(t)) for t in times]
         self.path = np.array([s[0] for s in samples], dtype=complex)
         self.speed = np.array([abs(s[1]) for s in samples])
+        # Path samples per metre of search, once (not in the 100 Hz step).
+        spacing = max(float(np.mean(self.speed)) * self.params.path_step_s, 1e-6) \
+            if len(self.speed) else 1.0
+        self._search_samples = int(self.params.search_ahead_m / spacing) + 2
         self._i = 0
 
     def reset(self) -> None:
@@ -96,10 +100,8 @@ class LosGuidance:
     def _closest(self, zeta: complex) -> tuple[int, float, complex]:
         """(segment index, fraction along it, closest point), searched from the last one
         on: at a crossing of the path (figure-eight) the vessel keeps its branch."""
-        p = self.params
-        step = max(float(np.mean(self.speed)) * p.path_step_s, 1e-6)
         i0 = max(0, self._i - 2)
-        i1 = min(len(self.path) - 1, self._i + int(p.search_ahead_m / step) + 2)
+        i1 = min(len(self.path) - 1, self._i + self._search_samples)
         a, b = self.path[i0:i1], self.path[i0 + 1:i1 + 1]
         seg = b - a
         length2 = np.maximum(np.abs(seg) ** 2, 1e-18)
