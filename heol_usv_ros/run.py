@@ -82,14 +82,18 @@ def fleet_namespaces(n: int) -> list[str]:
     return [""] if n == 1 else [f"usv{i}" for i in range(1, n + 1)]
 
 
-def record_topics(namespaces: list[str]) -> list[str]:
+def record_topics(namespaces: list[str], thrusters: bool = False) -> list[str]:
+    """Every topic of the table for each vessel (the thrust topics only for a vessel that
+    has thrusters: nothing else publishes them)."""
     from . import topics
 
+    table = [t for t in topics.ALL
+             if thrusters or t not in (topics.THRUST_LEFT, topics.THRUST_RIGHT)]
     names = []
     for ns in namespaces:
         prefix = f"/{ns}/" if ns else "/"
-        names += [prefix + t.name for t in topics.ALL if not t.name.startswith("/")]
-    return names + [t.name for t in topics.ALL if t.name.startswith("/")]
+        names += [prefix + t.name for t in table if not t.name.startswith("/")]
+    return names + [t.name for t in table if t.name.startswith("/")]
 
 
 GUIDANCE_EXECUTABLES = {"heol": "guidance", "flatness-pid": "guidance_flatness_pid",
@@ -109,9 +113,9 @@ def plan(scenario: Scenario, scenario_arg: str, out: Path, mode: str, vessels: i
     logs = out / "logs"
     bag = out / "bag"
     names = fleet_namespaces(vessels)
-    rec_topics = record_topics(names)
-    # Publishers started before the simulator: the recorder must have found them all.
     thrusters = scenario.vessel.thrusters is not None
+    rec_topics = record_topics(names, thrusters)
+    # Publishers started before the simulator: the recorder must have found them all.
     early = [t for t in rec_topics if any(k in t for k in ("/cmd/", "/heol/", "/reference/"))
              or ("/thrusters/" in t and thrusters)]
     procs = [Proc("recorder", [str(executable("recorder")), *base, "-p",

@@ -81,8 +81,10 @@ PARAMS = (
 class _Vessel:
     """One simulated vessel: model, its publishers and its latest commands."""
 
-    def __init__(self, node: Node, ns: str, sim: VesselSimulator, thrusters: bool = False):
+    def __init__(self, node: Node, ns: str, sim: VesselSimulator, thrusters: bool = False,
+                 keep_first: bool = False):
         prefix = f"{ns}/" if ns else ""
+        self.keep_first = keep_first
         self.name = ns or node.get_namespace()
         self.sim = sim
         self.pub_odom = node.create_publisher(Odometry, prefix + topics.ODOM.name, QOS_PUB)
@@ -136,10 +138,16 @@ class _Vessel:
         self.expected = (self.left[2] + 1, self.right[2] + 1)
 
     def _on_command(self, which: str, msg: WrenchStamped, value: float) -> None:
-        if math.isfinite(value):
-            setattr(self, which, (stamp_to_ns(msg.header.stamp), value))
-        else:
+        if not math.isfinite(value):
             self.rejected += 1
+            return
+        ns = stamp_to_ns(msg.header.stamp)
+        # Lockstep: the command of a step is the one computed from its odometry, the first
+        # with its stamp; a later one (a node's watchdog zero while another vessel is slow to
+        # answer) must not replace it. Realtime keeps the latest, as a vessel does.
+        if self.keep_first and getattr(self, which)[0] == ns:
+            return
+        setattr(self, which, (ns, value))
 
     def replied(self, ns: int) -> bool:
         if self.thrusters:
@@ -206,7 +214,8 @@ class SimNode(Node):
                 if env.noise.active else env
             sim = VesselSimulator(scenario.vessel, (start.real, start.imag, psi, u, vv, r), env,
                                   scenario.limits)
-            self.vessels.append(_Vessel(self, ns.strip("/"), sim, thrusters))
+            self.vessels.append(_Vessel(self, ns.strip("/"), sim, thrusters,
+                                        keep_first=v["mode"] == "lockstep"))
         self.pub_clock = self.create_publisher(Clock, topics.CLOCK.name, QOS_PUB)
         self._odom = Odometry()
         self._odom.header.frame_id = v["frame_id"]
