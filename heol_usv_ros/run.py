@@ -113,6 +113,12 @@ def plan(scenario: Scenario, scenario_arg: str, out: Path, mode: str, vessels: i
     logs = out / "logs"
     bag = out / "bag"
     names = fleet_namespaces(vessels)
+    ap_extra = []  # the LOS baseline runs with the handbook's PID heading loop
+    if guidance == "los-pid":
+        from .compare import los_autopilot
+
+        ap = los_autopilot(scenario)
+        ap_extra = ["-p", f"type:={ap.type}", "-p", f"k_i:={ap.k_i}"]
     thrusters = scenario.vessel.thrusters is not None
     rec_topics = record_topics(names, thrusters)
     # Publishers started before the simulator: the recorder must have found them all.
@@ -132,12 +138,7 @@ def plan(scenario: Scenario, scenario_arg: str, out: Path, mode: str, vessels: i
                           logs / f"{tag.replace('/', '_')}trajectory.log"))
         for node in ("guidance", "autopilot") + (("allocator",) if thrusters else ()):
             exe = GUIDANCE_EXECUTABLES[guidance] if node == "guidance" else node
-            extra = []
-            if node == "autopilot" and guidance == "los-pid":
-                from .compare import los_autopilot
-
-                ap = los_autopilot(scenario)
-                extra = ["-p", f"type:={ap.type}", "-p", f"k_i:={ap.k_i}"]
+            extra = ap_extra if node == "autopilot" else []
             procs.append(Proc(f"{tag}{node}", [str(executable(exe)), *base, *ns_args, *extra],
                               logs / f"{tag.replace('/', '_')}{node}.log"))
     sim_args = [str(executable("sim")), *base, "-p", f"vessels:={names!r}",

@@ -29,7 +29,6 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64
 
 from heol_usv_ros import topics
-from heol_usv_ros.allocation import wrench
 from heol_usv_ros.diagnostics import OK, WARN, DiagnosticsPublisher, Status
 from heol_usv_ros.ros_common import (
     QOS_PUB,
@@ -304,15 +303,11 @@ class SimNode(Node):
         for vessel in self.vessels:
             sim = vessel.sim
             sim.t = now_ns * 1e-9
-            th = sim.params.thrusters
             if vessel.thrusters:
                 sim.step_thrusters(*vessel.commands(now_ns, timeout_ns), self.period_s)
-                tau_u, tau_r = wrench(*sim.thrust_command, th)
-            else:
-                tau_u, tau_r = sim.limits.clip(*vessel.commands(now_ns, timeout_ns))
-                sim.step(tau_u, tau_r, self.period_s)
-                if th is not None:  # allocated inside the vessel
-                    tau_u, tau_r = wrench(*sim.thrust_command, th)
+            else:  # a thruster vessel allocates the wrench itself
+                sim.step(*vessel.commands(now_ns, timeout_ns), self.period_s)
+            tau_u, tau_r = sim.applied_wrench
             msg = vessel.applied
             msg.header.stamp = stamp
             msg.wrench.force.x, msg.wrench.torque.z = tau_u, tau_r

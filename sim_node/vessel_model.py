@@ -54,6 +54,7 @@ class VesselSimulator:
         self._rng = np.random.default_rng(self.env.noise.seed)
         self.propeller_speeds = (0.0, 0.0)  # [rad/s] (left, right), thruster vessels only
         self.thrust_command = (0.0, 0.0)  # [N] (left, right), the latest
+        self.applied_wrench = (0.0, 0.0)  # (τ_u, τ_r) commanded for the latest step, limited
         self._drop_rng = np.random.default_rng(self.env.dropout.seed)
 
     def derivatives(self, t: float, s: State, tau_u: float, tau_r: float) -> State:
@@ -89,6 +90,7 @@ class VesselSimulator:
         if th is not None:
             return self.step_thrusters(*allocate(tau_u, tau_r, th), h)
         tau_u, tau_r = self.limits.clip(tau_u, tau_r)
+        self.applied_wrench = (tau_u, tau_r)
         return self._rk4(((tau_u, tau_r),) * 3, h)
 
     def step_thrusters(self, left: float, right: float, h: float) -> State:
@@ -100,6 +102,7 @@ class VesselSimulator:
             left = right = 0.0
         n_cmd = (propeller_speed(left, th), propeller_speed(right, th))
         self.thrust_command = (thrust_of_speed(n_cmd[0], th), thrust_of_speed(n_cmd[1], th))
+        self.applied_wrench = wrench(*self.thrust_command, th)
         n0 = self.propeller_speeds
         T = th.time_constant_s
 

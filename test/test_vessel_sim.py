@@ -155,3 +155,19 @@ def test_otter_steady_yaw_rate_with_nonlinear_damping():
     r_ss = (-g + np.sqrt(g * g + 4 * grr * q)) / (2 * grr)
     assert sim.state[5] == pytest.approx(r_ss, rel=1e-9)
     assert abs(sim.state[3]) < 1e-12
+
+
+def test_applied_wrench_is_what_the_step_used():
+    from heol_usv_ros.allocation import allocate, wrench
+    from heol_usv_ros.vessel import otter_fossen
+
+    v = hovercraft(10.0, 5.0)
+    sim = VesselSimulator(v, (0.0,) * 6, limits=ActuatorLimits(50.0, -20.0, 3.0))
+    sim.step(80.0, -7.0, 0.01)
+    assert sim.applied_wrench == (50.0, -3.0)  # clipped to the limits
+    otter = otter_fossen()
+    sim = VesselSimulator(otter, (0.0,) * 6)
+    sim.step(300.0, 60.0, 0.01)  # infeasible: yaw kept, surge reduced
+    left, right = allocate(300.0, 60.0, otter.thrusters)
+    assert sim.applied_wrench == pytest.approx(wrench(left, right, otter.thrusters))
+    assert sim.applied_wrench[1] == pytest.approx(60.0)
