@@ -3,11 +3,12 @@ from glob import glob
 from setuptools import setup
 
 package_name = "heol_usv_ros"
+SUBPACKAGES = ("model", "control", "contract", "nodes", "tools")
 
 setup(
     name=package_name,
     version="0.1.0",
-    packages=[package_name, "sim_node"],
+    packages=[package_name, *(f"{package_name}.{sub}" for sub in SUBPACKAGES), "sim_node"],
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
         ("share/" + package_name, ["package.xml"]),
@@ -23,15 +24,15 @@ setup(
     tests_require=["pytest"],
     entry_points={
         "console_scripts": [
-            "heol-usv = heol_usv_ros.cli:main",
+            "heol-usv = heol_usv_ros.tools.cli:main",
             "sim = sim_node.node:main",
-            "guidance = heol_usv_ros.guidance_node:main",
-            "autopilot = heol_usv_ros.autopilot_node:main",
-            "trajectory = heol_usv_ros.trajectory_node:main",
-            "recorder = heol_usv_ros.recorder_node:main",
-            "allocator = heol_usv_ros.allocator_node:main",
-            "guidance_flatness_pid = heol_usv_ros.guidance_node:main_flatness_pid",
-            "guidance_los = heol_usv_ros.los_node:main",
+            "guidance = heol_usv_ros.nodes.guidance:main",
+            "autopilot = heol_usv_ros.nodes.autopilot:main",
+            "trajectory = heol_usv_ros.nodes.trajectory:main",
+            "recorder = heol_usv_ros.nodes.recorder:main",
+            "allocator = heol_usv_ros.nodes.allocator:main",
+            "guidance_flatness_pid = heol_usv_ros.nodes.guidance:main_flatness_pid",
+            "guidance_los = heol_usv_ros.nodes.guidance:main_los",
         ],
     },
 )

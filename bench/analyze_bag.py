@@ -22,8 +22,8 @@ def write_bag(path: Path, hours: float) -> int:
     from rosbags.rosbag2 import StoragePlugin, Writer
     from rosbags.typesys import Stores, get_typestore
 
-    from heol_usv_ros.scenario import load_scenario
-    from heol_usv_ros.simulate import run_offline
+    from heol_usv_ros.tools.scenario import load_scenario
+    from heol_usv_ros.tools.simulate import run_offline
 
     s = load_scenario("s2_otter_circle")
     s = replace(s, duration_s=3600.0 * hours)
@@ -126,8 +126,8 @@ def main() -> None:
         total = write_bag(path, args.hours)
         print(f"  {total} messages written in {time.perf_counter() - t0:.0f} s")
 
-    from heol_usv_ros.bag_reader import read_run
-    from heol_usv_ros.metrics import tracking_metrics
+    from heol_usv_ros.tools.bags import read_run
+    from heol_usv_ros.tools.metrics import tracking_metrics
 
     t0 = time.perf_counter()
     log = read_run(path, progress=False)

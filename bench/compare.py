@@ -14,12 +14,12 @@ import time
 
 from scipy.integrate import solve_ivp
 
-from heol_usv_ros.allocation import allocate, wrench
-from heol_usv_ros.autopilot import HeadingAutopilot
-from heol_usv_ros.compare import CONTROLLERS, SCENARIOS, compare
-from heol_usv_ros.guidance import HeolGuidance
-from heol_usv_ros.scenario import load_scenario
-from sim_node.vessel_model import VesselSimulator
+from heol_usv_ros.control.autopilot import HeadingAutopilot
+from heol_usv_ros.control.guidance import HeolGuidance
+from heol_usv_ros.model.thrusters import allocate, wrench
+from heol_usv_ros.tools.compare import CONTROLLERS, SCENARIOS, compare
+from heol_usv_ros.tools.scenario import load_scenario
+from sim_node.dynamics import VesselSimulator
 
 
 def scipy_loop(name: str) -> tuple[float, float]:

@@ -12,7 +12,7 @@ import time
 
 import numpy as np
 
-from heol_usv_ros.guidance import GuidanceParams, HeolGuidance
+from heol_usv_ros.control.guidance import GuidanceParams, HeolGuidance
 
 
 def time_law(law: str, calls: int) -> np.ndarray:

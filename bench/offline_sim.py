@@ -13,11 +13,11 @@ import time
 
 import numpy as np
 
-from heol_usv_ros.estimator import AlgebraicEstimator, estimate_naive
-from heol_usv_ros.guidance import HeolGuidance
-from heol_usv_ros.metrics import tracking_metrics
-from heol_usv_ros.scenario import load_scenario
-from heol_usv_ros.simulate import run_offline
+from heol_usv_ros.control.estimator import AlgebraicEstimator, estimate_naive
+from heol_usv_ros.control.guidance import HeolGuidance
+from heol_usv_ros.tools.metrics import tracking_metrics
+from heol_usv_ros.tools.scenario import load_scenario
+from heol_usv_ros.tools.simulate import run_offline
 
 
 class NaiveEstimator(AlgebraicEstimator):

@@ -26,7 +26,7 @@ from pathlib import Path
 import yaml
 
 REPO = Path(__file__).resolve().parent.parent
-HEOL_USV = [sys.executable, "-m", "heol_usv_ros.cli"]
+HEOL_USV = [sys.executable, "-m", "heol_usv_ros.tools.cli"]
 
 
 def _env(domain: int) -> dict[str, str]:
@@ -75,7 +75,7 @@ def _relay_main() -> None:
     from rclpy.executors import ExternalShutdownException
     from rclpy.experimental import EventsExecutor
 
-    from heol_usv_ros.ros_common import QOS_STREAM
+    from heol_usv_ros.nodes.runtime import QOS_STREAM
 
     rclpy.init()
     node = rclpy.create_node("relay")
@@ -105,7 +105,7 @@ def _measure_latency(seconds: float, rate_hz: float, odom_subscribers: int = 1) 
     from nav_msgs.msg import Odometry
     from rclpy.experimental import EventsExecutor
 
-    from heol_usv_ros.ros_common import QOS_STREAM
+    from heol_usv_ros.nodes.runtime import QOS_STREAM
 
     rclpy.init()
     node = rclpy.create_node("latency_probe")
@@ -168,12 +168,12 @@ def _latency_child(seconds: float, rate: float, out: str, odom_subscribers: int)
 def bench_latency(args) -> None:
     from domain_coordinator import domain_id
 
-    from heol_usv_ros.run import _child_env, executable
+    from heol_usv_ros.tools.run import child_env, executable
 
     rows = []
     for label in ("baseline: one relay node", "guidance + autopilot (sync_heading)"):
         with domain_id() as dom, tempfile.TemporaryDirectory() as tmp:
-            env = {**_child_env(), **_env(dom)}
+            env = {**child_env(), **_env(dom)}
             params = Path(tmp) / "p.yaml"
             subprocess.run(HEOL_USV + ["params", "s2_otter_circle", "--out", str(params)],
                            env=env, check=True)
@@ -214,7 +214,7 @@ def bench_latency(args) -> None:
 def bench_fleet(args) -> None:
     from domain_coordinator import domain_id
 
-    from heol_usv_ros.scenario import resolve_scenario_path
+    from heol_usv_ros.tools.scenario import resolve_scenario_path
 
     base = yaml.safe_load(resolve_scenario_path("s2_otter_circle").read_text())
     base.update(duration_s=float(args.seconds), settle_after_s=float(args.seconds) / 2)

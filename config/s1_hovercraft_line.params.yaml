@@ -10,18 +10,15 @@
   ros__parameters:
     law: heol
     beta: 10.0
-    Kp: 1.0
-    Kd: 2.0
-    window_s: 0.1
     period_s: 0.01
-    Kp_pid: 3.0
-    Kd_pid: 3.0
-    Ki_pid: 1.0
     q_min: 0.001
     m_u: 1.0
     velocity_feedforward: reference
-    gap_policy: bridge
     actuator_lag_s: 0.0
+    Kp: 1.0
+    Kd: 2.0
+    window_s: 0.1
+    gap_policy: bridge
     armed: true
 /**/autopilot:
   ros__parameters:
@@ -52,18 +49,14 @@
 /**/flatness_pid_guidance:
   ros__parameters:
     beta: 10.0
-    Kp: 1.0
-    Kd: 2.0
-    window_s: 0.1
     period_s: 0.01
-    Kp_pid: 3.0
-    Kd_pid: 3.0
-    Ki_pid: 1.0
     q_min: 0.001
     m_u: 1.0
     velocity_feedforward: reference
-    gap_policy: bridge
     actuator_lag_s: 0.0
+    Kp_pid: 3.0
+    Kd_pid: 3.0
+    Ki_pid: 1.0
     armed: true
 /**/los_guidance:
   ros__parameters:

@@ -11,20 +11,17 @@
   ros__parameters:
     law: heol
     beta: 0.9072058061171593
-    Kp: 1.0
-    Kd: 2.0
-    window_s: 0.1
     period_s: 0.01
-    Kp_pid: 3.0
-    Kd_pid: 3.0
-    Ki_pid: 1.0
     q_min: 0.001
     m_u: 85.5
     surge_force_max: 239.4
     surge_force_min: -133.4
     velocity_feedforward: reference
-    gap_policy: bridge
     actuator_lag_s: 0.1
+    Kp: 1.0
+    Kd: 2.0
+    window_s: 0.1
+    gap_policy: bridge
     armed: true
 /**/autopilot:
   ros__parameters:
@@ -56,20 +53,16 @@
 /**/flatness_pid_guidance:
   ros__parameters:
     beta: 0.9072058061171593
-    Kp: 1.0
-    Kd: 2.0
-    window_s: 0.1
     period_s: 0.01
-    Kp_pid: 3.0
-    Kd_pid: 3.0
-    Ki_pid: 1.0
     q_min: 0.001
     m_u: 85.5
     surge_force_max: 239.4
     surge_force_min: -133.4
     velocity_feedforward: reference
-    gap_policy: bridge
     actuator_lag_s: 0.1
+    Kp_pid: 3.0
+    Kd_pid: 3.0
+    Ki_pid: 1.0
     armed: true
 /**/los_guidance:
   ros__parameters:

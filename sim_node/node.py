@@ -28,53 +28,24 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64
 
-from heol_usv_ros import topics
-from heol_usv_ros.diagnostics import OK, WARN, DiagnosticsPublisher, Status
-from heol_usv_ros.ros_common import (
+from heol_usv_ros.contract import topics
+from heol_usv_ros.contract.messages import set_yaw_quaternion, stamp_to_ns
+from heol_usv_ros.nodes.diagnostics import OK, WARN, DiagnosticsPublisher, Status
+from heol_usv_ros.nodes.runtime import (
+    NODE_OPTIONS,
     QOS_PUB,
     QOS_STREAM,
-    Param,
     declare_all,
     ns_to_stamp,
     result,
     run_node,
     running,
-    set_yaw_quaternion,
-    stamp_to_ns,
 )
-from heol_usv_ros.scenario import load_scenario
 from heol_usv_ros.validation import ConfigError
 
-from .vessel_model import VesselSimulator
-
-PARAMS = (
-    Param("scenario", "s2_otter_circle", "scenario YAML (path or name under config/): vessel, "
-          "limits, environment, initial state", read_only=True),
-    Param("mode", "lockstep", "lockstep (wait for the commands of each step) or realtime "
-          "(wall clock, commands held)", read_only=True),
-    Param("period_s", 0.0, "integration and odometry period [s] (0: the scenario's)",
-          0.0, 10.0, read_only=True),
-    Param("duration_s", 0.0, "simulated time before the node exits [s] (0: the scenario's, "
-          "< 0: forever)", -1.0, 1e9, read_only=True),
-    Param("vessels", [""], "vessel namespaces relative to the node ([''] = the node's own)",
-          read_only=True),
-    Param("vessel_offset", [60.0, 0.0], "start offset [dx, dy] [m] between vessel i and i+1",
-          read_only=True),
-    Param("reply_timeout_s", 2.0, "lockstep: wall time to wait for the commands of a step [s]",
-          0.001, 3600.0),
-    Param("cmd_timeout_s", 0.5, "commands older than this (simulated time) are zeroed [s]",
-          0.0, 3600.0),
-    Param("wait_for_subscribers", 2, "odometry subscribers per vessel to wait for before the "
-          "first step (0: start at once)", 0, 100, read_only=True),
-    Param("wait_for_recorder", False, "also wait for a subscriber on every other topic of "
-          "the simulator (ground truth, disturbance, /clock) before the first step",
-          read_only=True),
-    Param("command_input", "wrench", "wrench (cmd/surge_force + cmd/yaw_moment; a thruster "
-          "vessel allocates them itself) or thrusters (thrusters/left|right/thrust from "
-          "the allocator)", read_only=True),
-    Param("frame_id", "odom", "world frame", read_only=True),
-    Param("child_frame_id", "base_link", "body frame", read_only=True),
-)
+from .dynamics import VesselSimulator
+from .parameters import PARAMS
+from .plant import load_plant
 
 
 class _Vessel:
@@ -179,7 +150,7 @@ class _Vessel:
 
 class SimNode(Node):
     def __init__(self) -> None:
-        super().__init__("sim")
+        super().__init__("sim", **NODE_OPTIONS)
         v = declare_all(self, PARAMS)
         self.values = v
         if v["mode"] not in ("lockstep", "realtime"):
@@ -189,7 +160,7 @@ class SimNode(Node):
             raise ConfigError(f"{self.get_fully_qualified_name()}: command_input: "
                               f"{v['command_input']!r} is not wrench or thrusters")
         try:
-            scenario = load_scenario(v["scenario"])
+            scenario = load_plant(v["scenario"])
         except ConfigError as exc:
             raise ConfigError(f"{self.get_fully_qualified_name()}: scenario: {exc}") from None
         self.scenario = scenario

@@ -45,7 +45,7 @@ def ros_env(monkeypatch, tmp_path):
 @pytest.fixture(scope="session")
 def installed():
     """Path of an installed executable (colcon layout), failing clearly if not built."""
-    from heol_usv_ros.run import executable
+    from heol_usv_ros.tools.run import executable
 
     return executable
 

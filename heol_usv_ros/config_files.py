@@ -1,0 +1,46 @@
+"""Where the shipped configuration lives, and reading a YAML file with a one-line error."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from heol_usv_ros.validation import ConfigError
+
+
+def config_dir() -> Path:
+    """The package's `config/` folder: the installed share directory, else the source tree."""
+    try:
+        from ament_index_python.packages import get_package_share_directory
+
+        share = Path(get_package_share_directory("heol_usv_ros")) / "config"
+        if share.is_dir():
+            return share
+    except Exception:  # noqa: BLE001 - no ament index (plain pip install, no ROS): use the tree
+        pass
+    return Path(__file__).resolve().parent.parent / "config"
+
+
+def resolve_scenario_path(name_or_path: str) -> Path:
+    """A YAML path as given, or `config/<name>.yaml`."""
+    path = Path(name_or_path)
+    if path.suffix in (".yaml", ".yml") or path.exists():
+        return path
+    return config_dir() / f"{name_or_path}.yaml"
+
+
+def read_yaml(path: Path, what: str = "scenario") -> Any:
+    """The parsed file; ConfigError (one line: file, line, problem) if unreadable or malformed."""
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise ConfigError(f"{path}: cannot read {what} ({exc.strerror})") from None
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" line {mark.line + 1}" if mark is not None else ""
+        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        raise ConfigError(f"{path}:{where} malformed YAML ({problem})") from None

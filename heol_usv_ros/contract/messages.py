@@ -1,0 +1,48 @@
+"""Message fields <-> core quantities, on rclpy and rosbags messages alike (duck-typed).
+
+Stamps [ns, s], yaw ψ [rad] <-> quaternion (ZYX, pure yaw), `nav_msgs/Odometry` -> the
+state tuple (x, y, ψ, u, v, r) of SPEC §1: pose in `odom`, twist in `base_link`.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+
+def stamp_to_ns(stamp: Any) -> int:
+    """builtin_interfaces/Time (or Duration) as integer nanoseconds."""
+    return stamp.sec * 1_000_000_000 + stamp.nanosec
+
+
+def stamp_to_s(stamp: Any) -> float:
+    """Seconds, correctly rounded from the nanoseconds (110 s stays 110.0)."""
+    return (stamp.sec * 1_000_000_000 + stamp.nanosec) / 1e9
+
+
+def s_to_ns(t: float) -> int:
+    return round(t * 1e9)
+
+
+def yaw_of_quaternion(x, y, z, w):
+    """Yaw [rad] of a quaternion (ZYX convention), in (−π, π]; floats or numpy arrays."""
+    return np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
+def set_yaw_quaternion(q: Any, psi: float) -> None:
+    """Write the quaternion of a pure yaw ψ [rad] into q (geometry_msgs/Quaternion)."""
+    q.x = 0.0
+    q.y = 0.0
+    q.z = math.sin(0.5 * psi)
+    q.w = math.cos(0.5 * psi)
+
+
+def odometry_state(msg: Any) -> tuple[float, float, float, float, float, float]:
+    """(x, y [m], ψ [rad] in the pose frame; u, v [m/s], r [rad/s] in the child frame)."""
+    pose, tw = msg.pose.pose, msg.twist.twist
+    q = pose.orientation
+    return (pose.position.x, pose.position.y,
+            float(yaw_of_quaternion(q.x, q.y, q.z, q.w)),
+            tw.linear.x, tw.linear.y, tw.angular.z)

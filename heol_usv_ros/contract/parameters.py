@@ -1,0 +1,93 @@
+"""Every node's parameter declarations (name, default, unit, range, description), ROS-free.
+
+The core's tunables come from its parameter dataclasses (`declare.params_of`); what only a
+node has (arming, watchdog, frames, the recorder's topics) is declared here. The nodes hand
+these to rclpy; `tools/docs.py` generates the README tables from them.
+"""
+
+from __future__ import annotations
+
+from heol_usv_ros.contract import topics
+from heol_usv_ros.control.autopilot import AutopilotParams
+from heol_usv_ros.control.guidance import GuidanceParams
+from heol_usv_ros.control.laws import LAW_NAMES, LAWS
+from heol_usv_ros.control.los import LosParams
+from heol_usv_ros.control.reference import SAMPLE_PERIOD_S
+from heol_usv_ros.declare import Param, params_of
+from heol_usv_ros.model.thrusters import TwinThrusters
+
+HEALTH = (
+    Param("armed", False, "command the vessel (false: publish zero commands); also the "
+          "~/arm service"),
+    Param("odom_timeout_s", 0.5, "no odometry for this long [s, wall clock]: zero commands "
+          "once, stop commanding, diagnostics ERROR", 0.01, 60.0),
+)
+FRAME = Param("frame_id", "odom", "world frame of odometry, reference and estimates",
+              read_only=True)
+LAW = Param("law", "heol", f"guidance law: {', '.join(LAW_NAMES)} (pd, pid: baselines "
+            "without F_hat); only its own gains are parameters", read_only=True)
+
+
+def guidance(law: str | None = None) -> tuple[Param, ...]:
+    """The `guidance` node's parameters running `law` (None: the node picks it with `law`)."""
+    law_params = params_of(LAWS[law or "heol"][1])
+    head = (LAW,) if law is None else ()
+    return (*head, *params_of(GuidanceParams), *law_params, FRAME, *HEALTH)
+
+
+GUIDANCE = guidance()
+FLATNESS_PID_GUIDANCE = guidance("pid")
+LOS_GUIDANCE = (*params_of(LosParams), FRAME, *HEALTH)
+AUTOPILOT = (
+    *params_of(AutopilotParams),
+    Param("sync_heading", True, "compute when the heading of the same odometry stamp arrives "
+          "(true) or on every odometry message with the last heading (false)"),
+    *HEALTH,
+)
+TRAJECTORY = (
+    Param("type", "circle", "reference: line, circle, figure8 or waypoints"),
+    Param("start", [0.0, 0.0], "line: position at the start time [x, y] [m]"),
+    Param("velocity", [1.0, 0.0], "line: velocity [vx, vy] [m/s]"),
+    Param("centre", [0.0, 0.0], "circle, figure8: centre [x, y] [m]"),
+    Param("radius", 20.0, "circle: radius [m]", 0.0, 1e6),
+    Param("omega", 0.1, "circle: angular rate [rad/s] (> 0 counter-clockwise)", -10.0, 10.0),
+    Param("phase", 0.0, "circle: angle at the start time [rad]", -100.0, 100.0),
+    Param("length", 60.0, "figure8: extent along x [m]", 0.0, 1e6),
+    Param("width", 30.0, "figure8: extent along y [m]", 0.0, 1e6),
+    Param("speed", 1.5, "figure8: top speed; waypoints: speed [m/s]", 0.0, 100.0),
+    Param("points", [0.0, 0.0, 10.0, 0.0], "waypoints: flat list x0, y0, x1, y1, ... [m]"),
+    Param("offset", [0.0, 0.0], "translation added to the whole reference [dx, dy] [m]"),
+    Param("duration_s", 600.0, "length of reference published [s]", 0.0, 1e6),
+    Param("sample_period_s", SAMPLE_PERIOD_S, "spacing of the published points [s]",
+          1e-3, 100.0),
+    Param("start_now", True, "start the reference at the node's current time (else at "
+          "start_time_s)"),
+    Param("start_time_s", 0.0, "start time [s] on the node's clock when start_now is false",
+          0.0, 1e10),
+    Param("frame_id", "odom", "world frame of the reference"),
+)
+RECORDER = (
+    Param("topics", [t.name for t in topics.ALL], "topics to record (relative names resolve "
+          "in the node's namespace); types are discovered for topics outside the project's "
+          "table", read_only=True),
+    Param("output", "", "bag directory to create (must not exist; '' = heol_<date>_<time>)",
+          read_only=True),
+    Param("ready_topics", [""], "topics whose publishers must be discovered before "
+          "ready_file is written (for launchers that start publishers after the recorder)",
+          read_only=True),
+    Param("ready_file", "", "file created once every ready_topics has a publisher ('' = none)",
+          read_only=True),
+    Param("split_duration_s", 0.0, "start a new complete bag every this many seconds of log "
+          "time (0: one bag)", 0.0, 1e9, read_only=True),
+)
+_TH = TwinThrusters()
+ALLOCATOR = (
+    Param("arm_m", _TH.arm_m, "lateral distance of each propeller from the centreline [m]",
+          1e-3, 100.0),
+    Param("thrust_max_n", _TH.thrust_max_n, "largest thrust ahead per propeller [N]",
+          0.0, 1e6),
+    Param("thrust_min_n", _TH.thrust_min_n, "largest thrust astern per propeller [N], "
+          "negative", -1e6, 0.0),
+    Param("cmd_timeout_s", 0.5, "a command this much older than the other, or no command for "
+          "this long [s, wall clock], counts as zero", 0.01, 60.0),
+)

@@ -1,0 +1,1 @@
+"""The ROS-free control core: numpy only, no messages, no simulator, no tools."""

@@ -1,0 +1,123 @@
+"""Heading autopilots (SPEC §5): ψ* in, normalized yaw moment Γ_r [rad/s²] out.
+
+All laws compensate the yaw damping γ r of the model ṙ = Γ_r + c u v − γ r and take the
+optional feed-forward rate ψ̇* [rad/s] and acceleration ψ̈* [rad/s²] (zero by default).
+τ_r = I_r Γ_r [N·m] is saturated at ±yaw_moment_max.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+from heol_usv_ros.control.flatness import wrap_angle
+from heol_usv_ros.declare import declared
+from heol_usv_ros.validation import ConfigError, dataclass_from_dict
+
+AUTOPILOTS = ("pd", "pid", "smc")
+
+
+@dataclass(frozen=True)
+class AutopilotParams:
+    """k_psi [1/s²], k_r [1/s] PD gains; k_i [1/s³] integral gain (pid); lambda_s [1/s]
+    sliding-surface slope, k_s [rad/s²] switching gain and phi_s [rad/s] boundary layer
+    (smc); gamma [1/s] yaw damping of the vessel; I_r [kg·m²]; yaw_moment_max [N·m];
+    integral_limit [rad·s] anti-windup bound on ∫ψ̃ (pid)."""
+
+    type: str = declared("pd", f"autopilot law: {', '.join(AUTOPILOTS)} (smc: sliding mode)")
+    k_psi: float = declared(100.0, "heading gain k_psi [1/s^2] (> 0)", 0.0, 1e6)
+    k_r: float = declared(20.0, "yaw-rate gain k_r [1/s] (> 0)", 0.0, 1e6)
+    k_i: float = declared(0.0, "integral gain [1/s^3] (pid)", 0.0, 1e6)
+    lambda_s: float = declared(10.0, "sliding surface slope [1/s] (smc)", 0.0, 1e4)
+    k_s: float = declared(5.0, "switching gain [rad/s^2] (smc)", 0.0, 1e6)
+    phi_s: float = declared(0.5, "boundary layer width [rad/s] (smc)", 0.0, 1e3)
+    gamma: float = declared(0.0, "yaw damping gamma of the vessel [1/s], compensated",
+                            0.0, 1e4)
+    I_r: float = declared(1.0, "yaw inertia I_r = I_z - N_rdot [kg m^2] (1: reduced vessel)",
+                          0.0, 1e9)
+    yaw_moment_max: float = declared(math.inf, "limit on abs(tau_r) [N m] (inf: none)",
+                                     0.0, math.inf)
+    integral_limit: float = declared(1.0, "anti-windup bound on the heading integral "
+                                     "[rad s] (pid)", 0.0, 1e3)
+
+    def validated(self) -> AutopilotParams:
+        if self.type not in AUTOPILOTS:
+            raise ConfigError(f"type: {self.type!r} is not one of {', '.join(AUTOPILOTS)}")
+        for name in ("k_psi", "k_r", "k_i", "lambda_s", "k_s", "phi_s", "gamma", "I_r",
+                     "yaw_moment_max", "integral_limit"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or math.isnan(value):
+                raise ConfigError(f"{name}: expected a number, got {value!r}")
+            if value < 0.0:
+                raise ConfigError(f"{name}: must be >= 0, got {value}")
+        if not (self.k_psi > 0.0 and self.k_r > 0.0):
+            raise ConfigError(f"k_psi, k_r: s² + k_r s + k_psi is Hurwitz only for both > 0 "
+                              f"(got {self.k_psi}, {self.k_r})")
+        if self.type == "pid" and not self.k_r * self.k_psi > self.k_i:
+            raise ConfigError(f"k_i: s³ + k_r s² + k_psi s + k_i is not Hurwitz for k_i={self.k_i}")
+        if self.type == "smc" and not (self.lambda_s > 0.0 and self.phi_s > 0.0):
+            raise ConfigError("lambda_s, phi_s: must be > 0 for the sliding-mode autopilot")
+        if not self.I_r > 0.0:
+            raise ConfigError(f"I_r: must be > 0, got {self.I_r}")
+        if not self.yaw_moment_max > 0.0:
+            raise ConfigError(f"yaw_moment_max: must be > 0, got {self.yaw_moment_max}")
+        return self
+
+
+def autopilot_params_from_dict(data: Mapping[str, Any], base: AutopilotParams | None = None,
+                               prefix: str = "autopilot.") -> AutopilotParams:
+    """AutopilotParams from a mapping; keys absent keep the values of `base`."""
+    return dataclass_from_dict(base or AutopilotParams(), data, prefix, {"type": AUTOPILOTS})
+
+
+class HeadingAutopilot:
+    """Γ_r from (ψ, r, ψ*); one `step` per state sample."""
+
+    def __init__(self, params: AutopilotParams):
+        self.params = params.validated()
+        self._integral = 0.0
+        self._t_prev: float | None = None
+        self.saturated = False
+
+    def reset(self) -> None:
+        self._integral = 0.0
+        self._t_prev = None
+
+    def set_params(self, params: AutopilotParams) -> None:
+        self.params = params.validated()
+
+    def step(self, t: float, psi: float, r: float, psi_ref: float,
+             psi_ref_rate: float = 0.0, psi_ref_acc: float = 0.0) -> float:
+        """Yaw moment τ_r [N·m] at time t [s] for heading ψ [rad] and rate r [rad/s]."""
+        p = self.params
+        if not all(map(math.isfinite, (t, psi, r, psi_ref, psi_ref_rate, psi_ref_acc))):
+            self.reset()
+            self.saturated = False
+            return 0.0
+        # Wrap each first: two huge unwrapped angles would overflow their difference.
+        psi_err = wrap_angle(wrap_angle(psi) - wrap_angle(psi_ref))
+        r_err = r - psi_ref_rate
+        if p.type == "smc":
+            s = r_err + p.lambda_s * psi_err
+            sat = max(-1.0, min(1.0, s / p.phi_s))
+            Gamma = psi_ref_acc + p.gamma * r - p.lambda_s * r_err - p.k_s * sat
+        else:
+            Gamma = psi_ref_acc + p.gamma * r - p.k_psi * psi_err - p.k_r * r_err
+            if p.type == "pid":
+                if self._t_prev is not None and 0.0 < t - self._t_prev < 1.0:
+                    lim = p.integral_limit
+                    acc = self._integral + (t - self._t_prev) * psi_err
+                    self._integral = max(-lim, min(lim, acc))
+                self._t_prev = t
+                Gamma -= p.k_i * self._integral
+        tau = p.I_r * Gamma
+        if not math.isfinite(tau):  # e.g. r = 1e300 times a gain
+            self.reset()
+            return 0.0
+        limit = p.yaw_moment_max
+        self.saturated = abs(tau) > limit
+        if self.saturated:
+            tau = math.copysign(limit, tau)
+        return tau

@@ -1,0 +1,30 @@
+"""What one guidance step returns (HEOL, its baselines and LOS alike)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True, slots=True)
+class GuidanceCommand:
+    """Outputs of one guidance step.
+
+    F_u [m/s²] normalized surge force, tau_u [N] = m_u F_u, psi_ref [rad] heading setpoint
+    (unwrapped), F_hat [m/s²] disturbance estimate (world, complex; 0 for laws without one),
+    estimate_live: F_hat is an estimate (window full, or held across a short gap),
+    w [m/s²] Brunovský input actually commanded, error [m] e = ζ* − ζ, saturated: τ_u was
+    clipped, event: why the estimator window restarted, if it did, refused: why the sample
+    was refused (then τ_u = 0 and ψ* is held), if it was.
+    """
+
+    t: float
+    F_u: float
+    tau_u: float
+    psi_ref: float
+    F_hat: complex
+    w: complex
+    error: complex
+    saturated: bool
+    event: str | None
+    estimate_live: bool = False
+    refused: str | None = None

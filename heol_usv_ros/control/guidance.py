@@ -1,0 +1,157 @@
+"""HEOL guidance (SPEC §4): flatness feedforward closed by a law per axis.
+
+Reference and state in, (F_u*, ψ*) out. The same object runs in the offline simulator and
+in the `guidance` node, one `step` per odometry sample. It is handed its law (`laws.py`):
+the iPD of HEOL, Riachy's variant, or a PD / PID baseline. Planar vectors are complex
+x + iy in the world frame `odom`; both axes share the gains (K_p^x = K_p^y, as in the paper).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from heol_usv_ros.control.actuators import FirstOrderLag
+from heol_usv_ros.control.command import GuidanceCommand
+from heol_usv_ros.control.flatness import HeadingSetpoint, q_vector, surge_of
+from heol_usv_ros.control.laws import Law
+from heol_usv_ros.control.safety import reference_problem, state_problem
+from heol_usv_ros.declare import declared
+from heol_usv_ros.validation import ConfigError
+
+FEEDFORWARDS = ("reference", "measured")
+
+
+@dataclass(frozen=True)
+class GuidanceParams:
+    """Tunables of the flatness map and the surge limits, shared by every law."""
+
+    beta: float = declared(10.0, "damping beta of the hovercraft model [1/s] (beta_u of the "
+                           "vessel)", 0.0, 1e4)
+    period_s: float = declared(0.01, "control period T_s [s]: the odometry period",
+                               1e-4, 10.0)
+    q_min: float = declared(1e-3, "below this norm of q [m/s^2] the heading setpoint is held",
+                            0.0, 1e3)
+    m_u: float = declared(1.0, "surge mass m_u = m - X_udot [kg] (1 for reduced-parameter "
+                          "vessels)", 0.0, 1e9)
+    surge_force_max: float = declared(math.inf, "largest forward tau_u* [N] (inf: no limit)",
+                                      0.0, math.inf)
+    surge_force_min: float = declared(-math.inf, "largest reverse tau_u* [N], negative",
+                                      -math.inf, 0.0)
+    velocity_feedforward: str = declared(
+        "reference", "velocity in q = w + beta v: reference (the paper's) or measured")
+    actuator_lag_s: float = declared(
+        0.0, "first-order lag of the thrusters [s] (0: none); the estimator is fed the w "
+        "they deliver (Fossen's Otter: 0.1)", 0.0, 10.0)
+
+    def validated(self) -> GuidanceParams:
+        """Self, or ConfigError naming the first bad field."""
+        if self.velocity_feedforward not in FEEDFORWARDS:
+            raise ConfigError(
+                f"velocity_feedforward: {self.velocity_feedforward!r} is not reference or measured"
+            )
+        for name in ("beta", "period_s", "q_min", "m_u", "surge_force_max", "surge_force_min",
+                     "actuator_lag_s"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or math.isnan(value):
+                raise ConfigError(f"{name}: expected a number, got {value!r}")
+        for name in ("beta", "q_min", "actuator_lag_s"):
+            if getattr(self, name) < 0.0 or math.isinf(getattr(self, name)):
+                raise ConfigError(f"{name}: must be finite and >= 0, got {getattr(self, name)}")
+        if not (self.period_s > 0.0 and math.isfinite(self.period_s)):
+            raise ConfigError(f"period_s: must be a positive number of seconds, got "
+                              f"{self.period_s}")
+        if not (self.m_u > 0.0 and math.isfinite(self.m_u)):
+            raise ConfigError(f"m_u: must be a positive mass in kg, got {self.m_u}")
+        if not self.surge_force_max > 0.0:
+            raise ConfigError(f"surge_force_max: must be > 0 N, got {self.surge_force_max}")
+        if not self.surge_force_min < 0.0:
+            raise ConfigError(f"surge_force_min: must be < 0 N, got {self.surge_force_min}")
+        return self
+
+
+class FlatnessGuidance:
+    """Outer loop of SPEC §4 for one vessel with a given law; `step` once per sample."""
+
+    def __init__(self, params: GuidanceParams, law: Law):
+        self.params = params.validated()
+        self.law = law
+        self._heading = HeadingSetpoint(params.q_min)
+        self._lag = FirstOrderLag(params.actuator_lag_s, params.period_s)
+        self.refused = 0  # samples refused as implausible
+        self._limits(params)
+
+    def _limits(self, p: GuidanceParams) -> None:
+        self._F_max = p.surge_force_max / p.m_u
+        self._F_min = p.surge_force_min / p.m_u
+
+    def reset(self) -> None:
+        """Forget the past: the law's window and integrals, the lag, the ψ* hold."""
+        self.law.reset()
+        self._lag.reset()
+        self._heading.reset()
+
+    def set_params(self, params: GuidanceParams, law: Law | None = None) -> None:
+        """Apply new tunables (and a new law, if given: its window starts empty)."""
+        params = params.validated()
+        if law is not None:
+            self.law = law
+        elif params.period_s != self.params.period_s:
+            raise ConfigError("period_s: a new control period needs a new law (its taps)")
+        self.params = params
+        self._heading.q_min = params.q_min
+        self._lag.set(params.actuator_lag_s, params.period_s)
+        self._limits(params)
+
+    def diagnostics(self) -> dict[str, str]:
+        """Counters for /diagnostics."""
+        return {"window_restarts": str(self.law.restarts),
+                "samples_bridged": str(self.law.bridged),
+                "refused_samples": str(self.refused)}
+
+    def step(self, t: float, x: float, y: float, psi: float, u: float, v: float,
+             ref_position: complex, ref_velocity: complex, ref_acceleration: complex
+             ) -> GuidanceCommand:
+        """One control step at time t [s] from the measured pose (x, y [m], ψ [rad], world)
+        and body velocities (u, v [m/s]), with the reference ζ*, ζ̇*, ζ̈* at t."""
+        problem = state_problem(t, x, y, psi, u, v) or reference_problem(
+            ref_position, ref_velocity, ref_acceleration)
+        if problem is not None:
+            return self._refuse(t, psi, f"rejected input: {problem}")
+        p = self.params
+        c, s = math.cos(psi), math.sin(psi)
+        zeta = complex(x, y)
+        velocity = complex(u * c - v * s, u * s + v * c)
+        e = ref_position - zeta
+        law = self.law
+        w, event = law.command(t, zeta, e, ref_velocity - velocity, ref_acceleration)
+        F_hat = law.F_hat
+
+        v_ff = ref_velocity if p.velocity_feedforward == "reference" else velocity
+        q = q_vector(w, v_ff, p.beta)
+        psi_ref = self._heading.update(q, psi)
+        F_u = surge_of(q, psi)
+        saturated = False
+        if F_u > self._F_max or F_u < self._F_min:
+            # Scale w along q so that the estimator sees the input that was really applied.
+            limit = self._F_max if F_u > 0.0 else self._F_min
+            q *= limit / F_u
+            F_u = limit
+            w = q - p.beta * v_ff
+            saturated = True
+
+        if not (math.isfinite(F_u) and math.isfinite(psi_ref) and math.isfinite(abs(F_hat))):
+            return self._refuse(t, psi, "non-finite command suppressed")
+        law.applied(self._lag.delivered(w))
+        return GuidanceCommand(t, F_u, p.m_u * F_u, psi_ref, F_hat, w, e, saturated, event,
+                               law.live)
+
+    def _refuse(self, t: float, psi: float, reason: str) -> GuidanceCommand:
+        """Zero surge force, heading held; the past is dropped (a fresh window follows)."""
+        held = self._heading.psi_ref
+        if held is None or not math.isfinite(held):
+            held = psi if math.isfinite(psi) else 0.0
+        self.reset()
+        self._heading.psi_ref = held
+        self.refused += 1
+        return GuidanceCommand(t, 0.0, 0.0, held, 0j, 0j, 0j, False, None, False, reason)

@@ -1,0 +1,299 @@
+"""Outer-loop laws per axis (SPEC §4): the Brunovský input w from the tracking errors.
+
+Each law is a small strategy with its own parameter dataclass. Per control step the
+guidance calls `command(t, ζ, e, ė, ζ̈*)` for w (before the flatness map and the surge
+limit), then `applied(w_delivered)` with what the actuators really delivered of it, which
+the estimating laws feed to their estimator. Planar vectors are complex x + iy, world frame.
+
+- `Ipd` (``heol``): w = ζ̈* + K_p e + K_d ė − F̂, F̂ from the algebraic estimator on ζ.
+- `Riachy` (``heol-riachy``): w = ζ̈* + K_p e + Ĝ, Ĝ estimated on Y = e + K_d ∫e.
+- `Pd` (``pd``): flatness + PD, no estimate (baseline).
+- `Pid` (``pid``): flatness + PID, no estimate (baseline, triple pole at −1 by default).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+from heol_usv_ros.control.estimator import GAP_POLICIES, AlgebraicEstimator, window_samples
+from heol_usv_ros.declare import declared
+from heol_usv_ros.validation import ConfigError, dataclass_from_dict
+
+
+def _require_numbers(params: Any, names: tuple[str, ...]) -> None:
+    for name in names:
+        value = getattr(params, name)
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or math.isnan(value):
+            raise ConfigError(f"{name}: expected a number, got {value!r}")
+
+
+def _require_hurwitz2(kp: float, kd: float) -> None:
+    if not (kp > 0.0 and kd > 0.0 and math.isfinite(kp + kd)):
+        raise ConfigError(
+            f"Kp, Kd: s² + Kd s + Kp is Hurwitz only for Kp, Kd > 0 (got {kp}, {kd})")
+
+
+@dataclass(frozen=True)
+class PdParams:
+    """Gains of w = ζ̈* + K_p e + K_d ė."""
+
+    Kp: float = declared(1.0, "iPD/PD gain K_p [1/s^2]; s^2 + K_d s + K_p must be Hurwitz "
+                         "(> 0)", 0.0, 1e6)
+    Kd: float = declared(2.0, "iPD/PD gain K_d [1/s] (> 0)", 0.0, 1e6)
+
+    def validated(self, period_s: float | None = None) -> PdParams:
+        _require_numbers(self, ("Kp", "Kd"))
+        _require_hurwitz2(self.Kp, self.Kd)
+        return self
+
+
+@dataclass(frozen=True)
+class IpdParams(PdParams):
+    """iPD gains and its algebraic estimator: window T [s] and what F̂ does across gaps.
+
+    `validated(period_s)` also checks that the window spans an even number of periods."""
+
+    window_s: float = declared(0.1, "estimator window T [s]: an even number (>= 2) of "
+                               "periods", 0.0, 60.0)
+    gap_policy: str = declared(
+        "bridge", "F_hat when odometry samples go missing: bridge (fill one missed sample, "
+        "hold F_hat across longer gaps shorter than the window), hold, or restart (F_hat = 0 "
+        "until the window refills: SPEC section 4 literally)")
+
+    def validated(self, period_s: float | None = None) -> IpdParams:
+        super().validated(period_s)
+        if self.gap_policy not in GAP_POLICIES:
+            raise ConfigError(
+                f"gap_policy: {self.gap_policy!r} is not one of {', '.join(GAP_POLICIES)}")
+        _require_numbers(self, ("window_s",))
+        if period_s is None:  # checked again once the control period is known
+            return self
+        try:
+            window_samples(self.window_s, period_s)
+        except ValueError as exc:
+            raise ConfigError(f"window_s: {exc}") from None
+        return self
+
+
+@dataclass(frozen=True)
+class RiachyParams(IpdParams):
+    """Riachy's variant: the iPD's gains and estimator, on Y = e + K_d ∫e."""
+
+
+@dataclass(frozen=True)
+class PidParams:
+    """Gains of w = ζ̈* + K_p e + K_d ė + K_i ∫e (named *_pid so that one params file can
+    carry them beside the iPD's)."""
+
+    Kp_pid: float = declared(3.0, "PID baseline gain [1/s^2]", 0.0, 1e6)
+    Kd_pid: float = declared(3.0, "PID baseline gain [1/s]", 0.0, 1e6)
+    Ki_pid: float = declared(1.0, "PID baseline integral gain [1/s^3]", 0.0, 1e6)
+
+    def validated(self, period_s: float | None = None) -> PidParams:
+        _require_numbers(self, ("Kp_pid", "Kd_pid", "Ki_pid"))
+        kp, kd, ki = self.Kp_pid, self.Kd_pid, self.Ki_pid
+        # Routh-Hurwitz for s³ + Kd s² + Kp s + Ki.
+        if not (kp > 0.0 and kd > 0.0 and ki > 0.0 and kd * kp > ki
+                and math.isfinite(kp + kd + ki)):
+            raise ConfigError(
+                f"Kp_pid, Kd_pid, Ki_pid: s³ + Kd s² + Kp s + Ki is not Hurwitz "
+                f"(need all > 0 and Kd·Kp > Ki; got {kp}, {kd}, {ki})")
+        return self
+
+
+class Law(Protocol):
+    """A law of the outer loop (see the module docstring)."""
+
+    name: str
+    params: Any
+    F_hat: complex
+    live: bool
+    restarts: int
+    bridged: int
+
+    def command(self, t: float, zeta: complex, e: complex, e_dot: complex,
+                a_ref: complex) -> tuple[complex, str | None]: ...
+
+    def applied(self, w: complex) -> None: ...
+
+    def reset(self) -> None: ...
+
+    def set_params(self, params: Any) -> None: ...
+
+
+class _Integral:
+    """Trapezoidal ∫e dt; time going back, or a gap longer than `max_dt_s`, adds nothing."""
+
+    def __init__(self, max_dt_s: float):
+        self.max_dt_s = max_dt_s
+        self.value = 0j
+        self._t: float | None = None
+        self._e = 0j
+
+    def add(self, t: float, e: complex) -> complex:
+        if self._t is not None and 0.0 < t - self._t <= self.max_dt_s:
+            self.value += 0.5 * (t - self._t) * (e + self._e)
+        self._t, self._e = t, e
+        return self.value
+
+
+class Pd:
+    """Flatness + PD: no estimate of F."""
+
+    name = "pd"
+    F_hat = 0j
+    live = False
+    restarts = 0
+    bridged = 0
+
+    def __init__(self, params: PdParams, period_s: float):
+        self.params = params.validated(period_s)
+        self.period_s = period_s
+
+    def command(self, t, zeta, e, e_dot, a_ref):
+        p = self.params
+        return a_ref + p.Kp * e + p.Kd * e_dot, None
+
+    def applied(self, w: complex) -> None:
+        pass
+
+    def reset(self) -> None:
+        pass
+
+    def set_params(self, params: Any) -> None:
+        """New gains; what the law has accumulated is kept."""
+        self.params = params.validated(self.period_s)
+
+
+class Pid(Pd):
+    """Flatness + PID: no estimate of F, an integral of e instead."""
+
+    name = "pid"
+
+    def __init__(self, params: PidParams, period_s: float):
+        self.params = params.validated(period_s)
+        self.period_s = period_s
+        self.reset()
+
+    def reset(self) -> None:
+        # A gap of more than ten periods (the default window) adds nothing to ∫e.
+        self._integral = _Integral(10.5 * self.period_s)
+
+    def command(self, t, zeta, e, e_dot, a_ref):
+        p = self.params
+        integral = self._integral.add(t, e)
+        return a_ref + p.Kp_pid * e + p.Kd_pid * e_dot + p.Ki_pid * integral, None
+
+
+class Ipd:
+    """HEOL's iPD: w = ζ̈* + K_p e + K_d ė − F̂, F̂ estimated on ζ and the delivered w."""
+
+    name = "heol"
+
+    def __init__(self, params: IpdParams, period_s: float):
+        self.params = params.validated(period_s)
+        self.period_s = period_s
+        self.reset()
+
+    def reset(self) -> None:
+        p = self.params
+        self.estimator = AlgebraicEstimator(p.window_s, self.period_s, gap_policy=p.gap_policy)
+
+    def set_params(self, params: IpdParams) -> None:
+        """New gains; the window restarts only if its taps or gap policy changed."""
+        old, self.params = self.params, params.validated(self.period_s)
+        if (params.window_s, params.gap_policy) != (old.window_s, old.gap_policy):
+            self.reset()
+
+    @property
+    def F_hat(self) -> complex:
+        return self.estimator.F_hat
+
+    @property
+    def live(self) -> bool:
+        return self.estimator.live
+
+    @property
+    def restarts(self) -> int:
+        return self.estimator.restarts
+
+    @property
+    def bridged(self) -> int:
+        return self.estimator.bridged
+
+    def command(self, t, zeta, e, e_dot, a_ref):
+        restart = self.estimator.update(t, zeta)
+        p = self.params
+        w = a_ref + p.Kp * e + p.Kd * e_dot - self.estimator.F_hat
+        return w, restart.reason if restart is not None else None
+
+    def applied(self, w: complex) -> None:
+        self.estimator.push_input(w)
+
+
+class Riachy(Ipd):
+    """Riachy's variant: Ÿ = ũ + G with Y = e + K_d ∫e, ũ = ζ̈* − w, G = −F + K_d ė;
+    w = ζ̈* + K_p e + Ĝ. The F̂ it reports is K_d ė − Ĝ (SPEC §4)."""
+
+    name = "heol-riachy"
+
+    def reset(self) -> None:
+        super().reset()
+        self._integral = _Integral(self.params.window_s + 0.5 * self.period_s)
+        self._a_ref = 0j
+        self._F_hat = 0j
+
+    @property
+    def F_hat(self) -> complex:
+        return self._F_hat
+
+    def command(self, t, zeta, e, e_dot, a_ref):
+        p = self.params
+        integral = self._integral.add(t, e)
+        restart = self.estimator.update(t, e + p.Kd * integral)
+        G_hat = self.estimator.F_hat
+        self._a_ref = a_ref
+        self._F_hat = p.Kd * e_dot - G_hat if self.estimator.live else 0j
+        return a_ref + p.Kp * e + G_hat, restart.reason if restart is not None else None
+
+    def applied(self, w: complex) -> None:
+        self.estimator.push_input(self._a_ref - w)
+
+
+#: law name -> (strategy class, its parameter dataclass)
+LAWS: dict[str, tuple[type, type]] = {
+    "heol": (Ipd, IpdParams),
+    "heol-riachy": (Riachy, RiachyParams),
+    "pd": (Pd, PdParams),
+    "pid": (Pid, PidParams),
+}
+LAW_NAMES = tuple(LAWS)
+
+
+def law_params_from_dict(law: str, data: Mapping[str, Any], base: Any = None,
+                         prefix: str = "controller.") -> Any:
+    """The parameter dataclass of `law` from a flat mapping (other laws' keys ignored)."""
+    cls = LAWS[law][1]
+    own = {k: v for k, v in data.items() if k in cls.__dataclass_fields__}
+    choices = {"gap_policy": GAP_POLICIES} if "gap_policy" in cls.__dataclass_fields__ else {}
+    return dataclass_from_dict(base if base is not None else cls(), own, prefix, choices)
+
+
+def make_law(law: str, params: Any, period_s: float) -> Law:
+    """The strategy `law` with its parameters; ConfigError names a bad one."""
+    if law not in LAWS:
+        raise ConfigError(f"law: {law!r} is not one of {', '.join(LAWS)}")
+    cls, pcls = LAWS[law]
+    if not isinstance(params, pcls):
+        params = pcls(**{k: getattr(params, k) for k in pcls.__dataclass_fields__
+                         if hasattr(params, k)})
+    return cls(params, period_s)
+
+
+def law_param_keys() -> set[str]:
+    """Every key any law takes (the scenario's `controller` section accepts these)."""
+    return {k for _, pcls in LAWS.values() for k in pcls.__dataclass_fields__}
+

@@ -1,0 +1,44 @@
+"""Parameter declarations without ROS: name, default, description with unit, range.
+
+Core parameter dataclasses declare their fields with `declared(...)`; `params_of` turns
+them into `Param` rows, which the nodes hand to rclpy (`nodes/runtime.declare_all`) and the
+README tables are generated from (`tools/docs.py`), so neither needs the other.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields
+from typing import Any
+
+
+@dataclass(frozen=True)
+class Param:
+    """A parameter declaration: name, default, description with unit, and range."""
+
+    name: str
+    default: Any
+    description: str
+    lo: float | None = None
+    hi: float | None = None
+    read_only: bool = False
+
+
+def declared(default: Any, description: str, lo: float | None = None,
+             hi: float | None = None) -> Any:
+    """A dataclass field that is also a node parameter (description with its unit)."""
+    return field(default=default, metadata={"description": description, "lo": lo, "hi": hi})
+
+
+def params_of(cls: type, **defaults: Any) -> tuple[Param, ...]:
+    """The declared fields of a parameter dataclass, in order; `defaults` replace some."""
+    out = []
+    for f in fields(cls):
+        if "description" not in f.metadata:
+            continue
+        out.append(Param(f.name, defaults.get(f.name, f.default), f.metadata["description"],
+                         f.metadata["lo"], f.metadata["hi"]))
+    return tuple(out)
+
+
+INF = math.inf

@@ -1,0 +1,1 @@
+"""The vessel both sides of the contract share: 3-DOF parameters, twin thrusters, limits."""

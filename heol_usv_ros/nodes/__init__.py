@@ -1,0 +1,1 @@
+"""The rclpy nodes (thin: messages in, core calls, messages out) and their plumbing."""

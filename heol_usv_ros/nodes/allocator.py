@@ -1,0 +1,138 @@
+"""`allocator` node: (τ_u, τ_r) -> (T_L, T_R) for a twin-propeller vessel.
+
+Subscribes `cmd/surge_force` and `cmd/yaw_moment`; publishes `thrusters/left/thrust` and
+`thrusters/right/thrust` (std_msgs/Float64, newtons) once per odometry stamp, when both
+commands of that stamp are in (yaw first, then surge, when the limits bind; see
+`model.thrusters.allocate`). A command whose stamp is more than `cmd_timeout_s` behind the other
+counts as zero (its node is down), and with no command at all for `cmd_timeout_s` (wall
+clock) the allocator publishes zero thrust once.
+"""
+
+from __future__ import annotations
+
+import time
+
+from geometry_msgs.msg import WrenchStamped
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from std_msgs.msg import Float64
+
+from heol_usv_ros.contract import parameters, topics
+from heol_usv_ros.contract.messages import stamp_to_ns
+from heol_usv_ros.model.thrusters import TwinThrusters, allocate
+from heol_usv_ros.nodes.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, Status
+from heol_usv_ros.nodes.runtime import (
+    NODE_OPTIONS,
+    QOS_PUB,
+    QOS_STREAM,
+    declare_all,
+    result,
+    run_node,
+)
+from heol_usv_ros.validation import ConfigError
+
+PARAMS = parameters.ALLOCATOR
+
+
+class AllocatorNode(Node):
+    def __init__(self) -> None:
+        super().__init__("allocator", **NODE_OPTIONS)
+        v = declare_all(self, PARAMS)
+        try:
+            self.thrusters = self._thrusters(v)
+        except ValueError as exc:
+            raise ConfigError(f"{self.get_fully_qualified_name()}: {exc}") from None
+        self.timeout_s = v["cmd_timeout_s"]
+        self.surge: tuple[int, float] | None = None  # (stamp ns, τ_u)
+        self.yaw: tuple[int, float] | None = None  # (stamp ns, τ_r)
+        self._done = -1  # stamp of the last allocation
+        self._last_wall: float | None = None
+        self.zeroed = False
+        self.limited = 0
+        self.count = 0
+        self.pub_left = self.create_publisher(Float64, topics.THRUST_LEFT.name, QOS_PUB)
+        self.pub_right = self.create_publisher(Float64, topics.THRUST_RIGHT.name, QOS_PUB)
+        self.create_subscription(WrenchStamped, topics.SURGE_FORCE.name,
+                                 lambda m: self._on_command("surge", m, m.wrench.force.x),
+                                 QOS_STREAM)
+        self.create_subscription(WrenchStamped, topics.YAW_MOMENT.name,
+                                 lambda m: self._on_command("yaw", m, m.wrench.torque.z),
+                                 QOS_STREAM)
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.create_timer(0.05, self._watch, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.diagnostics = DiagnosticsPublisher(self, self._status)
+        th = self.thrusters
+        self.get_logger().info(f"propellers at +-{th.arm_m} m, thrust {th.thrust_min_n} .. "
+                               f"{th.thrust_max_n} N each (|tau_r| <= "
+                               f"{th.yaw_moment_max:.1f} N.m)")
+
+    @staticmethod
+    def _thrusters(v: dict) -> TwinThrusters:
+        return TwinThrusters(arm_m=v["arm_m"], thrust_max_n=v["thrust_max_n"],
+                             thrust_min_n=v["thrust_min_n"]).validated()
+
+    def _on_set_parameters(self, params):
+        values = {"arm_m": self.thrusters.arm_m, "thrust_max_n": self.thrusters.thrust_max_n,
+                  "thrust_min_n": self.thrusters.thrust_min_n}
+        values.update({p.name: p.value for p in params if p.name in values})
+        try:
+            thrusters = self._thrusters(values)
+        except ValueError as exc:
+            return result(False, str(exc))
+        self.thrusters = thrusters
+        for p in params:
+            if p.name == "cmd_timeout_s":
+                self.timeout_s = p.value
+        return result(True)
+
+    def _on_command(self, which: str, msg: WrenchStamped, value: float) -> None:
+        ns = stamp_to_ns(msg.header.stamp)
+        setattr(self, which, (ns, value))
+        self._last_wall = time.monotonic()
+        if ns <= self._done:
+            return  # a lockstep re-send of a stamp already allocated
+        other = self.yaw if which == "surge" else self.surge
+        timeout_ns = round(self.timeout_s * 1e9)
+        if other is not None and other[0] == ns:
+            tau = (value, other[1]) if which == "surge" else (other[1], value)
+        elif other is None or ns - other[0] > timeout_ns:
+            tau = (value, 0.0) if which == "surge" else (0.0, value)  # the other node is down
+        else:
+            return  # the other command of this stamp is on its way
+        self._publish(ns, *tau)
+
+    def _publish(self, ns: int, tau_u: float, tau_r: float) -> None:
+        left, right = allocate(tau_u, tau_r, self.thrusters)
+        th = self.thrusters
+        self.limited += left in (th.thrust_min_n, th.thrust_max_n) or right in (
+            th.thrust_min_n, th.thrust_max_n)
+        self.pub_left.publish(Float64(data=left))
+        self.pub_right.publish(Float64(data=right))
+        self._done = ns
+        self.count += 1
+        self.zeroed = False
+
+    def _watch(self) -> None:
+        if self._last_wall is None or self.zeroed:
+            return
+        if time.monotonic() - self._last_wall > self.timeout_s:
+            self.zeroed = True
+            self.get_logger().error(f"no command for {self.timeout_s} s: zero thrust")
+            self.pub_left.publish(Float64(data=0.0))
+            self.pub_right.publish(Float64(data=0.0))
+
+    def _status(self) -> Status:
+        values = {"allocations": str(self.count), "at_a_thrust_limit": str(self.limited)}
+        if self.zeroed:
+            return ERROR, "no commands: zero thrust", values
+        if self._last_wall is None:
+            return WARN, "waiting for cmd/surge_force and cmd/yaw_moment", values
+        return OK, "allocating", values
+
+
+def main(args: list[str] | None = None) -> int:
+    return run_node(AllocatorNode, args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,164 @@
+"""`autopilot` node: heading autopilot over the topic contract.
+
+Subscribes `odom` and `cmd/heading`; publishes `cmd/yaw_moment` (torque.z = τ_r [N·m])
+stamped with the odometry it was computed from. With `sync_heading` (default) it computes
+when the heading computed from an odometry sample arrives, so that ψ* and the state are of
+the same instant (lockstep runs match the offline loop); otherwise on every odometry
+message with the latest ψ* held.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections import OrderedDict
+from dataclasses import fields
+
+from geometry_msgs.msg import QuaternionStamped, WrenchStamped
+from nav_msgs.msg import Odometry
+from rclpy.node import Node
+
+from heol_usv_ros.contract import parameters, topics
+from heol_usv_ros.contract.messages import stamp_to_ns, yaw_of_quaternion
+from heol_usv_ros.control.autopilot import AutopilotParams, HeadingAutopilot
+from heol_usv_ros.nodes.health import Health, has_listener
+from heol_usv_ros.nodes.runtime import (
+    NODE_OPTIONS,
+    QOS_PUB,
+    QOS_STREAM,
+    declare_all,
+    run_node,
+    update_core,
+)
+from heol_usv_ros.validation import ConfigError
+
+PARAMS = parameters.AUTOPILOT
+_CORE = tuple(f.name for f in fields(AutopilotParams))
+
+
+class AutopilotNode(Node):
+    def __init__(self) -> None:
+        super().__init__("autopilot", **NODE_OPTIONS)
+        values = declare_all(self, PARAMS)
+        try:
+            self.core = HeadingAutopilot(AutopilotParams(**{k: values[k] for k in _CORE}))
+        except ConfigError as exc:
+            raise ConfigError(f"{self.get_fully_qualified_name()}: {exc}") from None
+        self.sync = bool(values["sync_heading"])
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.health = Health(self, values["armed"], values["odom_timeout_s"],
+                             on_stale=self._publish_zero, on_disarm=self._publish_zero,
+                             extra=lambda: {"saturated": str(self.core.saturated)},
+                             checks=self._inputs_missing)
+        # Recent odometry by stamp, to pair each heading with the state it was computed from.
+        self._odom: OrderedDict[int, tuple] = OrderedDict()
+        self._psi_ref: float | None = None
+        self._psi_ref_ns: int | None = None
+        self._done: int | None = None
+        self._last_msg: WrenchStamped | None = None
+        self.pub = self.create_publisher(WrenchStamped, topics.YAW_MOMENT.name, QOS_PUB)
+        self.create_subscription(Odometry, topics.ODOM.name, self._on_odom, QOS_STREAM)
+        self.create_subscription(QuaternionStamped, topics.HEADING.name, self._on_heading,
+                                 QOS_STREAM)
+        p = self.core.params
+        self.get_logger().info(f"{p.type} autopilot, k_psi {p.k_psi}, k_r {p.k_r}, "
+                               f"gamma {p.gamma} 1/s, sync_heading {self.sync}")
+
+    def _on_set_parameters(self, params):
+        updates = {p.name: p.value for p in params}
+        result_ = update_core(self, self.core, updates)
+        if result_.successful:
+            if "sync_heading" in updates:
+                self.sync = bool(updates["sync_heading"])
+            if "odom_timeout_s" in updates:
+                self.health.timeout_s = updates["odom_timeout_s"]
+            if "armed" in updates:
+                self.health.set_armed(bool(updates["armed"]))
+        return result_
+
+    def _inputs_missing(self) -> list[str]:
+        """Problems upstream or downstream of the autopilot, for /diagnostics."""
+        problems = []
+        if self._psi_ref_ns is None:
+            problems.append("waiting for a heading setpoint on cmd/heading")
+        else:
+            last = next(reversed(self._odom), None)
+            age = 0.0 if last is None else (last - self._psi_ref_ns) * 1e-9
+            if age > self.health.timeout_s:
+                problems.append(f"heading setpoint over {self.health.timeout_s} s older than "
+                                "the odometry: holding the last psi*")
+        if not has_listener(self, self.pub.topic_name):
+            problems.append(f"nobody subscribes to {self.pub.topic_name}: no vessel driver")
+        return problems
+
+    def _publish_zero(self) -> None:
+        """Zero yaw moment, stamped with the last odometry."""
+        if self._last_msg is None:
+            return
+        out = WrenchStamped()
+        out.header = self._last_msg.header
+        self.pub.publish(out)
+
+    def _on_odom(self, msg: Odometry) -> None:
+        ns = stamp_to_ns(msg.header.stamp)
+        q = msg.pose.pose.orientation
+        psi = yaw_of_quaternion(q.x, q.y, q.z, q.w)
+        r = msg.twist.twist.angular.z
+        if not (math.isfinite(psi) and math.isfinite(r)):
+            self.health.rejected += 1
+            self.get_logger().error("non-finite odometry rejected", throttle_duration_sec=1.0)
+            return
+        if not self.health.odometry():
+            out = WrenchStamped()  # disarmed: zero yaw moment for this sample
+            out.header.stamp = msg.header.stamp
+            out.header.frame_id = msg.child_frame_id or "base_link"
+            self.pub.publish(out)
+            return
+        last = next(reversed(self._odom), None)
+        if self.health.fresh_start or (last is not None and ns < last):
+            self.health.fresh_start = False
+            self.core.reset()
+            self._odom.clear()
+        if ns == self._done and self._last_msg is not None:
+            self.pub.publish(self._last_msg)  # lockstep retry of the same sample
+            return
+        self._odom[ns] = (msg.header.stamp, psi, r, msg.child_frame_id)
+        while len(self._odom) > 50:
+            self._odom.popitem(last=False)
+        # The heading of this stamp may have overtaken its odometry on the way here.
+        if self._psi_ref is not None and (not self.sync or self._psi_ref_ns == ns):
+            self._command(ns)
+
+    def _on_heading(self, msg: QuaternionStamped) -> None:
+        q = msg.quaternion
+        psi_ref = yaw_of_quaternion(q.x, q.y, q.z, q.w)
+        if not math.isfinite(psi_ref):
+            self.get_logger().error("non-finite heading rejected", throttle_duration_sec=1.0)
+            return
+        ns = stamp_to_ns(msg.header.stamp)
+        self._psi_ref, self._psi_ref_ns = psi_ref, ns
+        if self.sync and ns in self._odom and ns != self._done:
+            self._command(ns)
+
+    def _command(self, ns: int) -> None:  # ns: the odometry stamp
+        if not self.health.armed or self.health.stale:
+            return
+        t0 = time.perf_counter()
+        stamp, psi, r, child = self._odom[ns]
+        t = ns / 1e9
+        tau_r = self.core.step(t, psi, r, self._psi_ref)
+        out = WrenchStamped()
+        out.header.stamp = stamp
+        out.header.frame_id = child or "base_link"
+        out.wrench.torque.z = tau_r
+        self.pub.publish(out)
+        self._done, self._last_msg = ns, out
+        self.health.took(time.perf_counter() - t0)
+
+
+def main(args: list[str] | None = None) -> int:
+    return run_node(AutopilotNode, args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

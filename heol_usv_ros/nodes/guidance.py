@@ -1,0 +1,316 @@
+"""The guidance nodes: a guidance core (HEOL, a flatness baseline or LOS) over the contract.
+
+Subscribes `odom` and `reference/trajectory`; on each odometry message evaluates the
+reference at the odometry stamp, runs one `step` of the core it was handed and publishes
+`cmd/surge_force` (τ_u*), `cmd/heading` (ψ*), `heol/disturbance_estimate` (F̂) and
+`heol/tracking_error`, all stamped with the odometry stamp.
+
+Executables: `guidance` (law from its `law` parameter, HEOL by default),
+`guidance_flatness_pid` (node `flatness_pid_guidance`, law pid) and `guidance_los`
+(node `los_guidance`, line of sight + PID surge speed).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, fields, replace
+from typing import Any
+
+from geometry_msgs.msg import QuaternionStamped, Vector3Stamped, WrenchStamped
+from nav_msgs.msg import Odometry
+from rclpy.node import Node
+from rclpy.qos import qos_profile_sensor_data
+from trajectory_msgs.msg import MultiDOFJointTrajectory
+
+from heol_usv_ros.contract import parameters, topics
+from heol_usv_ros.contract.messages import odometry_state, set_yaw_quaternion, stamp_to_ns
+from heol_usv_ros.control.controller import make_guidance, update_guidance
+from heol_usv_ros.control.guidance import GuidanceParams
+from heol_usv_ros.control.laws import LAWS
+from heol_usv_ros.control.los import LosGuidance, LosParams
+from heol_usv_ros.control.reference import SampledReference
+from heol_usv_ros.declare import Param
+from heol_usv_ros.nodes.health import Health, has_listener
+from heol_usv_ros.nodes.runtime import (
+    NODE_OPTIONS,
+    QOS_LATCHED,
+    QOS_PUB,
+    QOS_STREAM,
+    declare_all,
+    declare_one,
+    result,
+    run_node,
+)
+from heol_usv_ros.validation import ConfigError
+
+
+class FlatnessCore:
+    """FlatnessGuidance with its law, built and updated from flat node parameters."""
+
+    def __init__(self, law: str, values: dict[str, Any]):
+        keys = set(GuidanceParams.__dataclass_fields__) | set(LAWS[law][1].__dataclass_fields__)
+        self.guidance = make_guidance(law, **{k: values[k] for k in keys})
+
+    def update(self, changes: dict[str, Any]) -> None:
+        update_guidance(self.guidance, changes)
+
+    def describe(self) -> str:
+        g, law = self.guidance.params, self.guidance.law
+        gains = ", ".join(f"{f.name} {getattr(law.params, f.name)}" for f in fields(law.params))
+        return f"law {law.name}: {gains}; beta {g.beta} 1/s at {g.period_s} s"
+
+
+class LosCore:
+    """LosGuidance, built and updated from flat node parameters."""
+
+    def __init__(self, values: dict[str, Any]):
+        self.guidance = LosGuidance(LosParams(**{f.name: values[f.name]
+                                                 for f in fields(LosParams)}))
+
+    def update(self, changes: dict[str, Any]) -> None:
+        self.guidance.set_params(replace(self.guidance.params, **changes))
+
+    def describe(self) -> str:
+        p = self.guidance.params
+        return (f"line of sight, lookahead {p.lookahead_m} m, surge speed PI kp {p.kp_u} 1/s, "
+                f"ki {p.ki_u} 1/s^2")
+
+
+@dataclass(frozen=True)
+class GuidanceSpec:
+    """What a guidance executable runs: node name, parameters, and how to build its core."""
+
+    name: str
+    params: Callable[[Node], tuple[Param, ...]]
+    make_core: Callable[[dict[str, Any]], Any]
+    core_keys: Callable[[dict[str, Any]], set[str]]
+
+
+class GuidanceNode(Node):
+    """Odometry and reference in, guidance commands out, with the core it is handed."""
+
+    def __init__(self, spec: GuidanceSpec) -> None:
+        super().__init__(spec.name, **NODE_OPTIONS)
+        values = declare_all(self, spec.params(self))
+        self.frame_id = values["frame_id"]
+        try:
+            self.core = spec.make_core(values)
+        except ConfigError as exc:
+            raise ConfigError(f"{self.get_fully_qualified_name()}: {exc}") from None
+        self._core_keys = spec.core_keys(values)
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.health = Health(self, values["armed"], values["odom_timeout_s"],
+                             on_stale=self._publish_zero, on_disarm=self._publish_zero,
+                             extra=self._diagnostic_values, checks=self._problems)
+        self._last_cmd = None
+        self.reference: SampledReference | None = None
+        self._last_stamp: int | None = None
+        self._last_msgs: tuple | None = None
+        self._warned_end = False
+        self.pub_surge = self.create_publisher(WrenchStamped, topics.SURGE_FORCE.name, QOS_PUB)
+        self.pub_heading = self.create_publisher(QuaternionStamped, topics.HEADING.name,
+                                                 QOS_PUB)
+        self.pub_fhat = self.create_publisher(Vector3Stamped, topics.F_HAT.name, QOS_PUB)
+        self.pub_error = self.create_publisher(Vector3Stamped, topics.TRACKING_ERROR.name,
+                                               QOS_PUB)
+        self.create_subscription(MultiDOFJointTrajectory, topics.TRAJECTORY.name,
+                                 self._on_reference, QOS_LATCHED)
+        self.create_subscription(Odometry, topics.ODOM.name, self._on_odom, QOS_STREAM)
+        self._yaw_seen: float | None = None  # wall time of the last cmd/yaw_moment
+        # Liveness only: best effort, and raw (no deserialization at 100 Hz).
+        self.create_subscription(WrenchStamped, topics.YAW_MOMENT.name, self._on_yaw_moment,
+                                 qos_profile_sensor_data, raw=True)
+        self.get_logger().info(f"{self.core.describe()}; waiting for {topics.TRAJECTORY.name} "
+                               f"and {topics.ODOM.name}")
+
+    def _on_set_parameters(self, params):
+        updates = {p.name: p.value for p in params}
+        if "frame_id" in updates:
+            return result(False, "frame_id is read-only")
+        changes = {k: v for k, v in updates.items() if k in self._core_keys}
+        if changes:
+            try:
+                self.core.update(changes)
+            except (ConfigError, TypeError) as exc:
+                return result(False, str(exc))
+            self.get_logger().info(f"parameters updated: {changes}")
+        if "odom_timeout_s" in updates:
+            self.health.timeout_s = updates["odom_timeout_s"]
+        if "armed" in updates:
+            self.health.set_armed(bool(updates["armed"]))
+        return result(True)
+
+    def _diagnostic_values(self) -> dict[str, str]:
+        c = self._last_cmd
+        return {"fhat_norm_m_s2": f"{abs(c.F_hat):.3f}" if c else "nan",
+                "saturated": str(bool(c and c.saturated)),
+                **self.core.guidance.diagnostics()}
+
+    def _problems(self) -> list[str]:
+        """No reference yet, commands nobody acts on (a recorder does not count), or an
+        autopilot gone quiet.
+
+        The graph shows a node that exited cleanly at once, but one that crashed only after
+        the DDS lease expires (Fast DDS: 20 s); the silence on cmd/yaw_moment shows it
+        within odom_timeout_s. A vessel with its own autopilot never publishes there.
+        """
+        problems = []
+        if self.reference is None:
+            problems.append(f"no {topics.TRAJECTORY.name} yet: not commanding")
+        if self._yaw_seen is not None and self.health.armed and not self.health.stale:
+            age = time.monotonic() - self._yaw_seen
+            if age > self.health.timeout_s:
+                problems.append(f"no {topics.YAW_MOMENT.name} for over {self.health.timeout_s} "
+                                "s: the heading autopilot is down (the vessel zeroes its yaw "
+                                "moment)")
+        for pub, what in ((self.pub_heading, "no autopilot follows psi*"),
+                          (self.pub_surge, "no vessel driver takes the surge force")):
+            if not has_listener(self, pub.topic_name):
+                problems.append(f"nobody subscribes to {pub.topic_name}: {what}")
+        return problems
+
+    def _on_yaw_moment(self, _msg: bytes) -> None:
+        self._yaw_seen = time.monotonic()
+
+    def _publish_disarmed(self, odom: Odometry) -> None:
+        """Disarmed: zero surge force, heading setpoint = the measured heading."""
+        surge = WrenchStamped()
+        surge.header.stamp = odom.header.stamp
+        surge.header.frame_id = odom.child_frame_id or "base_link"
+        heading = QuaternionStamped()
+        heading.header.stamp = odom.header.stamp
+        heading.header.frame_id = self.frame_id
+        heading.quaternion = odom.pose.pose.orientation
+        self.pub_surge.publish(surge)
+        self.pub_heading.publish(heading)
+        self._last_stamp, self._last_msgs = None, (surge, heading)
+
+    def _publish_zero(self) -> None:
+        """Zero surge force (stamped with the last odometry); the heading is held."""
+        if self._last_msgs is None:
+            return
+        surge = WrenchStamped()
+        surge.header = self._last_msgs[0].header
+        self.pub_surge.publish(surge)
+
+    def _on_reference(self, msg: MultiDOFJointTrajectory) -> None:
+        try:
+            ref = SampledReference.from_msg(msg)
+        except ValueError as exc:
+            self.get_logger().error(f"rejected reference: {exc}")
+            return
+        self.reference = ref
+        set_reference = getattr(self.core.guidance, "set_reference", None)
+        if set_reference is not None:  # path following samples the track itself
+            set_reference(ref, ref.times[0], ref.t_end)
+        self.core.guidance.reset()
+        self._warned_end = False
+        self.get_logger().info(f"reference: {len(ref.times)} points from t={ref.times[0]:.3f} "
+                               f"to {ref.t_end:.3f} s")
+
+    def _on_odom(self, msg: Odometry) -> None:
+        stamp = msg.header.stamp
+        ns = stamp_to_ns(stamp)
+        if ns == self._last_stamp and self._last_msgs is not None and self.health.armed:
+            # The vessel re-sent the same sample (lockstep retry): answer it again, do not
+            # step the estimator twice.
+            for pub, m in zip((self.pub_surge, self.pub_heading), self._last_msgs):
+                pub.publish(m)
+            return
+        t0 = time.perf_counter()
+        armed = self.health.odometry()
+        if self._last_stamp is not None and ns < self._last_stamp:
+            self.get_logger().warn("odometry time went backwards: fresh window")
+            self.health.fresh_start = True
+        if self.health.fresh_start:
+            self.health.fresh_start = False
+            self.core.guidance.reset()
+        if not armed:
+            self._publish_disarmed(msg)
+            return
+        ref = self.reference
+        if ref is None:
+            self.get_logger().warn(f"no {topics.TRAJECTORY.name} yet: not commanding",
+                                   throttle_duration_sec=2.0)
+            return
+        t = ns / 1e9
+        if t > ref.t_end and not self._warned_end:
+            self.get_logger().warn(f"reference ended at t={ref.t_end:.3f} s: holding its end")
+            self._warned_end = True
+        x, y, psi, u, v, _ = odometry_state(msg)
+        cmd = self.core.guidance.step(t, x, y, psi, u, v, *ref.sample(t))
+        if cmd.refused:
+            self.get_logger().error(f"{cmd.refused}: zero surge force",
+                                    throttle_duration_sec=1.0)
+        elif cmd.event:
+            self.get_logger().warn(
+                f"estimator window restarted ({self.core.guidance.law.restarts} so far): "
+                f"{cmd.event}", throttle_duration_sec=1.0)
+
+        surge = WrenchStamped()
+        surge.header.stamp = stamp
+        surge.header.frame_id = msg.child_frame_id or "base_link"
+        surge.wrench.force.x = cmd.tau_u
+        heading = QuaternionStamped()
+        heading.header.stamp = stamp
+        heading.header.frame_id = self.frame_id
+        set_yaw_quaternion(heading.quaternion, cmd.psi_ref)
+        self.pub_surge.publish(surge)
+        self.pub_heading.publish(heading)
+        self._last_stamp, self._last_msgs = ns, (surge, heading)
+
+        fhat = Vector3Stamped()
+        fhat.header.stamp = stamp
+        fhat.header.frame_id = self.frame_id
+        fhat.vector.x, fhat.vector.y = cmd.F_hat.real, cmd.F_hat.imag
+        fhat.vector.z = 1.0 if cmd.estimate_live else 0.0
+        err = Vector3Stamped()
+        err.header = fhat.header
+        err.vector.x, err.vector.y, err.vector.z = cmd.error.real, cmd.error.imag, abs(cmd.error)
+        self.pub_fhat.publish(fhat)
+        self.pub_error.publish(err)
+        self._last_cmd = cmd
+        self.health.took(time.perf_counter() - t0)
+
+
+def _law_params(node: Node) -> tuple[Param, ...]:
+    """`law` first (read-only): it says which gains the node declares."""
+    law = declare_one(node, parameters.LAW)
+    if law not in LAWS:
+        raise ConfigError(f"{node.get_fully_qualified_name()}: law: {law!r} is not one of "
+                          f"{', '.join(LAWS)}")
+    return tuple(p for p in parameters.guidance(law) if p.name != "law")
+
+
+def _flatness_keys(law: str) -> Callable[[dict[str, Any]], set[str]]:
+    return lambda values: (set(GuidanceParams.__dataclass_fields__)
+                           | set(LAWS[law][1].__dataclass_fields__))
+
+
+HEOL = GuidanceSpec(
+    "guidance", _law_params,
+    lambda values: FlatnessCore(values["law"], values),
+    lambda values: _flatness_keys(values["law"])(values))
+FLATNESS_PID = GuidanceSpec(
+    "flatness_pid_guidance", lambda node: parameters.FLATNESS_PID_GUIDANCE,
+    lambda values: FlatnessCore("pid", values), _flatness_keys("pid"))
+LOS = GuidanceSpec(
+    "los_guidance", lambda node: parameters.LOS_GUIDANCE, LosCore,
+    lambda values: set(LosParams.__dataclass_fields__))
+
+
+def main(args: list[str] | None = None) -> int:
+    return run_node(lambda: GuidanceNode(HEOL), args)
+
+
+def main_flatness_pid(args: list[str] | None = None) -> int:
+    return run_node(lambda: GuidanceNode(FLATNESS_PID), args)
+
+
+def main_los(args: list[str] | None = None) -> int:
+    return run_node(lambda: GuidanceNode(LOS), args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

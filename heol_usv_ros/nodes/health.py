@@ -1,0 +1,123 @@
+"""Node health shared by the controller nodes: odometry watchdog, arming, /diagnostics.
+
+- Watchdog: no odometry for `odom_timeout_s` (wall clock) -> the node's `on_stale` runs
+  once (it publishes zero commands) and the node stops commanding until odometry returns.
+- Arming: parameter `armed` and service `~/arm` (std_srvs/SetBool); disarmed nodes command
+  zero.
+- /diagnostics (diagnostic_msgs/DiagnosticArray, 1 Hz): OK, WARN (disarmed, waiting for
+  input, or a problem the node's `checks` report, such as nobody listening to its
+  commands) or ERROR (stale odometry), with loop rate, processing latency and counters.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from std_srvs.srv import SetBool
+
+from heol_usv_ros.nodes.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, Status
+
+# Nodes that subscribe to commands only to record them (ours, ros2 bag record).
+RECORDER_NODES = ("recorder", "rosbag2_recorder")
+
+
+def has_listener(node: Node, topic: str) -> bool:
+    """Whether a node other than a recorder subscribes to `topic` (fully qualified)."""
+    return any(i.node_name not in RECORDER_NODES
+               for i in node.get_subscriptions_info_by_topic(topic))
+
+
+class Health:
+    """Watchdog, arming and diagnostics of one node (composition, not inheritance)."""
+
+    def __init__(self, node: Node, armed: bool, odom_timeout_s: float,
+                 on_stale: Callable[[], None], on_disarm: Callable[[], None],
+                 extra: Callable[[], dict[str, str]] | None = None,
+                 checks: Callable[[], list[str]] | None = None):
+        self.node = node
+        self.checks = checks
+        self.armed = bool(armed)
+        self.timeout_s = odom_timeout_s
+        self.on_stale, self.on_disarm, self.extra = on_stale, on_disarm, extra
+        self.stale = False
+        self.fresh_start = False  # set when odometry returns: the caller restarts its window
+        self.stale_events = 0
+        self.rejected = 0
+        self._last_odom: float | None = None
+        self._count = 0
+        self._busy_s = 0.0
+        self._t_report = time.monotonic()
+        node.create_timer(0.02, self._watch, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.diagnostics = DiagnosticsPublisher(node, self._status)
+        node.create_service(SetBool, "~/arm", self._on_arm)
+
+    # -- called by the node --------------------------------------------------------------
+    def odometry(self) -> bool:
+        """Note an odometry arrival; False while disarmed (command zero instead)."""
+        self._last_odom = time.monotonic()
+        if self.stale:
+            self.stale = False
+            self.fresh_start = True
+            self.node.get_logger().info("odometry is back: commanding again, fresh window")
+        return self.armed
+
+    def took(self, seconds: float) -> None:
+        self._count += 1
+        self._busy_s += seconds
+
+    def set_armed(self, armed: bool) -> None:
+        if armed == self.armed:
+            return
+        self.armed = armed
+        self.fresh_start = armed
+        self.node.get_logger().warn("ARMED: commanding" if armed else
+                                    "DISARMED: zero commands")
+        if not armed:
+            self.on_disarm()
+
+    # -- internals --------------------------------------------------------------------
+    def _on_arm(self, request: SetBool.Request, response: SetBool.Response):
+        from rclpy.parameter import Parameter
+
+        self.node.set_parameters([Parameter("armed", value=bool(request.data))])
+        response.success = self.armed == bool(request.data)
+        response.message = "armed" if self.armed else "disarmed"
+        return response
+
+    def _watch(self) -> None:
+        if self._last_odom is None or self.stale:
+            return
+        age = time.monotonic() - self._last_odom
+        if age > self.timeout_s:
+            self.stale = True
+            self.stale_events += 1
+            self.node.get_logger().error(f"no odometry for {age:.2f} s (timeout "
+                                         f"{self.timeout_s} s): zero commands, waiting")
+            self.on_stale()
+
+    def _status(self) -> Status:
+        now = time.monotonic()
+        span = max(now - self._t_report, 1e-9)
+        rate = self._count / span
+        latency_ms = 1e3 * self._busy_s / self._count if self._count else 0.0
+        self._count, self._busy_s, self._t_report = 0, 0.0, now
+        problems = self.checks() if self.checks is not None else []
+        if self.stale:
+            level, message = ERROR, "stale odometry: not commanding"
+        elif self._last_odom is None:
+            level, message = WARN, "waiting for odometry"
+        elif not self.armed:
+            level, message = WARN, "disarmed: zero commands"
+        elif problems:
+            level, message = WARN, "; ".join(problems)
+        else:
+            level, message = OK, "commanding"
+        values = {"rate_hz": f"{rate:.1f}", "latency_ms": f"{latency_ms:.3f}",
+                  "armed": str(self.armed), "stale_events": str(self.stale_events),
+                  "rejected_inputs": str(self.rejected)}
+        if self.extra is not None:
+            values.update(self.extra())
+        return level, message, values

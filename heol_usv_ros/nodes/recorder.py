@@ -1,0 +1,202 @@
+"""`recorder` node: records topics into a rosbag2 bag (MCAP storage, metadata version 9).
+
+Raw CDR as received (no re-serialization), with the Jazzy type hashes and the QoS the
+publishers offer. Log time is the receive time on the node's clock (simulated time with
+`use_sim_time`). Ctrl-C or SIGTERM closes the bag completely; with `split_duration_s` the
+bag is cut into complete bags `<output>/<name>_<i>/`, so a SIGKILL loses the open split only.
+"""
+
+from __future__ import annotations
+
+import datetime
+from pathlib import Path
+
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rosbags.interfaces import (
+    Qos,
+    QosDurability,
+    QosHistory,
+    QosLiveliness,
+    QosReliability,
+    QosTime,
+)
+from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.typesys import Stores, get_typestore
+
+from heol_usv_ros.contract import parameters, topics
+from heol_usv_ros.nodes.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, Status
+from heol_usv_ros.nodes.runtime import NODE_OPTIONS, declare_all, run_node
+from heol_usv_ros.validation import ConfigError
+
+PARAMS = parameters.RECORDER
+
+
+def _qos_time(duration) -> QosTime:
+    ns = duration.nanoseconds
+    return QosTime(sec=ns // 1_000_000_000, nsec=ns % 1_000_000_000)
+
+
+def bag_qos(profile) -> Qos:
+    """rosbags' Qos from an rclpy QoSProfile (rmw enum values are the same)."""
+    return Qos(
+        history=QosHistory(int(profile.history)),
+        depth=int(profile.depth),
+        reliability=QosReliability(int(profile.reliability)),
+        durability=QosDurability(int(profile.durability)),
+        deadline=_qos_time(profile.deadline),
+        lifespan=_qos_time(profile.lifespan),
+        liveliness=QosLiveliness(int(profile.liveliness)),
+        liveliness_lease_duration=_qos_time(profile.liveliness_lease_duration),
+        avoid_ros_namespace_conventions=bool(profile.avoid_ros_namespace_conventions),
+    )
+
+
+class RecorderNode(Node):
+    def __init__(self) -> None:
+        super().__init__("recorder", **NODE_OPTIONS)
+        v = declare_all(self, PARAMS)
+        out = v["output"] or datetime.datetime.now().strftime("heol_%Y%m%d_%H%M%S")
+        self.output = Path(out)
+        if self.output.exists():
+            raise ConfigError(f"{self.get_fully_qualified_name()}: output: {self.output} "
+                              "already exists")
+        self.split_ns = round(v["split_duration_s"] * 1e9)
+        self.typestore = get_typestore(Stores.ROS2_JAZZY)
+        self.counts: dict[str, int] = {}
+        self._types: dict[str, str] = {}
+        self._writer: Writer | None = None
+        self._conns: dict[str, object] = {}
+        self._split = 0
+        self._split_start: int | None = None
+        self._subscribed: set[str] = set()
+        self._pending: list[str] = []
+        for name in v["topics"]:
+            resolved = self.resolve_topic_name(name)
+            table = topics.BY_NAME.get(name) or topics.BY_NAME.get(resolved)
+            if table is None:
+                base = resolved.rsplit("/", 2)
+                table = topics.BY_NAME.get("/".join(base[-2:])) or topics.BY_NAME.get(base[-1])
+            if table is not None:
+                self._subscribe(resolved, table.type, table.latched)
+            else:
+                self._pending.append(resolved)
+        # Wall-clock timers: with use_sim_time, ROS-time timers wait for /clock.
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        if self._pending:
+            self.create_timer(0.2, self._discover, clock=steady)
+        self._ready_topics = [self.resolve_topic_name(t) for t in v["ready_topics"] if t]
+        self._ready_file = v["ready_file"]
+        if self._ready_file:
+            self._ready_timer = self.create_timer(0.05, self._check_ready, clock=steady)
+        self._open()
+        self.diagnostics = DiagnosticsPublisher(self, self._status)
+        self.get_logger().info(f"recording {len(self._subscribed)} topic(s) into {self.output}"
+                               + (f"; waiting to discover {self._pending}" if self._pending
+                                  else ""))
+
+    def _status(self) -> Status:
+        silent = [t for t, n in self.counts.items() if n == 0]
+        values = {"messages": str(sum(self.counts.values())), "topics": str(len(self.counts)),
+                  "topics_without_messages": str(len(silent)), "split": str(self._split),
+                  "output": str(self.output)}
+        if self._writer is None:
+            return ERROR, "bag closed: not recording", values
+        if self._pending:
+            return WARN, f"waiting to discover {', '.join(self._pending)}", values
+        return OK, f"recording {len(self.counts)} topic(s)", values
+
+    # -- subscriptions ----------------------------------------------------------------
+    def _subscribe(self, topic: str, msgtype: str, latched: bool) -> None:
+        if msgtype not in self.typestore.types:
+            self.get_logger().error(f"{topic}: type {msgtype} unknown to the Jazzy typestore; "
+                                    "not recorded")
+            return
+        module, _, name = msgtype.partition("/msg/")
+        cls = getattr(__import__(f"{module}.msg", fromlist=[name]), name)
+        if topic == topics.CLOCK.name or topic.endswith("/clock"):
+            qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.BEST_EFFORT)
+        elif latched:
+            qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        else:
+            qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+        self._types[topic] = msgtype
+        self.counts[topic] = 0
+        self._subscribed.add(topic)
+        self.create_subscription(cls, topic, lambda data, t=topic: self._on_message(t, data),
+                                 qos, raw=True)
+
+    def _discover(self) -> None:
+        if not self._pending:
+            return
+        known = dict(self.get_topic_names_and_types())
+        for topic in list(self._pending):
+            if topic in known and known[topic]:
+                self._pending.remove(topic)
+                self._subscribe(topic, known[topic][0], latched=False)
+                self.get_logger().info(f"discovered {topic} ({known[topic][0]})")
+
+    def _check_ready(self) -> None:
+        missing = [t for t in self._ready_topics if self.count_publishers(t) < 1]
+        if missing:
+            return
+        Path(self._ready_file).touch()
+        self._ready_timer.cancel()
+        self.get_logger().info(f"publishers of {len(self._ready_topics)} topic(s) discovered")
+
+    # -- writing ------------------------------------------------------------------------
+    def _bag_path(self) -> Path:
+        if not self.split_ns:
+            return self.output
+        return self.output / f"{self.output.name}_{self._split}"
+
+    def _open(self) -> None:
+        path = self._bag_path()
+        path.parent.mkdir(parents=True, exist_ok=True)
+        self._writer = Writer(path, version=Writer.VERSION_LATEST,
+                              storage_plugin=StoragePlugin.MCAP)
+        self._writer.open()
+        self._conns = {}
+
+    def _connection(self, topic: str):
+        conn = self._conns.get(topic)
+        if conn is None:
+            offered = [bag_qos(i.qos_profile) for i in self.get_publishers_info_by_topic(topic)]
+            conn = self._writer.add_connection(topic, self._types[topic],
+                                               typestore=self.typestore,
+                                               offered_qos_profiles=offered)
+            self._conns[topic] = conn
+        return conn
+
+    def _on_message(self, topic: str, data: bytes) -> None:
+        if self._writer is None:
+            return
+        now = self.get_clock().now().nanoseconds
+        if self.split_ns:
+            if self._split_start is None:
+                self._split_start = now
+            elif now - self._split_start >= self.split_ns:
+                self._writer.close()
+                self._split += 1
+                self._split_start = now
+                self._open()
+        self._writer.write(self._connection(topic), now, data)
+        self.counts[topic] += 1
+
+    def close(self) -> None:
+        """Close the bag (metadata.yaml written); safe to call twice."""
+        if self._writer is not None:
+            self._writer.close()
+            self._writer = None
+            total = sum(self.counts.values())
+            print(f"[recorder] closed {self.output}: {total} messages", flush=True)
+
+
+def main(args: list[str] | None = None) -> int:
+    return run_node(RecorderNode, args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,245 @@
+"""Helpers shared by the nodes: stamps, yaw quaternions, QoS, parameters, the main loop."""
+
+from __future__ import annotations
+
+import difflib
+import gc
+import math
+import signal
+import sys
+import threading
+import time
+from collections.abc import Callable, Iterable
+from typing import Any
+
+import rclpy
+from builtin_interfaces.msg import Time
+from rcl_interfaces.msg import (
+    FloatingPointRange,
+    IntegerRange,
+    ParameterDescriptor,
+    SetParametersResult,
+)
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
+
+from heol_usv_ros.declare import Param
+from heol_usv_ros.validation import ConfigError
+
+#: Reliable, keep last 20: commands and odometry must not be dropped in lockstep.
+QOS_STREAM = QoSProfile(depth=20, history=HistoryPolicy.KEEP_LAST,
+                        reliability=ReliabilityPolicy.RELIABLE,
+                        durability=DurabilityPolicy.VOLATILE)
+#: Publishers keep a deep history: a slow reliable reader (the recorder on a loaded
+#: machine) catches up instead of losing samples. Control subscribers keep QOS_STREAM.
+QOS_PUB = QoSProfile(depth=1000, history=HistoryPolicy.KEEP_LAST,
+                     reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.VOLATILE)
+#: Latched (transient local, depth 1): references and paths for late joiners.
+QOS_LATCHED = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST,
+                         reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+def ns_to_stamp(ns: int) -> Time:
+    return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+
+
+#: Every node is built with these: parameters given to it (params file, -p) are declared
+#: from the overrides, so that `declare_all` can tell, through the public API, which of
+#: them no declaration claims (rclpy would silently ignore those, hiding typos).
+NODE_OPTIONS = {"automatically_declare_parameters_from_overrides": True}
+#: Parameters every rclpy node has, or that rclpy reads itself.
+_BUILTIN = ("use_sim_time", "start_type_description_service")
+
+
+def _descriptor(p: Param) -> ParameterDescriptor:
+    desc = ParameterDescriptor(description=p.description, read_only=p.read_only)
+    if p.lo is None and p.hi is None:
+        return desc
+    lo = -math.inf if p.lo is None else p.lo
+    hi = math.inf if p.hi is None else p.hi
+    if isinstance(p.default, bool) or not isinstance(p.default, (int, float)):
+        return desc
+    if isinstance(p.default, int):
+        desc.integer_range = [IntegerRange(from_value=int(max(lo, -2**62)),
+                                           to_value=int(min(hi, 2**62)), step=0)]
+    else:
+        desc.floating_point_range = [FloatingPointRange(from_value=float(lo),
+                                                        to_value=float(hi), step=0.0)]
+    return desc
+
+
+def _declared(node: Node) -> dict[str, Any]:
+    return node.__dict__.setdefault("heol_declared", {})
+
+
+def declare_one(node: Node, p: Param) -> Any:
+    """Declare p with its ParameterDescriptor (range enforced by rclpy); returns its value.
+
+    A parameter given as an override was declared from it without a descriptor: it is
+    declared again with ours, and the override applies again (rcl keeps the overrides)."""
+    if node.has_parameter(p.name):
+        node.undeclare_parameter(p.name)
+    value = node.declare_parameter(p.name, p.default, _descriptor(p)).value
+    _declared(node)[p.name] = value
+    return value
+
+
+def declare_all(node: Node, params: Iterable[Param]) -> dict[str, Any]:
+    """Declare each parameter (those not declared yet); returns {name: value} of all the
+    node's declared ones. ConfigError for a given parameter nothing declares."""
+    done = _declared(node)
+    for p in params:
+        if p.name not in done:
+            declare_one(node, p)
+    check_no_unknown_overrides(node)
+    return dict(done)
+
+
+def check_no_unknown_overrides(node: Node) -> None:
+    """Raise ConfigError for a parameter given to the node (params file, -p) but never
+    declared by it."""
+    done = _declared(node)
+    names = node.list_parameters([], 0).names
+    for name in names:
+        if name in done or name in _BUILTIN or name.startswith("qos_overrides."):
+            continue
+        close = difflib.get_close_matches(name, list(done), n=1)
+        hint = f"; did you mean '{close[0]}'?" if close else ""
+        raise ConfigError(f"{node.get_fully_qualified_name()}: unknown parameter '{name}'{hint}")
+
+
+def result(ok: bool, reason: str = "") -> SetParametersResult:
+    return SetParametersResult(successful=ok, reason=reason)
+
+
+def update_core(node: Node, core: Any, updates: dict[str, Any]) -> SetParametersResult:
+    """Apply parameter updates to a core object (`core.params`, `core.set_params`): the
+    new dataclass is validated first, so a refused update leaves the old values."""
+    from dataclasses import fields, replace
+
+    names = {f.name for f in fields(core.params)}
+    changes = {k: v for k, v in updates.items() if k in names}
+    if not changes:
+        return result(True)
+    try:
+        core.set_params(replace(core.params, **changes))
+    except (ConfigError, TypeError) as exc:
+        return result(False, str(exc))
+    node.get_logger().info(f"parameters updated: {changes}")
+    return result(True)
+
+
+def check_params_files(args: list[str]) -> None:
+    """ConfigError for a `--params-file` that is missing or not YAML, before rcl sees it
+    (rcl would log its own multi-line error first)."""
+    import yaml
+
+    for i, arg in enumerate(args[:-1]):
+        if arg != "--params-file":
+            continue
+        path = args[i + 1]
+        try:
+            with open(path) as fh:
+                yaml.safe_load(fh)
+        except OSError as exc:
+            raise ConfigError(f"params file {path}: {exc.strerror}") from None
+        except yaml.YAMLError as exc:
+            mark = getattr(exc, "problem_mark", None)
+            where = f" line {mark.line + 1}:" if mark is not None else ""
+            problem = getattr(exc, "problem", None) or "malformed YAML"
+            raise ConfigError(f"params file {path}:{where} {problem}") from None
+
+
+#: Set by SIGINT / SIGTERM: loops end, nodes close what they hold, the process exits 0.
+STOP = threading.Event()
+
+
+def running() -> bool:
+    """False once a stop was asked for (signal) or the context is shut down."""
+    return not STOP.is_set() and rclpy.ok()
+
+
+def _ask_stop(signum, frame) -> None:
+    STOP.set()
+
+
+def flush_publishers(node: Node, timeout_s: float = 2.0) -> None:
+    """Wait (bounded) until subscribers acknowledged what was published: a process that
+    exits right after its last publish would otherwise take it with it (a recorder
+    still catching up loses the end of the run)."""
+    from rclpy.duration import Duration
+
+    deadline = time.monotonic() + timeout_s
+    for pub in list(node.publishers):
+        left = deadline - time.monotonic()
+        if left <= 0.0:
+            break
+        try:
+            pub.wait_for_all_acked(Duration(nanoseconds=int(left * 1e9)))
+        except Exception:  # noqa: BLE001 - best effort at shutdown
+            pass
+
+
+def run_node(make_node: Callable[[], Node], args: list[str] | None = None) -> int:
+    """Init rclpy, build the node, spin until Ctrl-C or SIGTERM, shut down cleanly.
+
+    A bad params file, an unknown or out-of-range parameter gives one line on stderr and
+    exit code 2.
+    """
+    from rclpy.exceptions import (
+        InvalidParameterTypeException,
+        InvalidParameterValueException,
+        ParameterException,
+    )
+    from rclpy.experimental import EventsExecutor
+
+    args = sys.argv if args is None else args
+    prog = args[0].rsplit("/", 1)[-1] if args else "node"
+    # Our own handlers, not rclpy's: a flag checked between spins cannot be lost, whatever
+    # the executor is doing when the signal comes.
+    signal.signal(signal.SIGINT, _ask_stop)
+    signal.signal(signal.SIGTERM, _ask_stop)
+    try:
+        check_params_files(args)
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    except ConfigError as exc:
+        print(f"{prog}: error: {exc}", file=sys.stderr)
+        return 2
+    except Exception as exc:  # noqa: BLE001 - RCLError for a missing/malformed params file
+        print(f"{prog}: error: {str(exc).splitlines()[0]}", file=sys.stderr)
+        return 2
+    node = None
+    code = 0
+    try:
+        node = make_node()
+        # Everything built so far lives as long as the node: keep the collector off it, so
+        # that a collection cannot stall a control step.
+        gc.collect()
+        gc.freeze()
+        executor = EventsExecutor()
+        executor.add_node(node)
+        loop = getattr(node, "main_loop", None)
+        if loop is not None:
+            code = loop(executor) or 0
+        else:
+            while running():
+                executor.spin_once(timeout_sec=0.1)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except (ConfigError, InvalidParameterTypeException, InvalidParameterValueException,
+            ParameterException) as exc:
+        print(f"{prog}: error: {str(exc).splitlines()[0]}", file=sys.stderr)
+        code = 2
+    finally:
+        if node is not None:
+            close = getattr(node, "close", None)
+            if close is not None:
+                close()
+            flush_publishers(node)
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code

@@ -1,0 +1,51 @@
+"""Heading autopilots: the PD law, wrap-around, saturation, closed-loop convergence."""
+
+import math
+
+import pytest
+
+from heol_usv_ros.control.autopilot import AutopilotParams, HeadingAutopilot
+from heol_usv_ros.validation import ConfigError
+
+
+def test_pd_law_and_damping_compensation():
+    ap = HeadingAutopilot(AutopilotParams(k_psi=100, k_r=20, gamma=5.0, I_r=2.0))
+    tau = ap.step(0.0, psi=0.3, r=0.1, psi_ref=0.5, psi_ref_rate=0.05, psi_ref_acc=0.01)
+    Gamma = 0.01 + 5.0 * 0.1 - 100 * (0.3 - 0.5) - 20 * (0.1 - 0.05)
+    assert tau == pytest.approx(2.0 * Gamma, rel=1e-14)
+
+
+def test_turns_the_short_way_across_pi():
+    ap = HeadingAutopilot(AutopilotParams())
+    # ψ = 179°, ψ* = −179° (= 181°): turn left (positive moment) by 2°, not right by 358°.
+    tau = ap.step(0.0, math.radians(179), 0.0, math.radians(-179))
+    assert tau == pytest.approx(100 * math.radians(2), rel=1e-9)
+
+
+def test_saturation():
+    ap = HeadingAutopilot(AutopilotParams(yaw_moment_max=3.0))
+    assert ap.step(0.0, 0.0, 0.0, 1.0) == 3.0 and ap.saturated
+    assert ap.step(0.0, 0.0, 0.0, -1.0) == -3.0
+
+
+@pytest.mark.parametrize("kind", ["pd", "pid", "smc"])
+def test_each_law_converges_on_yaw_dynamics(kind):
+    # ṙ = Γ_r − γ r + d with a constant disturbance d (PID removes its offset).
+    gamma, d, h = 1.0, 0.0 if kind != "pid" else 0.5, 0.001
+    ap = HeadingAutopilot(AutopilotParams(type=kind, gamma=gamma, k_i=50.0 if kind == "pid" else 0,
+                                          integral_limit=10.0))
+    psi, r = 0.0, 0.0
+    for k in range(20000):
+        G = ap.step(k * h, psi, r, 1.0)
+        r += h * (G - gamma * r + d)
+        psi += h * r
+    assert abs(psi - 1.0) < 1e-3
+
+
+def test_invalid_gains_are_refused():
+    with pytest.raises(ConfigError, match="k_psi"):
+        AutopilotParams(k_psi=0.0).validated()
+    with pytest.raises(ConfigError, match="k_i"):
+        AutopilotParams(type="pid", k_i=1e6).validated()
+    with pytest.raises(ConfigError, match="type"):
+        AutopilotParams(type="magic").validated()

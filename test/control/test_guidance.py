@@ -1,0 +1,138 @@
+"""Guidance: control laws, saturation consistency, convergence of F̂ on a double integrator."""
+
+import math
+import pytest
+
+from heol_usv_ros.control.flatness import heading_of, surge_of
+from heol_usv_ros.control.controller import controller_from_dict, make_guidance, update_guidance
+from heol_usv_ros.validation import ConfigError
+
+
+def _state_from(zeta: complex, vel: complex, psi: float):
+    # Body velocities that give world velocity `vel` at heading ψ.
+    body = vel * complex(math.cos(psi), -math.sin(psi))
+    return zeta.real, zeta.imag, psi, body.real, body.imag
+
+
+def test_pd_law_is_flatness_plus_pd():
+    g = make_guidance("pd", beta=10.0, Kp=1.0, Kd=2.0)
+    x, y, psi, u, v = _state_from(1 + 2j, 0.5 - 0.1j, 0.3)
+    cmd = g.step(0.0, x, y, psi, u, v, 3 + 1j, 1 + 0j, 0.2j)
+    e = (3 + 1j) - (1 + 2j)
+    e_dot = (1 + 0j) - (0.5 - 0.1j)
+    w = 0.2j + e + 2 * e_dot
+    assert abs(cmd.w - w) < 1e-12 and cmd.F_hat == 0
+    q = w + 10 * (1 + 0j)
+    assert cmd.psi_ref == pytest.approx(heading_of(q))
+    assert cmd.F_u == pytest.approx(surge_of(q, psi))  # projection on the measured heading
+
+
+@pytest.mark.parametrize("law", ["heol", "heol-riachy"])
+def test_estimate_converges_to_a_constant_disturbance_on_a_double_integrator(law):
+    # ζ̈ = w + F exactly (ZOH), the vessel heading aligned with ψ* (ideal autopilot).
+    F = 0.5 - 50j
+    h = 0.01
+    g = make_guidance(law)
+    zeta, vel, psi = 0 + 10j, 0j, 0.0
+    for k in range(3000):
+        t = k * h
+        ref_p, ref_v = complex(2 * t, 0), 2 + 0j
+        cmd = g.step(t, *_state_from(zeta, vel, psi), ref_p, ref_v, 0j)
+        psi = cmd.psi_ref
+        acc = cmd.F_u * complex(math.cos(psi), math.sin(psi)) - 10.0 * vel + F
+        zeta += h * vel + 0.5 * h * h * acc
+        vel += h * acc
+    assert abs(cmd.F_hat - F) < 1e-3
+    assert abs(cmd.error) < 1e-4
+
+
+def test_saturation_scales_w_along_q():
+    g = make_guidance("pd", surge_force_max=5.0, m_u=2.0)  # F_u <= 2.5 m/s²
+    p = g.params
+    x, y, psi, u, v = _state_from(0j, 0j, 0.2)
+    cmd = g.step(0.0, x, y, psi, u, v, 100 + 50j, 0j, 0j)
+    unsat_q = 1.0 * (100 + 50j)  # Kp e, no velocity
+    assert cmd.saturated
+    assert cmd.F_u == pytest.approx(2.5) and cmd.tau_u == pytest.approx(5.0)
+    assert cmd.psi_ref == pytest.approx(heading_of(unsat_q))  # direction unchanged
+    q_applied = cmd.w + p.beta * 0j
+    assert surge_of(q_applied, psi) == pytest.approx(cmd.F_u, rel=1e-12)
+    assert abs(q_applied.imag * unsat_q.real - q_applied.real * unsat_q.imag) < 1e-9
+
+
+def test_riachy_disturbance_matches_plain_ipd_in_steady_state():
+    # With the window full, both laws report the same F̂ up to the small dynamics of ė.
+    res = {}
+    for law in ("heol", "heol-riachy"):
+        test = make_guidance(law)
+        zeta, vel, psi, h = 0j, 0j, 0.0, 0.01
+        for k in range(2000):
+            t = k * h
+            cmd = test.step(t, *_state_from(zeta, vel, psi), complex(t, 0), 1 + 0j, 0j)
+            psi = cmd.psi_ref
+            acc = cmd.F_u * complex(math.cos(psi), math.sin(psi)) - 10.0 * vel - 20j
+            zeta += h * vel + 0.5 * h * h * acc
+            vel += h * acc
+        res[law] = cmd.F_hat
+    assert abs(res["heol"] - res["heol-riachy"]) < 1e-3
+
+
+@pytest.mark.parametrize("data,msg", [
+    ({"Kp": -1.0}, "Hurwitz"),
+    ({"Kd": 0.0}, "Hurwitz"),
+    ({"window_s": 0.01}, "even"),
+    ({"window_s": 0.015}, "whole number"),
+    ({"Kp_pid": 1.0, "Kd_pid": 1.0, "Ki_pid": 2.0}, "Hurwitz"),
+    ({"m_u": 0.0}, "m_u"),
+    ({"law": "mpc"}, "law"),
+    ({"gain": 3}, "gain"),
+    ({"Kp": "big"}, "Kp"),
+])
+def test_invalid_params_are_refused_with_the_key(data, msg):
+    with pytest.raises(ConfigError, match=msg) as exc:
+        controller_from_dict(data)
+    assert str(exc.value).startswith("controller.") and "\n" not in str(exc.value)
+
+
+def test_runtime_update_keeps_window_unless_taps_change():
+    g = make_guidance()
+    for k in range(20):
+        g.step(k * 0.01, 0, 0, 0, 0, 0, 0j, 0j, 0j)
+    update_guidance(g, {"Kp": 2.0})
+    assert g.law.estimator.full
+    update_guidance(g, {"window_s": 0.2})
+    assert not g.law.estimator.full and g.law.estimator.n == 20
+    with pytest.raises(ConfigError):
+        update_guidance(g, {"Kd": -1.0})
+    assert g.law.params.Kd == 2.0
+
+
+def test_actuator_lag_feeds_the_estimator_what_a_lagged_actuator_delivers():
+    # A double integrator whose input goes through a first-order lag τ: with the lag in
+    # the estimator, F̂ equals the true constant disturbance; without it, F̂ is off while
+    # w changes.
+    import math
+
+    tau, h, F = 0.1, 0.01, complex(0.3, -0.2)
+    out = {}
+    for lag in (0.0, tau):
+        g = make_guidance("heol", beta=0.0, actuator_lag_s=lag)
+        pos, vel, w_act = 0j, 0j, 0j
+        errs = []
+        for k in range(3000):
+            t = k * h
+            ref = complex(math.sin(0.5 * t), 0.2 * t)
+            ref_v = complex(0.5 * math.cos(0.5 * t), 0.2)
+            ref_a = complex(-0.25 * math.sin(0.5 * t), 0.0)
+            cmd = g.step(t, pos.real, pos.imag, 0.0, vel.real, vel.imag, ref, ref_v, ref_a)
+            # Exact lag of the ZOH command over the period, then exact double integration.
+            for _ in range(20):
+                w_act += (cmd.w - w_act) * (1 - math.exp(-h / 20 / tau))
+                acc = w_act + F
+                pos += vel * h / 20 + 0.5 * acc * (h / 20) ** 2
+                vel += acc * h / 20
+            if t > 10:
+                errs.append(abs(cmd.F_hat - F))
+        out[lag] = max(errs)
+    assert out[tau] < 0.01 * abs(F)  # the lagged input is what the vessel got
+    assert out[0.0] > 3 * out[tau]

@@ -1,0 +1,146 @@
+"""Fault injection with the real nodes, each in its own process (issue: safety).
+
+- 10 % of odometry lost at random (lockstep, so the run is reproducible): S2 stays below
+  twice its bar and equals its offline twin.
+- The autopilot killed mid-run (realtime) and restarted: the vessel applies zero yaw
+  moment within cmd_timeout_s, guidance reports it on /diagnostics, tracking recovers.
+"""
+
+from __future__ import annotations
+
+import json
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from rosbags.highlevel import AnyReader
+
+from heol_usv_ros.tools.bags import read_run, read_samples
+from heol_usv_ros.tools.metrics import tracking_metrics
+from heol_usv_ros.tools.run import Proc, child_env, plan, stop
+from heol_usv_ros.tools.scenario import load_scenario, resolve_scenario_path
+from heol_usv_ros.tools.simulate import run_offline
+
+HEOL_USV = [sys.executable, "-m", "heol_usv_ros.tools.cli"]
+S2_BAR_M = 0.1
+
+
+def _s2_variant(tmp_path: Path, name: str, **top) -> Path:
+    data = yaml.safe_load(resolve_scenario_path("s2_otter_circle").read_text())
+    data["name"] = name
+    for key, value in top.items():
+        data.setdefault(key, {}).update(value)
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def test_lockstep_run_with_10_percent_of_odometry_lost(ros_env, tmp_path):
+    scenario = _s2_variant(tmp_path, "s2_dropout",
+                           disturbances={"dropout": {"probability": 0.1, "seed": 1}})
+    out = tmp_path / "run"
+    proc = subprocess.run(HEOL_USV + ["run", str(scenario), "--out", str(out), "--no-figures"],
+                          env=ros_env, capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    m = json.loads((out / "metrics.json").read_text())
+    assert m["rms_error_m"] < 2 * S2_BAR_M, m
+    sim_log = (out / "logs" / "sim.log").read_text()
+    dropped = int(sim_log.rsplit("odometry dropped on purpose ", 1)[1].split()[0])
+    assert 1000 < dropped < 1400  # 10 % of 12 000 steps
+    assert "reply timeouts 0" in sim_log  # a lost sample is not waited for
+    # The graph sees exactly the samples the offline loop sees: same trajectory.
+    bag_log = read_run(out / "bag")
+    off = run_offline(load_scenario(str(scenario)))
+    assert np.abs(bag_log.position - off.position).max() < 1e-6
+    odom = read_samples(out / "bag").odom
+    assert len(np.unique(odom.stamps)) == off.t.size - dropped
+
+
+def _wait_for(path: Path, text: str, timeout_s: float) -> None:
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if path.exists() and text in path.read_text(errors="replace"):
+            return
+        time.sleep(0.1)
+    pytest.fail(f"{path.name} never said {text!r}")
+
+
+def _diagnostics(bag: Path) -> list[tuple[int, str, int, str]]:
+    """(receive time ns, node name, level, message) of every /diagnostics status."""
+    out = []
+    with AnyReader([bag]) as reader:
+        conns = [c for c in reader.connections if c.topic == "/diagnostics"]
+        for conn, t, raw in reader.messages(connections=conns):
+            for s in reader.deserialize(raw, conn.msgtype).status:
+                out.append((t, s.name, int(s.level), s.message))
+    return out
+
+
+def test_killed_autopilot_means_zero_yaw_moment_and_a_restart_recovers(ros_env, tmp_path):
+    kill_at_s, down_s = 25.0, 5.0
+    scenario = load_scenario("s2_otter_circle")
+    out = tmp_path / "kill"
+    out.mkdir()
+    procs, bag = plan(scenario, "s2_otter_circle", out, "realtime", 1)
+    env = child_env()
+    ready = out / "recorder.ready"
+    by_name = {p.name: p for p in procs}
+    try:
+        for p in procs[:-1]:
+            p.start(env)
+        deadline = time.monotonic() + 120
+        while not ready.exists() and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert ready.exists(), "the recorder never found the nodes"
+        procs[-1].start(env)
+        _wait_for(procs[-1].log, "graph ready", 60)
+        time.sleep(kill_at_s)
+        autopilot = by_name["autopilot"]
+        autopilot.popen.send_signal(signal.SIGKILL)  # a crash: nothing is published on exit
+        autopilot.popen.wait(5)
+        time.sleep(down_s)
+        again = Proc("autopilot", autopilot.args, out / "logs" / "autopilot-restarted.log")
+        procs.append(again)
+        again.start(env)
+        assert procs[-2].popen.wait(timeout=scenario.duration_s + 60) == 0  # the sim
+    finally:
+        stop(procs)
+
+    s = read_samples(bag)
+    period_ns = round(scenario.period_s * 1e9)
+    yaw_stamps = np.unique(s.yaw.stamps)
+    gaps = np.diff(yaw_stamps)
+    i = int(np.argmax(gaps))
+    last_ns, back_ns = yaw_stamps[i], yaw_stamps[i + 1]
+    assert gaps[i] * 1e-9 > down_s, "the autopilot was not down"
+    # The simulator's applied yaw moment: the last command until cmd_timeout_s, then zero.
+    timeout_ns = round(0.5e9)
+    t_applied, tau_r = s.applied.stamps, s.applied.values[:, 1]
+    zeroed = (t_applied > last_ns + timeout_ns) & (t_applied < back_ns)
+    assert zeroed.sum() >= (back_ns - last_ns - timeout_ns) // period_ns - 1
+    assert np.all(tau_r[zeroed] == 0.0)
+    before = (t_applied > last_ns - 2e9) & (t_applied <= last_ns)
+    assert np.any(tau_r[before] != 0.0)
+    sim_log = procs[-2].log.read_text()
+    assert "yaw moment command older than cmd_timeout_s" in sim_log
+    assert "yaw moment commands are back" in sim_log
+
+    # Guidance said so on /diagnostics while the autopilot was down, and OK once it was back.
+    diag = _diagnostics(bag)
+    guidance = [(t, lvl, msg) for t, name, lvl, msg in diag if name == "/guidance"]
+    warned = [i for i, (_t, lvl, msg) in enumerate(guidance)
+              if lvl == 1 and "autopilot is down" in msg]
+    assert warned, guidance
+    assert any(lvl == 0 for _t, lvl, _m in guidance[warned[-1]:]), "no OK after the restart"
+    # Every node of the graph publishes diagnostics.
+    assert {"/sim", "/guidance", "/autopilot", "/trajectory", "/recorder"} <= {
+        name for _t, name, _l, _m in diag}
+
+    log = read_run(bag)
+    m = tracking_metrics(log, scenario.settle_after_s, scenario.name, "heol")
+    assert m["rms_error_m"] < S2_BAR_M, m

@@ -1,0 +1,40 @@
+"""config/*.params.yaml are what `heol-usv params` generates (no drift from the scenarios),
+and they apply in any namespace."""
+
+import ast
+
+import pytest
+import yaml
+from conftest import REPO
+
+from heol_usv_ros.tools.cli import main
+
+
+@pytest.mark.parametrize("name", ["s1_hovercraft_line", "s2_otter_circle", "s3_otter_figure8",
+                                  "s4_otter_survey"])
+def test_config_params_file_matches_scenario(name, tmp_path):
+    out = tmp_path / "p.yaml"
+    assert main(["params", name, "--out", str(out)]) == 0
+    assert (REPO / "config" / f"{name}.params.yaml").read_text() == out.read_text(), \
+        f"regenerate with: heol-usv params {name} --out config/{name}.params.yaml"
+    data = yaml.safe_load(out.read_text())
+    assert all(key.startswith("/**") for key in data)  # any namespace
+    for node in ("guidance", "autopilot", "trajectory", "sim", "flatness_pid_guidance",
+                 "los_guidance"):
+        assert f"/**/{node}" in data
+    assert ("/**/allocator" in data) == name.startswith(("s3", "s4"))  # thruster vessels
+
+
+def test_launch_file_is_valid_python_with_a_launch_description():
+    tree = ast.parse((REPO / "launch" / "heol_usv.launch.py").read_text())
+    names = {n.name for n in tree.body if isinstance(n, ast.FunctionDef)}
+    assert "generate_launch_description" in names
+
+
+def test_readme_tables_are_the_generated_ones():
+    from heol_usv_ros.contract.topics import markdown_table
+    from heol_usv_ros.tools.docs import parameter_tables
+
+    readme = (REPO / "README.md").read_text()
+    assert markdown_table() in readme and parameter_tables() in readme, \
+        "regenerate the README tables: python -m heol_usv_ros.tools.docs"
