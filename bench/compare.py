@@ -15,7 +15,6 @@ import time
 from scipy.integrate import solve_ivp
 
 from heol_usv_ros.control.autopilot import HeadingAutopilot
-from heol_usv_ros.control.guidance import HeolGuidance
 from heol_usv_ros.model.thrusters import allocate, wrench
 from heol_usv_ros.tools.compare import CONTROLLERS, SCENARIOS, compare
 from heol_usv_ros.tools.scenario import load_scenario
@@ -26,7 +25,7 @@ def scipy_loop(name: str) -> tuple[float, float]:
     """(wall [s], simulated [s]) of the scenario with solve_ivp between control steps."""
     s = load_scenario(name)
     sim = VesselSimulator(s.vessel, s.initial_state, s.environment, s.limits)
-    g, ap = HeolGuidance(s.guidance), HeadingAutopilot(s.autopilot)
+    g, ap = s.controller.make(), HeadingAutopilot(s.autopilot)
     h = s.period_s
     steps = int(round(s.duration_s / h))
     t0 = time.perf_counter()

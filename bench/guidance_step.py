@@ -12,11 +12,11 @@ import time
 
 import numpy as np
 
-from heol_usv_ros.control.guidance import GuidanceParams, HeolGuidance
+from heol_usv_ros.control.controller import make_guidance
 
 
 def time_law(law: str, calls: int) -> np.ndarray:
-    g = HeolGuidance(GuidanceParams(law=law))
+    g = make_guidance(law)
     h = 0.01
     # A realistic state sequence: a vessel on a 20 m circle, slightly off the reference.
     durations = np.empty(calls)

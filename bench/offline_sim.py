@@ -14,7 +14,6 @@ import time
 import numpy as np
 
 from heol_usv_ros.control.estimator import AlgebraicEstimator, estimate_naive
-from heol_usv_ros.control.guidance import HeolGuidance
 from heol_usv_ros.tools.metrics import tracking_metrics
 from heol_usv_ros.tools.scenario import load_scenario
 from heol_usv_ros.tools.simulate import run_offline
@@ -67,12 +66,13 @@ def main() -> None:
     for law in ("heol", "heol-riachy"):
         sc = s.with_law(law)
 
-        def tapped():
-            return HeolGuidance(sc.guidance)
+        def tapped(sc=sc):
+            return sc.controller.make()
 
-        def naive():
-            g = HeolGuidance(sc.guidance)
-            g._estimator = NaiveEstimator(sc.guidance.window_s, sc.guidance.period_s)
+        def naive(sc=sc):
+            g = sc.controller.make()
+            lp = sc.controller.params_of()
+            g.law.estimator = NaiveEstimator(lp.window_s, sc.period_s)
             return g
 
         for label, make in (("taps (shipped)", tapped), ("naive per-sample", naive)):

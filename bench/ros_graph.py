@@ -214,7 +214,7 @@ def bench_latency(args) -> None:
 def bench_fleet(args) -> None:
     from domain_coordinator import domain_id
 
-    from heol_usv_ros.tools.scenario import resolve_scenario_path
+    from heol_usv_ros.config_files import resolve_scenario_path
 
     base = yaml.safe_load(resolve_scenario_path("s2_otter_circle").read_text())
     base.update(duration_s=float(args.seconds), settle_after_s=float(args.seconds) / 2)

@@ -16,14 +16,11 @@ from launch.events import Shutdown
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
+from heol_usv_ros.contract import topics
+from heol_usv_ros.contract.fleet import VESSEL_SPACING, fleet_namespaces, vessel_offset
 from launch import LaunchDescription
 
 PACKAGE = "heol_usv_ros"
-SPACING = (60.0, 0.0)
-TOPICS = ("odom", "cmd/surge_force", "cmd/heading", "cmd/yaw_moment", "reference/trajectory",
-          "reference/path", "heol/disturbance_estimate", "heol/tracking_error",
-          "sim/ground_truth", "sim/disturbance", "sim/applied_wrench")
-THRUST_TOPICS = ("thrusters/left/thrust", "thrusters/right/thrust")
 
 
 def _has_allocator(params_file: str) -> bool:
@@ -42,18 +39,17 @@ def _graph(context):
     record = LaunchConfiguration("record").perform(context).lower() in ("1", "true", "yes")
     params = os.path.join(get_package_share_directory(PACKAGE), "config",
                           f"{scenario}.params.yaml")
-    namespaces = [""] if n == 1 else [f"usv{i}" for i in range(1, n + 1)]
+    namespaces = fleet_namespaces(n)
     thrusters = _has_allocator(params)
     actions = []
     if record:
-        names = TOPICS + (THRUST_TOPICS if thrusters else ())
-        topics = [f"/{ns}/{t}" if ns else f"/{t}" for ns in namespaces for t in names]
         actions.append(Node(package=PACKAGE, executable="recorder", name="recorder",
-                            parameters=[params, {"topics": topics + ["/clock", "/diagnostics"],
+                            parameters=[params, {"topics": topics.recorded(namespaces,
+                                                                           thrusters),
                                                  "output": LaunchConfiguration("bag")}],
                             output="screen"))
     for i, ns in enumerate(namespaces):
-        offset = [i * SPACING[0], i * SPACING[1]]
+        offset = vessel_offset(i)
         actions += [
             Node(package=PACKAGE, executable="trajectory", name="trajectory", namespace=ns,
                  parameters=[params, {"offset": offset}], output="screen"),
@@ -67,7 +63,7 @@ def _graph(context):
                                 namespace=ns, parameters=[params], output="screen"))
     sim = Node(package=PACKAGE, executable="sim", name="sim", output="screen",
                parameters=[params, {"mode": mode, "vessels": namespaces,
-                                    "vessel_offset": list(SPACING)}])
+                                    "vessel_offset": list(VESSEL_SPACING)}])
     actions.append(sim)
     actions.append(RegisterEventHandler(OnProcessExit(target_action=sim,
                                                       on_exit=[EmitEvent(event=Shutdown())])))

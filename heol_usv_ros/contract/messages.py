@@ -27,8 +27,14 @@ def s_to_ns(t: float) -> int:
 
 
 def yaw_of_quaternion(x, y, z, w):
-    """Yaw [rad] of a quaternion (ZYX convention), in (−π, π]; floats or numpy arrays."""
-    return np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+    """Yaw [rad] of a quaternion (ZYX convention), in (−π, π]; floats or numpy arrays.
+
+    Floats go through math.atan2 (what the nodes always computed: lockstep runs equal
+    offline ones to the last bit), arrays through np.arctan2 (bags, a topic at once)."""
+    num, den = 2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z)
+    if isinstance(num, float):
+        return math.atan2(num, den)
+    return np.arctan2(num, den)
 
 
 def set_yaw_quaternion(q: Any, psi: float) -> None:
@@ -44,5 +50,5 @@ def odometry_state(msg: Any) -> tuple[float, float, float, float, float, float]:
     pose, tw = msg.pose.pose, msg.twist.twist
     q = pose.orientation
     return (pose.position.x, pose.position.y,
-            float(yaw_of_quaternion(q.x, q.y, q.z, q.w)),
+            yaw_of_quaternion(q.x, q.y, q.z, q.w),
             tw.linear.x, tw.linear.y, tw.angular.z)

@@ -46,6 +46,7 @@ class AllocatorNode(Node):
         self.surge: tuple[int, float] | None = None  # (stamp ns, τ_u)
         self.yaw: tuple[int, float] | None = None  # (stamp ns, τ_r)
         self._done = -1  # stamp of the last allocation
+        self._pending: tuple[int, str, float, float] | None = None  # waiting for its pair
         self._last_wall: float | None = None
         self.zeroed = False
         self.limited = 0
@@ -95,10 +96,15 @@ class AllocatorNode(Node):
         timeout_ns = round(self.timeout_s * 1e9)
         if other is not None and other[0] == ns:
             tau = (value, other[1]) if which == "surge" else (other[1], value)
-        elif other is None or ns - other[0] > timeout_ns:
+        elif other is not None and ns - other[0] > timeout_ns:
             tau = (value, 0.0) if which == "surge" else (0.0, value)  # the other node is down
         else:
-            return  # the other command of this stamp is on its way
+            # The other command of this stamp is on its way. Before the first one it may
+            # never come (its node is not up): `_watch` allocates this one alone after
+            # cmd_timeout_s of wall time.
+            if other is None:
+                self._pending = (ns, which, value, time.monotonic())
+            return
         self._publish(ns, *tau)
 
     def _publish(self, ns: int, tau_u: float, tau_r: float) -> None:
@@ -113,6 +119,14 @@ class AllocatorNode(Node):
         self.zeroed = False
 
     def _watch(self) -> None:
+        pending = self._pending
+        if pending is not None and pending[0] > self._done \
+                and time.monotonic() - pending[3] > self.timeout_s:
+            ns, which, value = pending[:3]
+            self.get_logger().warn(f"no {'yaw moment' if which == 'surge' else 'surge force'} "
+                                   f"command within {self.timeout_s} s: allocating the "
+                                   f"{which} command alone")
+            self._publish(ns, *((value, 0.0) if which == "surge" else (0.0, value)))
         if self._last_wall is None or self.zeroed:
             return
         if time.monotonic() - self._last_wall > self.timeout_s:

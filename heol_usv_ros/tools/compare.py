@@ -38,7 +38,8 @@ SCENARIOS = ("s1_hovercraft_line", "s2_otter_circle", "s3_otter_figure8", "s4_ot
 def los_guidance(scenario: Scenario) -> LosGuidance:
     """The LOS baseline on the scenario's track (as the `guidance_los` node samples it)."""
     params = los_defaults(scenario.vessel, scenario.controller.guidance)
-    return LosGuidance(params, published_reference(scenario), 0.0, scenario.duration_s)
+    ref = published_reference(scenario)
+    return LosGuidance(params, ref, ref.times[0], ref.t_end)
 
 
 def controller_setup(scenario: Scenario, controller: str):

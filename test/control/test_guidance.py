@@ -1,10 +1,11 @@
 """Guidance: control laws, saturation consistency, convergence of F̂ on a double integrator."""
 
 import math
+
 import pytest
 
-from heol_usv_ros.control.flatness import heading_of, surge_of
 from heol_usv_ros.control.controller import controller_from_dict, make_guidance, update_guidance
+from heol_usv_ros.control.flatness import heading_of, surge_of
 from heol_usv_ros.validation import ConfigError
 
 

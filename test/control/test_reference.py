@@ -90,3 +90,48 @@ def test_waypoint_path_is_c2_across_knots():
 def test_invalid_references_name_the_key(data, key):
     with pytest.raises(ConfigError, match=f"^{key}"):
         reference_from_dict(data)
+
+
+def test_sampled_reference_scalar_and_vectorized_are_one_interpolation():
+    from heol_usv_ros.control.reference import FigureEight, sample_reference
+
+    ref = sample_reference(FigureEight(0j, 60.0, 30.0, 1.5), 30.0, 0.1)
+    t = np.linspace(-1.0, 31.0, 2001)
+    scalar = np.array([ref.sample(float(x))[0] for x in t])
+    assert np.array_equal(ref.positions(t), scalar)
+
+
+def test_sampled_reference_is_exact_for_a_quintic():
+    from heol_usv_ros.control.reference import SampledReference
+
+    c = [0.3, -1 + 2j, 0.5j, 0.2, -0.05 + 0.01j, 0.003j]  # ζ(t) = Σ c_k t^k
+
+    def pva(t):
+        p = sum(ck * t**k for k, ck in enumerate(c))
+        v = sum(k * ck * t ** (k - 1) for k, ck in enumerate(c) if k >= 1)
+        a = sum(k * (k - 1) * ck * t ** (k - 2) for k, ck in enumerate(c) if k >= 2)
+        return p, v, a
+
+    times = [0.0, 0.4, 1.0]
+    samples = [pva(t) for t in times]
+    ref = SampledReference(0.0, times, *zip(*samples))
+    for t in np.linspace(0.0, 1.0, 37):
+        for got, want in zip(ref.sample(float(t)), pva(float(t))):
+            assert abs(got - want) < 1e-12
+
+
+def test_waypoint_path_starts_moving_so_its_samples_do_too():
+    # At t = 0 the path already moves at its speed: the sampled reference (what the nodes
+    # get) must not start from rest, or ζ̈* jumps by ~speed/0.1 s over the first sample.
+    from heol_usv_ros.control.reference import WaypointPath, sample_reference
+
+    path = WaypointPath([0j, 10 + 0j, 10 + 10j, 0 + 10j], 1.0)
+    p0, v0, _ = path.sample(0.0)
+    assert abs(v0) == pytest.approx(1.0, rel=1e-9)
+    assert path.sample(-0.01)[1] == 0j  # before the start it stands still
+    ref = sample_reference(path, 10.0, 0.1)
+    worst_p = worst_a = 0.0
+    for t in np.linspace(0.0, 0.2, 41):
+        (p, _, a), (pe, _, ae) = ref.sample(float(t)), path.sample(float(t))
+        worst_p, worst_a = max(worst_p, abs(p - pe)), max(worst_a, abs(a - ae))
+    assert worst_p < 1e-6 and worst_a < 1e-3

@@ -20,10 +20,11 @@ import pytest
 import yaml
 from rosbags.highlevel import AnyReader
 
+from heol_usv_ros.config_files import resolve_scenario_path
 from heol_usv_ros.tools.bags import read_run, read_samples
 from heol_usv_ros.tools.metrics import tracking_metrics
 from heol_usv_ros.tools.run import Proc, child_env, plan, stop
-from heol_usv_ros.tools.scenario import load_scenario, resolve_scenario_path
+from heol_usv_ros.tools.scenario import load_scenario
 from heol_usv_ros.tools.simulate import run_offline
 
 HEOL_USV = [sys.executable, "-m", "heol_usv_ros.tools.cli"]

@@ -47,7 +47,8 @@ def _assert_same_run(bag_log, offline_log, tol=1e-6):
         1.0, np.abs(offline_log.tau_u).max())
 
 
-@pytest.mark.parametrize("scenario", ["s1_hovercraft_line", "s2_otter_circle"])
+@pytest.mark.parametrize("scenario", ["s1_hovercraft_line", "s2_otter_circle",
+                                      "s4_otter_survey"])
 def test_lockstep_run_reproduces_offline_simulation(scenario, ros_env, tmp_path):
     out = tmp_path / "run"
     _run(["run", scenario, "--out", str(out), "--no-figures"], ros_env)
@@ -108,7 +109,7 @@ def test_otter_through_the_allocator_reproduces_offline_and_respects_thrust_limi
     import yaml
     from rosbags.highlevel import AnyReader
 
-    from heol_usv_ros.tools.scenario import resolve_scenario_path
+    from heol_usv_ros.config_files import resolve_scenario_path
 
     data = yaml.safe_load(resolve_scenario_path("s3_otter_figure8").read_text())
     data.update(name="s3_short", duration_s=40.0, settle_after_s=20.0)
@@ -148,8 +149,7 @@ def test_baseline_guidance_executables_run_the_baselines(ros_env, tmp_path):
         assert m["controller"] == controller
         offline = run_metrics(scenario, controller, run_offline(*controller_setup(scenario,
                                                                                   controller)))
-        if controller == "flatness-pid":  # the same core: the same run
-            _assert_same_run(read_run(out / "bag"), run_offline(scenario.with_law("pid")))
-        # LOS follows the track sampled from the reference message (0.1 s, quintic), offline
-        # the exact line: close, not equal.
-        assert m["rms_error_m"] == pytest.approx(offline["rms_error_m"], rel=0.02)
+        # The same core on the same (published) reference: the same run.
+        _assert_same_run(read_run(out / "bag"), run_offline(*controller_setup(scenario,
+                                                                              controller)))
+        assert m["rms_error_m"] == pytest.approx(offline["rms_error_m"], abs=1e-6)

@@ -8,9 +8,10 @@ import numpy as np
 import pytest
 import yaml
 
+from heol_usv_ros.config_files import resolve_scenario_path
 from heol_usv_ros.tools.cli import main
 from heol_usv_ros.tools.metrics import tracking_metrics
-from heol_usv_ros.tools.scenario import load_scenario, resolve_scenario_path
+from heol_usv_ros.tools.scenario import load_scenario
 from heol_usv_ros.tools.simulate import run_offline
 
 
