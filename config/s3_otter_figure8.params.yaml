@@ -18,10 +18,14 @@
     surge_force_min: -133.4
     velocity_feedforward: reference
     actuator_lag_s: 0.1
+    odom_latency_s: 0.0
     Kp: 1.0
     Kd: 2.0
     window_s: 0.1
     gap_policy: bridge
+    estimator: position
+    velocity_std: 0.0
+    fhat_std: 0.02
     armed: true
 /**/autopilot:
   ros__parameters:
@@ -60,6 +64,7 @@
     surge_force_min: -133.4
     velocity_feedforward: reference
     actuator_lag_s: 0.1
+    odom_latency_s: 0.0
     Kp_pid: 3.0
     Kd_pid: 3.0
     Ki_pid: 1.0

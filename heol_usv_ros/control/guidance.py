@@ -11,7 +11,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from heol_usv_ros.control.actuators import FirstOrderLag
 from heol_usv_ros.control.command import GuidanceCommand
 from heol_usv_ros.control.flatness import HeadingSetpoint, q_vector, surge_of
 from heol_usv_ros.control.laws import Law
@@ -43,6 +42,10 @@ class GuidanceParams:
     actuator_lag_s: float = declared(
         0.0, "first-order lag of the thrusters [s] (0: none); the estimator is fed the w "
         "they deliver (Fossen's Otter: 0.1)", 0.0, 10.0)
+    odom_latency_s: float = declared(
+        0.0, "known odometry latency [s] (measurement to command): the state is predicted "
+        "to the time the command acts and the estimator's inputs are aligned with it",
+        0.0, 5.0)
 
     def validated(self) -> GuidanceParams:
         """Self, or ConfigError naming the first bad field."""
@@ -51,11 +54,11 @@ class GuidanceParams:
                 f"velocity_feedforward: {self.velocity_feedforward!r} is not reference or measured"
             )
         for name in ("beta", "period_s", "q_min", "m_u", "surge_force_max", "surge_force_min",
-                     "actuator_lag_s"):
+                     "actuator_lag_s", "odom_latency_s"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or math.isnan(value):
                 raise ConfigError(f"{name}: expected a number, got {value!r}")
-        for name in ("beta", "q_min", "actuator_lag_s"):
+        for name in ("beta", "q_min", "actuator_lag_s", "odom_latency_s"):
             if getattr(self, name) < 0.0 or math.isinf(getattr(self, name)):
                 raise ConfigError(f"{name}: must be finite and >= 0, got {getattr(self, name)}")
         if not (self.period_s > 0.0 and math.isfinite(self.period_s)):
@@ -76,9 +79,10 @@ class FlatnessGuidance:
     def __init__(self, params: GuidanceParams, law: Law):
         self.params = params.validated()
         self.law = law
+        law.set_lag(params.actuator_lag_s)
         self._heading = HeadingSetpoint(params.q_min)
-        self._lag = FirstOrderLag(params.actuator_lag_s, params.period_s)
         self.refused = 0  # samples refused as implausible
+        self._w_last = 0j  # the input commanded at the previous sample
         self._limits(params)
 
     def _limits(self, p: GuidanceParams) -> None:
@@ -86,10 +90,15 @@ class FlatnessGuidance:
         self._F_min = p.surge_force_min / p.m_u
 
     def reset(self) -> None:
-        """Forget the past: the law's window and integrals, the lag, the ψ* hold."""
+        """Forget the past: the law's window and integrals, the ψ* hold."""
         self.law.reset()
-        self._lag.reset()
+        self._w_last = 0j
         self._heading.reset()
+
+    def reference_time(self, t: float) -> float:
+        """When the command computed from the sample stamped t acts [s]: where to
+        evaluate the reference."""
+        return t + self.params.odom_latency_s
 
     def set_params(self, params: GuidanceParams, law: Law | None = None) -> None:
         """Apply new tunables (and a new law, if given: its window starts empty)."""
@@ -100,7 +109,7 @@ class FlatnessGuidance:
             raise ConfigError("period_s: a new control period needs a new law (its taps)")
         self.params = params
         self._heading.q_min = params.q_min
-        self._lag.set(params.actuator_lag_s, params.period_s)
+        self.law.set_lag(params.actuator_lag_s)
         self._limits(params)
 
     def diagnostics(self) -> dict[str, str]:
@@ -110,24 +119,37 @@ class FlatnessGuidance:
                 "refused_samples": str(self.refused)}
 
     def step(self, t: float, x: float, y: float, psi: float, u: float, v: float,
-             ref_position: complex, ref_velocity: complex, ref_acceleration: complex
-             ) -> GuidanceCommand:
-        """One control step at time t [s] from the measured pose (x, y [m], ψ [rad], world)
-        and body velocities (u, v [m/s]), with the reference ζ*, ζ̇*, ζ̈* at t."""
+             ref_position: complex, ref_velocity: complex, ref_acceleration: complex,
+             r: float = 0.0) -> GuidanceCommand:
+        """One control step from the sample stamped t [s]: measured pose (x, y [m], ψ [rad],
+        world), body velocities (u, v [m/s]) and yaw rate r [rad/s], with the reference
+        ζ*, ζ̇*, ζ̈* at `reference_time(t)`."""
         problem = state_problem(t, x, y, psi, u, v) or reference_problem(
             ref_position, ref_velocity, ref_acceleration)
-        if problem is not None:
-            return self._refuse(t, psi, f"rejected input: {problem}")
+        if problem is not None or not math.isfinite(r):
+            return self._refuse(t, psi, f"rejected input: {problem or 'yaw rate not finite'}")
         p = self.params
         c, s = math.cos(psi), math.sin(psi)
         zeta = complex(x, y)
         velocity = complex(u * c - v * s, u * s + v * c)
-        e = ref_position - zeta
         law = self.law
-        w, event = law.command(t, zeta, e, ref_velocity - velocity, ref_acceleration)
+        L = p.odom_latency_s
+        if L > 0.0:
+            # Predict the state to the time the command acts: the acceleration is the
+            # input in force plus the disturbance, the heading turns at r.
+            acc = self._w_last + law.F_hat
+            zeta_p = zeta + L * velocity + 0.5 * L * L * acc
+            velocity_p = velocity + L * acc
+            psi = psi + L * r
+            c, s = math.cos(psi), math.sin(psi)
+        else:
+            zeta_p, velocity_p = zeta, velocity
+        e = ref_position - zeta_p
+        w, event = law.command(t, zeta, velocity, e, ref_velocity - velocity_p,
+                               ref_acceleration)
         F_hat = law.F_hat
 
-        v_ff = ref_velocity if p.velocity_feedforward == "reference" else velocity
+        v_ff = ref_velocity if p.velocity_feedforward == "reference" else velocity_p
         q = q_vector(w, v_ff, p.beta)
         psi_ref = self._heading.update(q, psi)
         F_u = surge_of(q, psi)
@@ -142,7 +164,8 @@ class FlatnessGuidance:
 
         if not (math.isfinite(F_u) and math.isfinite(psi_ref) and math.isfinite(abs(F_hat))):
             return self._refuse(t, psi, "non-finite command suppressed")
-        law.applied(self._lag.delivered(w))
+        law.applied(t + L, w)
+        self._w_last = w
         return GuidanceCommand(t, F_u, p.m_u * F_u, psi_ref, F_hat, w, e, saturated, event,
                                law.live)
 

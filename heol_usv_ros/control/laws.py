@@ -18,9 +18,14 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, Protocol
 
+from heol_usv_ros.control.actuators import FirstOrderLag
 from heol_usv_ros.control.estimator import GAP_POLICIES, AlgebraicEstimator, window_samples
+from heol_usv_ros.control.velocity_estimator import VelocityEstimator, auto_window
 from heol_usv_ros.declare import declared
 from heol_usv_ros.validation import ConfigError, dataclass_from_dict
+
+ESTIMATORS = ("position", "velocity")
+
 
 
 def _require_numbers(params: Any, names: tuple[str, ...]) -> None:
@@ -59,17 +64,38 @@ class IpdParams(PdParams):
     window_s: float = declared(0.1, "estimator window T [s]: an even number (>= 2) of "
                                "periods", 0.0, 60.0)
     gap_policy: str = declared(
-        "bridge", "F_hat when odometry samples go missing: bridge (fill one missed sample, "
-        "hold F_hat across longer gaps shorter than the window), hold, or restart (F_hat = 0 "
-        "until the window refills: SPEC section 4 literally)")
+        "bridge", "position estimator: F_hat when odometry samples go missing: bridge (fill "
+        "one missed sample, hold F_hat across longer gaps shorter than the window), hold, or "
+        "restart (F_hat = 0 until the window refills: SPEC section 4 literally)")
+    estimator: str = declared(
+        "position", "position: SPEC section 4 kernel on the position (nu = 2, taps for a "
+        "uniform grid); velocity: least-squares slope of the measured velocity minus the "
+        "integrated input (nu = 1, SPEC section 8), exact for any stamps, for real sensors")
+    velocity_std: float = declared(
+        0.0, "declared odometry velocity noise [m/s], 1 sigma per axis; with window_s = 0 "
+        "(velocity estimator) the window follows from it", 0.0, 10.0)
+    fhat_std: float = declared(
+        0.02, "F_hat noise [m/s^2] the automatic window (window_s = 0) aims at", 1e-4, 10.0)
 
     def validated(self, period_s: float | None = None) -> IpdParams:
         super().validated(period_s)
         if self.gap_policy not in GAP_POLICIES:
             raise ConfigError(
                 f"gap_policy: {self.gap_policy!r} is not one of {', '.join(GAP_POLICIES)}")
-        _require_numbers(self, ("window_s",))
-        if period_s is None:  # checked again once the control period is known
+        if self.estimator not in ESTIMATORS:
+            raise ConfigError(
+                f"estimator: {self.estimator!r} is not one of {', '.join(ESTIMATORS)}")
+        _require_numbers(self, ("window_s", "velocity_std", "fhat_std"))
+        if not (self.velocity_std >= 0.0 and self.fhat_std > 0.0):
+            raise ConfigError("velocity_std must be >= 0 and fhat_std > 0")
+        if self.window_s == 0.0 and self.estimator != "velocity":
+            raise ConfigError("window_s: 0 (automatic) needs estimator: velocity")
+        if period_s is None or self.estimator == "velocity":
+            # The velocity estimator takes any window > 0 (or 0: automatic).
+            if self.window_s < 0.0 or (self.estimator == "velocity" and period_s is not None
+                                       and 0.0 < self.window_s < 2.0 * period_s):
+                raise ConfigError(f"window_s: must be 0 (automatic) or at least two "
+                                  f"periods, got {self.window_s}")
             return self
         try:
             window_samples(self.window_s, period_s)
@@ -77,10 +103,25 @@ class IpdParams(PdParams):
             raise ConfigError(f"window_s: {exc}") from None
         return self
 
+    def window(self, period_s: float) -> float:
+        """The estimator window T [s]: window_s, or the automatic one (window_s = 0)."""
+        if self.window_s > 0.0:
+            return self.window_s
+        return auto_window(period_s, self.velocity_std, self.fhat_std)
+
 
 @dataclass(frozen=True)
 class RiachyParams(IpdParams):
-    """Riachy's variant: the iPD's gains and estimator, on Y = e + K_d ∫e."""
+    """Riachy's variant: the iPD's gains and estimator, on Y = e + K_d ∫e (position
+    estimator only)."""
+
+    def validated(self, period_s: float | None = None) -> RiachyParams:
+        super().validated(period_s)
+        # Checked when it is to run (with its period): a flat configuration for the
+        # velocity iPD also holds Riachy's parameters.
+        if period_s is not None and self.estimator != "position":
+            raise ConfigError("estimator: Riachy's variant runs the position estimator only")
+        return self
 
 
 @dataclass(frozen=True)
@@ -114,10 +155,10 @@ class Law(Protocol):
     restarts: int
     bridged: int
 
-    def command(self, t: float, zeta: complex, e: complex, e_dot: complex,
-                a_ref: complex) -> tuple[complex, str | None]: ...
+    def command(self, t: float, zeta: complex, zeta_dot: complex, e: complex,
+                e_dot: complex, a_ref: complex) -> tuple[complex, str | None]: ...
 
-    def applied(self, w: complex) -> None: ...
+    def applied(self, t: float, w: complex) -> None: ...
 
     def reset(self) -> None: ...
 
@@ -149,15 +190,18 @@ class Pd:
     restarts = 0
     bridged = 0
 
-    def __init__(self, params: PdParams, period_s: float):
+    def __init__(self, params: PdParams, period_s: float, lag_s: float = 0.0):
         self.params = params.validated(period_s)
         self.period_s = period_s
 
-    def command(self, t, zeta, e, e_dot, a_ref):
+    def command(self, t, zeta, zeta_dot, e, e_dot, a_ref):
         p = self.params
         return a_ref + p.Kp * e + p.Kd * e_dot, None
 
-    def applied(self, w: complex) -> None:
+    def applied(self, t: float, w: complex) -> None:
+        pass
+
+    def set_lag(self, lag_s: float) -> None:
         pass
 
     def reset(self) -> None:
@@ -173,7 +217,7 @@ class Pid(Pd):
 
     name = "pid"
 
-    def __init__(self, params: PidParams, period_s: float):
+    def __init__(self, params: PidParams, period_s: float, lag_s: float = 0.0):
         self.params = params.validated(period_s)
         self.period_s = period_s
         self.reset()
@@ -182,30 +226,51 @@ class Pid(Pd):
         # A gap of more than ten periods (the default window) adds nothing to ∫e.
         self._integral = _Integral(10.5 * self.period_s)
 
-    def command(self, t, zeta, e, e_dot, a_ref):
+    def command(self, t, zeta, zeta_dot, e, e_dot, a_ref):
         p = self.params
         integral = self._integral.add(t, e)
         return a_ref + p.Kp_pid * e + p.Kd_pid * e_dot + p.Ki_pid * integral, None
 
 
 class Ipd:
-    """HEOL's iPD: w = ζ̈* + K_p e + K_d ė − F̂, F̂ estimated on ζ and the delivered w."""
+    """HEOL's iPD: w = ζ̈* + K_p e + K_d ė − F̂, F̂ estimated on the position (SPEC §4) or on
+    the measured velocity (SPEC §8) and the input the actuators delivered.
+
+    `lag_s`: first-order lag of the actuators [s]. The position estimator is fed the mean
+    of the lagged input over each period; the velocity estimator integrates it exactly
+    from the time each command acts (`applied(t, w)`: the stamp plus a known latency)."""
 
     name = "heol"
 
-    def __init__(self, params: IpdParams, period_s: float):
+    def __init__(self, params: IpdParams, period_s: float, lag_s: float = 0.0):
         self.params = params.validated(period_s)
         self.period_s = period_s
+        self.lag_s = lag_s
         self.reset()
 
     def reset(self) -> None:
         p = self.params
-        self.estimator = AlgebraicEstimator(p.window_s, self.period_s, gap_policy=p.gap_policy)
+        self.window_s = p.window(self.period_s)
+        self._lag = FirstOrderLag(self.lag_s, self.period_s)
+        if p.estimator == "velocity":
+            self.estimator = VelocityEstimator(self.window_s, self.period_s, self.lag_s)
+            self._velocity = True
+        else:
+            self.estimator = AlgebraicEstimator(self.window_s, self.period_s,
+                                                gap_policy=p.gap_policy)
+            self._velocity = False
+
+    def set_lag(self, lag_s: float) -> None:
+        if lag_s != self.lag_s:
+            self.lag_s = lag_s
+            self.reset()
 
     def set_params(self, params: IpdParams) -> None:
-        """New gains; the window restarts only if its taps or gap policy changed."""
+        """New gains; the window restarts only if the estimator, its window or gap policy
+        changed."""
         old, self.params = self.params, params.validated(self.period_s)
-        if (params.window_s, params.gap_policy) != (old.window_s, old.gap_policy):
+        if (params.window(self.period_s), params.gap_policy, params.estimator) != (
+                old.window(self.period_s), old.gap_policy, old.estimator):
             self.reset()
 
     @property
@@ -224,14 +289,17 @@ class Ipd:
     def bridged(self) -> int:
         return self.estimator.bridged
 
-    def command(self, t, zeta, e, e_dot, a_ref):
-        restart = self.estimator.update(t, zeta)
+    def command(self, t, zeta, zeta_dot, e, e_dot, a_ref):
+        restart = self.estimator.update(t, zeta_dot if self._velocity else zeta)
         p = self.params
         w = a_ref + p.Kp * e + p.Kd * e_dot - self.estimator.F_hat
         return w, restart.reason if restart is not None else None
 
-    def applied(self, w: complex) -> None:
-        self.estimator.push_input(w)
+    def applied(self, t: float, w: complex) -> None:
+        if self._velocity:
+            self.estimator.apply(t, w)
+        else:
+            self.estimator.push_input(self._lag.delivered(w))
 
 
 class Riachy(Ipd):
@@ -250,7 +318,7 @@ class Riachy(Ipd):
     def F_hat(self) -> complex:
         return self._F_hat
 
-    def command(self, t, zeta, e, e_dot, a_ref):
+    def command(self, t, zeta, zeta_dot, e, e_dot, a_ref):
         p = self.params
         integral = self._integral.add(t, e)
         restart = self.estimator.update(t, e + p.Kd * integral)
@@ -259,8 +327,8 @@ class Riachy(Ipd):
         self._F_hat = p.Kd * e_dot - G_hat if self.estimator.live else 0j
         return a_ref + p.Kp * e + G_hat, restart.reason if restart is not None else None
 
-    def applied(self, w: complex) -> None:
-        self.estimator.push_input(self._a_ref - w)
+    def applied(self, t: float, w: complex) -> None:
+        self.estimator.push_input(self._a_ref - self._lag.delivered(w))
 
 
 #: law name -> (strategy class, its parameter dataclass)
@@ -278,19 +346,21 @@ def law_params_from_dict(law: str, data: Mapping[str, Any], base: Any = None,
     """The parameter dataclass of `law` from a flat mapping (other laws' keys ignored)."""
     cls = LAWS[law][1]
     own = {k: v for k, v in data.items() if k in cls.__dataclass_fields__}
-    choices = {"gap_policy": GAP_POLICIES} if "gap_policy" in cls.__dataclass_fields__ else {}
+    choices = ({"gap_policy": GAP_POLICIES, "estimator": ESTIMATORS}
+               if "gap_policy" in cls.__dataclass_fields__ else {})
     return dataclass_from_dict(base if base is not None else cls(), own, prefix, choices)
 
 
-def make_law(law: str, params: Any, period_s: float) -> Law:
-    """The strategy `law` with its parameters; ConfigError names a bad one."""
+def make_law(law: str, params: Any, period_s: float, lag_s: float = 0.0) -> Law:
+    """The strategy `law` with its parameters, for actuators with a first-order lag
+    `lag_s` [s]; ConfigError names a bad parameter."""
     if law not in LAWS:
         raise ConfigError(f"law: {law!r} is not one of {', '.join(LAWS)}")
     cls, pcls = LAWS[law]
     if not isinstance(params, pcls):
         params = pcls(**{k: getattr(params, k) for k in pcls.__dataclass_fields__
                          if hasattr(params, k)})
-    return cls(params, period_s)
+    return cls(params, period_s, lag_s)
 
 
 def law_param_keys() -> set[str]:

@@ -117,9 +117,12 @@ class LosGuidance:
         k = int(np.argmin(np.abs(zeta - points)))
         return i0 + k, float(s[k]), complex(points[k])
 
+    def reference_time(self, t: float) -> float:
+        return t
+
     def step(self, t: float, x: float, y: float, psi: float, u: float, v: float,
-             ref_position: complex, ref_velocity: complex, ref_acceleration: complex
-             ) -> GuidanceCommand:
+             ref_position: complex, ref_velocity: complex, ref_acceleration: complex,
+             r: float = 0.0) -> GuidanceCommand:
         problem = state_problem(t, x, y, psi, u, v)
         p = self.params
         if problem is not None or len(self.path) < 2:

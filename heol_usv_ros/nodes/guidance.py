@@ -238,8 +238,9 @@ class GuidanceNode(Node):
         if t > ref.t_end and not self._warned_end:
             self.get_logger().warn(f"reference ended at t={ref.t_end:.3f} s: holding its end")
             self._warned_end = True
-        x, y, psi, u, v, _ = odometry_state(msg)
-        cmd = self.core.guidance.step(t, x, y, psi, u, v, *ref.sample(t))
+        x, y, psi, u, v, r = odometry_state(msg)
+        core = self.core.guidance
+        cmd = core.step(t, x, y, psi, u, v, *ref.sample(core.reference_time(t)), r)
         if cmd.refused:
             self.get_logger().error(f"{cmd.refused}: zero surge force",
                                     throttle_duration_sec=1.0)

@@ -91,8 +91,8 @@ def replay(bag: Path, params_file: Path, namespace: str = "") -> ReplayResult:
             continue
         seen.add(ns)
         t = ns / 1e9
-        p_ref, v_ref, a_ref = ref(t)
-        cmd = guidance.step(t, x, y, psi, u, v, p_ref, v_ref, a_ref)
+        p_ref, v_ref, a_ref = ref(guidance.reference_time(t))
+        cmd = guidance.step(t, x, y, psi, u, v, p_ref, v_ref, a_ref, r)
         tau_r = autopilot.step(t, psi, r, cmd.psi_ref)
         rows.append((ns, cmd.tau_u, cmd.psi_ref, tau_r))
     recorded = {"tau_u": (data.surge, 0), "psi_ref": (data.heading, 0), "tau_r": (data.yaw, 1)}

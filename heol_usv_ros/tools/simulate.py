@@ -46,10 +46,10 @@ def run_offline(scenario: Scenario, guidance=None, autopilot=None) -> RunLog:
         sim.t = t  # no drift from summing h
         true_x, true_y, true_psi = sim.state[:3]
         x, y, psi, u, v, r = sim.measure()
-        p_ref, v_ref, a_ref = ref(t)
+        p_ref, v_ref, a_ref = ref(guidance.reference_time(t))
         # A lost odometry message: neither loop runs and the vessel holds its commands.
         if cmd is None or not sim.odom_dropped():
-            cmd = guidance.step(t, x, y, psi, u, v, p_ref, v_ref, a_ref)
+            cmd = guidance.step(t, x, y, psi, u, v, p_ref, v_ref, a_ref, r)
             tau_r = autopilot.step(t, psi, r, cmd.psi_ref)
         dist = sim.disturbance_world(t)
         sim.step(cmd.tau_u, tau_r, h)  # on a thruster vessel, sets the thrust commands

@@ -1,0 +1,123 @@
+"""The velocity estimator (ν = 1, SPEC §8): exact for constant F on any grid, with the input
+the actuators deliver (lag, latency), and its noise as SPEC §8 states."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import quad
+
+from heol_usv_ros.control.velocity_estimator import (
+    VelocityEstimator,
+    auto_window,
+    velocity_noise_of_window,
+)
+
+
+class _Plant:
+    """d/dt ζ̇ = w_f + F integrated exactly: w piecewise constant from each segment's
+    start, w_f its first-order lag (time constant lag_s)."""
+
+    def __init__(self, F, lag_s):
+        self.F, self.lag_s = F, lag_s
+        self.v, self.wf, self.w, self.t = 0.3 - 0.1j, 0j, 0j, 0.0
+        self.pending = []
+
+    def _step(self, d):
+        if d <= 0.0:
+            return
+        w, F = self.w, self.F
+        if self.lag_s > 0.0:
+            decay = math.exp(-d / self.lag_s)
+            self.v += (w + F) * d + (self.wf - w) * self.lag_s * (1.0 - decay)
+            self.wf = w + (self.wf - w) * decay
+        else:
+            self.v += (w + F) * d
+        self.t += d
+
+    def advance(self, t_to):
+        while self.pending and self.pending[0][0] <= t_to:
+            start, w = self.pending.pop(0)
+            self._step(start - self.t)
+            self.w = w
+        self._step(t_to - self.t)
+
+
+def _run(times, F, w_of, lag_s=0.0, latency_s=0.0, window_s=0.3):
+    """The estimator after samples of the exact plant at `times`, commands acting from
+    each stamp plus `latency_s`."""
+    est = VelocityEstimator(window_s, 0.01, lag_s)
+    plant = _Plant(F, lag_s)
+    plant.t = times[0]
+    for k, t in enumerate(times):
+        plant.advance(t)
+        est.update(t, plant.v)
+        w = w_of(k)
+        est.apply(t + latency_s, w)
+        plant.pending.append((t + latency_s, w))
+    return est
+
+
+@pytest.mark.parametrize("lag_s,latency_s", [(0.0, 0.0), (0.1, 0.0), (0.0, 0.1), (0.1, 0.2)])
+def test_exact_for_constant_F_on_an_uneven_grid(lag_s, latency_s):
+    rng = np.random.default_rng(4)
+    times = np.cumsum(0.01 + rng.uniform(-0.005, 0.005, 300))
+    times[120:] += 0.03  # a 30 ms stall
+    times = np.delete(times, [200, 201])  # two lost ones
+    F = 0.4 - 0.25j
+    est = _run(list(times), F, lambda k: complex(math.sin(0.3 * k), 0.5 * math.cos(0.1 * k)),
+               lag_s, latency_s)
+    assert est.live and abs(est.F_hat - F) < 1e-9
+
+
+def test_matches_the_continuous_kernel_of_spec_8_on_a_fine_grid():
+    # F̂ = 6/T³ ∫ (2σ − T) ζ̇ dσ − 6/T³ ∫ σ(T − σ) w dσ with ζ̇, w smooth (w acting on a
+    # double integrator with a time-varying disturbance): the discrete slope converges to it.
+    T, h = 0.5, 0.001
+    w = lambda s: 0.3 * math.sin(2.0 * s)  # noqa: E731
+    F = lambda s: 0.2 + 0.1 * s * s  # noqa: E731
+    v = lambda s: quad(lambda x: w(x) + F(x), 0.0, s)[0]  # noqa: E731
+    t_end = 2.0
+    cont = 6 / T**3 * quad(lambda sg: (2 * sg - T) * v(t_end - T + sg), 0, T)[0] \
+        - 6 / T**3 * quad(lambda sg: sg * (T - sg) * w(t_end - T + sg), 0, T)[0]
+    est = VelocityEstimator(T, h)
+    n = round(t_end / h)
+    for k in range(n + 1):
+        t = k * h
+        est.update(t, complex(v(t)))
+        est.apply(t, complex(0.5 * (w(t) + w(t + h))))  # the mean over the interval
+    assert est.F_hat.real == pytest.approx(cont, abs=2e-4)
+
+
+def test_noise_follows_spec_8_and_the_automatic_window():
+    rng = np.random.default_rng(0)
+    T, h, sigma = 0.3, 0.01, 0.03
+    est = VelocityEstimator(T, h)
+    out = []
+    for k in range(6000):
+        t = k * h
+        est.update(t, complex(*rng.normal(0.0, sigma, 2)))
+        est.apply(t, 0j)
+        if est.live and k % 31 == 0:  # samples far enough apart to be nearly independent
+            out.append(est.F_hat.real)
+    predicted = velocity_noise_of_window(T, h, sigma)
+    assert np.std(out) == pytest.approx(predicted, rel=0.15)
+    # The automatic window is the shortest one meeting the target, on the period grid.
+    Ta = auto_window(h, sigma, predicted)
+    assert Ta == pytest.approx(T, abs=h) and round(Ta / h) % 2 == 0
+    assert velocity_noise_of_window(Ta, h, sigma) <= predicted * (1 + 1e-9)
+    assert auto_window(h, 0.0, 0.01) == pytest.approx(0.1)  # no noise: the shortest
+    assert auto_window(h, 10.0, 0.01) == pytest.approx(2.0)  # capped
+
+
+def test_gaps_restart_only_beyond_the_window_and_time_going_back_restarts():
+    est = VelocityEstimator(0.2, 0.01)
+    for k in range(40):
+        est.update(k * 0.01, complex(k * 0.01))
+        est.apply(k * 0.01, 0j)
+    assert est.live and est.F_hat == pytest.approx(1.0)
+    est.update(0.39 + 0.1, 0.49 + 0j)  # a 0.1 s gap, shorter than the window
+    assert est.restarts == 0 and est.live
+    assert est.update(0.49 + 0.3, 0.79 + 0j) is not None  # longer than the window
+    assert est.restarts == 1 and not est.live
+    assert est.update(0.5, 0j) is not None and est.restarts == 2
