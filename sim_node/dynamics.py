@@ -27,6 +27,7 @@ from heol_usv_ros.model.thrusters import (
 from heol_usv_ros.model.vessel import VesselParams
 
 from .environment import Environment
+from .timeline import substeps
 
 State = tuple[float, float, float, float, float, float]
 
@@ -82,6 +83,23 @@ class VesselSimulator:
         tau_u, tau_r = self.limits.clip(tau_u, tau_r)
         self.applied_wrench = (tau_u, tau_r)
         return self._rk4(((tau_u, tau_r),) * 3, h)
+
+    def advance(self, t_to: float, commands: tuple[float, float], max_step_s: float,
+                thrusters: bool = False) -> State:
+        """Integrate from `t` to t_to [s] in equal RK4 steps of at most max_step_s, with
+        `commands` held: (τ_u, τ_r), or the thrusts (T_L, T_R) when `thrusters`."""
+        span = t_to - self.t
+        if span <= 0.0:
+            return self.state
+        step = self.step_thrusters if thrusters else self.step
+        if span <= max_step_s * (1.0 + 1e-9):  # the usual case: one step per period
+            step(commands[0], commands[1], span)
+        else:
+            n, h = substeps(self.t, t_to, max_step_s)
+            for _ in range(n):
+                step(commands[0], commands[1], h)
+        self.t = t_to  # no drift from summing h
+        return self.state
 
     def step_thrusters(self, left: float, right: float, h: float) -> State:
         """Advance h [s] with the thrust commands (T_L, T_R) [N] held (clipped to the limits)."""

@@ -1,5 +1,5 @@
-"""Environmental disturbances: wind (constant or gusting), ocean current, sensor noise and
-lost odometry messages (a fault to inject)."""
+"""Environmental disturbances: wind (constant or gusting), ocean current, sensor noise, lost
+odometry messages (a fault to inject) and the odometry's timing (latency, stamp jitter)."""
 
 from __future__ import annotations
 
@@ -79,19 +79,40 @@ class Dropout:
 
 
 @dataclass(frozen=True)
+class OdometryTiming:
+    """When odometry samples are taken and when they reach the controllers [s].
+
+    Sample k is taken at k·T + U(−stamp_jitter_s, stamp_jitter_s) and stamped with that
+    time (a driver stamps its measurement time); it arrives latency_s + U(0,
+    latency_jitter_s) later, never before the previous one (drivers deliver in order).
+    The command computed from it acts from its arrival on. Seeded."""
+
+    latency_s: float = 0.0
+    latency_jitter_s: float = 0.0
+    stamp_jitter_s: float = 0.0
+    seed: int = 0
+
+    @property
+    def active(self) -> bool:
+        return (self.latency_s + self.latency_jitter_s + self.stamp_jitter_s) > 0.0
+
+
+@dataclass(frozen=True)
 class Environment:
-    """Wind, a constant ocean current [m/s] (world frame), measurement noise, dropout."""
+    """Wind, a constant ocean current [m/s] (world frame), measurement noise, dropout,
+    odometry timing."""
 
     wind: Wind = Wind()
     current: complex = 0j
     noise: Noise = Noise()
     dropout: Dropout = Dropout()
+    odometry: OdometryTiming = OdometryTiming()
 
 
 def environment_from_dict(data: Mapping[str, Any], prefix: str = "disturbances.") -> Environment:
     """Parse `{wind: {mean, gust_std, ...}, current: [x, y], noise: {...}, dropout: {...}}`."""
     data = section(data, prefix.rstrip("."))
-    reject_unknown(data, {"wind", "current", "noise", "dropout"}, prefix)
+    reject_unknown(data, {"wind", "current", "noise", "dropout", "odometry"}, prefix)
     w = section(data.get("wind"), prefix + "wind")
     wp = prefix + "wind."
     reject_unknown(w, {"mean", "gust_std", "period_min_s", "period_max_s", "components", "seed"},
@@ -116,5 +137,13 @@ def environment_from_dict(data: Mapping[str, Any], prefix: str = "disturbances."
     reject_unknown(d, set(Dropout.__dataclass_fields__), dp)
     dropout = Dropout(probability=number(d, "probability", dp, default=0.0, lo=0.0, hi=0.9),
                       seed=int(number(d, "seed", dp, default=0, lo=0)))
+    o = section(data.get("odometry"), prefix + "odometry")
+    op = prefix + "odometry."
+    reject_unknown(o, set(OdometryTiming.__dataclass_fields__), op)
+    timing = OdometryTiming(
+        latency_s=number(o, "latency_s", op, default=0.0, lo=0.0, hi=10.0),
+        latency_jitter_s=number(o, "latency_jitter_s", op, default=0.0, lo=0.0, hi=10.0),
+        stamp_jitter_s=number(o, "stamp_jitter_s", op, default=0.0, lo=0.0, hi=1.0),
+        seed=int(number(o, "seed", op, default=0, lo=0)))
     return Environment(wind=wind, current=vector2(data, "current", prefix, default=0j),
-                       noise=noise, dropout=dropout)
+                       noise=noise, dropout=dropout, odometry=timing)

@@ -46,6 +46,16 @@ from heol_usv_ros.validation import ConfigError
 from .dynamics import VesselSimulator
 from .parameters import PARAMS
 from .plant import load_plant
+from .timeline import SAMPLE, events
+
+
+def _fill(msg: Odometry, state) -> None:
+    """Pose and twist of an Odometry message from (x, y, ψ, u, v, r)."""
+    x, y, psi, u, v, r = state
+    msg.pose.pose.position.x, msg.pose.pose.position.y = x, y
+    set_yaw_quaternion(msg.pose.pose.orientation, psi)
+    msg.twist.twist.linear.x, msg.twist.twist.linear.y = u, v
+    msg.twist.twist.angular.z = r
 
 
 class _Vessel:
@@ -72,8 +82,11 @@ class _Vessel:
         self.yaw = (-1, 0.0)  # (stamp ns, τ_r)
         self.responsive = True
         self.rejected = 0
-        self.dropped = False  # this step's odometry was lost (fault injection)
+        self.dropped = False  # the arriving sample was lost (fault injection)
         self.drops = 0
+        self.samples: dict[int, tuple] = {}  # measured samples not yet arrived, by index
+        self.last_odom: tuple | None = None  # the latest sample published (for re-sends)
+        self.odom_ns = -1
         self.zeroed: tuple[bool, bool] = (False, False)  # (surge, yaw) replaced by zero
         self.logger = node.get_logger()
         # Thrust commands (Float64, no stamp): (receive step ns, value, messages so far).
@@ -169,6 +182,8 @@ class SimNode(Node):
             raise ConfigError(f"{self.get_fully_qualified_name()}: command_input: thrusters, "
                               f"but the vessel of {scenario.name} has no thrusters")
         self.period_s = v["period_s"] or scenario.period_s
+        self.h_int = min(scenario.integration_step_s, self.period_s)
+        self.timing = scenario.environment.odometry
         self.duration_s = v["duration_s"] or scenario.duration_s
         self.steps = None if self.duration_s < 0 else int(round(self.duration_s / self.period_s))
         if len(v["vessel_offset"]) != 2:
@@ -235,52 +250,70 @@ class SimNode(Node):
             self.values[p.name] = p.value
         return result(True)
 
-    # -- publishing -------------------------------------------------------------------
-    def _publish(self, k: int) -> int:
-        ns = round(k * self.period_s * 1e9)
-        self.sim_time_s = ns * 1e-9
-        stamp = ns_to_stamp(ns)
-        self.pub_clock.publish(Clock(clock=stamp))
-        for vessel in self.vessels:
-            # The first odometry is never lost (as offline): the loops need a first sample.
-            vessel.dropped = k > 0 and vessel.sim.odom_dropped()
-            vessel.drops += vessel.dropped
-            vessel.expect_reply(ns)
-            self._publish_vessel(vessel, stamp)
-        return ns
+    # -- events -----------------------------------------------------------------------
+    def _events(self):
+        """The plant's timeline (samples, arrivals): the offline loop's (sim_node.timeline)."""
+        return events(self.timing, self.period_s, None if self.steps is None
+                      else self.steps * self.period_s)
 
-    def _publish_vessel(self, vessel: _Vessel, stamp) -> None:
-        sim = vessel.sim
+    def _publish_clock(self, t: float) -> None:
+        ns = round(t * 1e9)
+        self.sim_time_s = ns * 1e-9
+        self.pub_clock.publish(Clock(clock=ns_to_stamp(ns)))
+
+    def _sample(self, k: int, stamp_s: float) -> None:
+        """Sample k of every vessel: measured (noise drawn even when lost, as offline),
+        kept until it arrives; ground truth and disturbance published at once."""
+        stamp = ns_to_stamp(round(stamp_s * 1e9))
         msg = self._odom
         msg.header.stamp = stamp
-        measured = sim.measure()  # drawn even when lost, so the noise matches offline
-        for pub, state in ((vessel.pub_odom, measured), (vessel.pub_truth, sim.state)):
-            if vessel.dropped and pub is vessel.pub_odom:
-                continue
-            x, y, psi, u, v, r = state
-            msg.pose.pose.position.x, msg.pose.pose.position.y = x, y
-            set_yaw_quaternion(msg.pose.pose.orientation, psi)
-            msg.twist.twist.linear.x, msg.twist.twist.linear.y = u, v
-            msg.twist.twist.angular.z = r
-            pub.publish(msg)
-        d = sim.disturbance_world()
-        self._dist.header.stamp = stamp
-        self._dist.vector.x, self._dist.vector.y = d.real, d.imag
-        vessel.pub_dist.publish(self._dist)
-
-    def _step_all(self, now_ns: int) -> None:
-        timeout_ns = round(self.values["cmd_timeout_s"] * 1e9)
-        stamp = ns_to_stamp(now_ns)
         for vessel in self.vessels:
             sim = vessel.sim
-            sim.t = now_ns * 1e-9
-            if vessel.thrusters:
-                sim.step_thrusters(*vessel.commands(now_ns, timeout_ns), self.period_s)
-            else:  # a thruster vessel allocates the wrench itself
-                sim.step(*vessel.commands(now_ns, timeout_ns), self.period_s)
+            measured = sim.measure()
+            # The first odometry is never lost (as offline): the loops need a first sample.
+            dropped = k > 0 and sim.odom_dropped()
+            vessel.drops += dropped
+            if not dropped:
+                vessel.samples[k] = measured
+            _fill(msg, sim.state)
+            vessel.pub_truth.publish(msg)
+            d = sim.disturbance_world()
+            self._dist.header.stamp = stamp
+            self._dist.vector.x, self._dist.vector.y = d.real, d.imag
+            vessel.pub_dist.publish(self._dist)
+
+    def _arrive(self, k: int, stamp_s: float) -> int:
+        """Sample k reaches the controllers: its odometry is published (where not lost)."""
+        ns = round(stamp_s * 1e9)
+        for vessel in self.vessels:
+            measured = vessel.samples.pop(k, None)
+            vessel.dropped = measured is None
+            vessel.odom_ns = ns
+            if measured is not None:
+                vessel.expect_reply(ns)
+                vessel.last_odom = measured
+                self._publish_odom(vessel, ns)
+        return ns
+
+    def _publish_odom(self, vessel: _Vessel, ns: int) -> None:
+        msg = self._odom
+        msg.header.stamp = ns_to_stamp(ns)
+        _fill(msg, vessel.last_odom)
+        vessel.pub_odom.publish(msg)
+
+    def _advance_all(self, t_to: float) -> None:
+        """Integrate every vessel to t_to with the commands in force since its time."""
+        timeout_ns = round(self.values["cmd_timeout_s"] * 1e9)
+        for vessel in self.vessels:
+            sim = vessel.sim
+            if t_to <= sim.t:
+                continue
+            now_ns = round(sim.t * 1e9)
+            sim.advance(t_to, vessel.commands(now_ns, timeout_ns), self.h_int,
+                        thrusters=vessel.thrusters)
             tau_u, tau_r = sim.applied_wrench
             msg = vessel.applied
-            msg.header.stamp = stamp
+            msg.header.stamp = ns_to_stamp(now_ns)
             msg.wrench.force.x, msg.wrench.torque.z = tau_u, tau_r
             vessel.pub_applied.publish(msg)
 
@@ -334,75 +367,89 @@ class SimNode(Node):
         return 0
 
     def _run_lockstep(self, executor) -> None:
-        k = 0
-        resend_s = 0.5
-        while running():
-            ns = self._publish(k)
-            t_pub = t_resend = t_log = time.monotonic()
-            # A vessel whose odometry was lost cannot answer: it holds its commands.
-            pending = [v for v in self.vessels if not (v.dropped or v.replied(ns))]
-            while pending and running():
-                waited = time.monotonic() - t_pub
-                # The first step waits for as long as it takes (a guidance still waiting for
-                # its reference is not a fault); later ones time out.
-                timeout = self.values["reply_timeout_s"] if k > 0 else math.inf
-                if k == 0 and time.monotonic() - t_log > 5.0:
-                    t_log = time.monotonic()
-                    self.get_logger().info("waiting for the first commands of "
-                                           + ", ".join(v.name for v in pending))
-                if all(not v.responsive for v in pending):
-                    timeout = min(timeout, 0.02)
-                if waited > timeout:
-                    self.timeouts += 1
-                    for v in pending:
-                        if v.responsive:
-                            self.get_logger().error(
-                                f"{v.name}: no commands for t={ns * 1e-9:.3f} s within "
-                                f"{timeout:.3f} s: going on with the held commands "
-                                f"(zero after cmd_timeout_s)")
-                        v.responsive = False
-                    break
-                if time.monotonic() - t_resend > resend_s:
-                    t_resend = time.monotonic()
-                    self.resends += 1
-                    for v in pending:
-                        self._publish_vessel(v, ns_to_stamp(ns))
-                executor.spin_once(timeout_sec=0.01)
-                pending = [v for v in pending if not v.replied(ns)]
-            for v in self.vessels:
-                if v.replied(ns) and not v.responsive:
-                    v.responsive = True
-                    self.get_logger().info(f"{v.name}: commands are back at t={ns * 1e-9:.3f} s")
-            if self.steps is not None and k >= self.steps:
+        first = True
+        for t_ev, kind, k, stamp in self._events():
+            if not running():
                 return
-            self._step_all(ns)
-            k += 1
+            self._advance_all(t_ev)
+            self._publish_clock(t_ev)
+            if kind == SAMPLE:
+                self._sample(k, stamp)
+                continue
+            ns = self._arrive(k, stamp)
+            self._wait_for_replies(executor, ns, first)
+            first = False
+
+    def _wait_for_replies(self, executor, ns: int, first: bool) -> None:
+        """Lockstep: spin until every vessel answered the odometry stamped ns (re-sent every
+        0.5 s); the first one waits as long as it takes, later ones `reply_timeout_s`."""
+        resend_s = 0.5
+        t_pub = t_resend = t_log = time.monotonic()
+        # A vessel whose odometry was lost cannot answer: it holds its commands.
+        pending = [v for v in self.vessels if not (v.dropped or v.replied(ns))]
+        while pending and running():
+            waited = time.monotonic() - t_pub
+            # The first step waits for as long as it takes (a guidance still waiting for
+            # its reference is not a fault); later ones time out.
+            timeout = math.inf if first else self.values["reply_timeout_s"]
+            if first and time.monotonic() - t_log > 5.0:
+                t_log = time.monotonic()
+                self.get_logger().info("waiting for the first commands of "
+                                       + ", ".join(v.name for v in pending))
+            if all(not v.responsive for v in pending):
+                timeout = min(timeout, 0.02)
+            if waited > timeout:
+                self.timeouts += 1
+                for v in pending:
+                    if v.responsive:
+                        self.get_logger().error(
+                            f"{v.name}: no commands for t={ns * 1e-9:.3f} s within "
+                            f"{timeout:.3f} s: going on with the held commands "
+                            f"(zero after cmd_timeout_s)")
+                    v.responsive = False
+                break
+            if time.monotonic() - t_resend > resend_s:
+                t_resend = time.monotonic()
+                self.resends += 1
+                for v in pending:
+                    self._publish_odom(v, ns)
+            executor.spin_once(timeout_sec=0.01)
+            pending = [v for v in pending if not v.replied(ns)]
+        for v in self.vessels:
+            if v.replied(ns) and not v.responsive:
+                v.responsive = True
+                self.get_logger().info(f"{v.name}: commands are back at t={ns * 1e-9:.3f} s")
 
     def _run_realtime(self, executor) -> None:
-        h = self.period_s
-        k = 0
-        ns = self._publish(0)
-        start = time.monotonic()  # after the first publish, which loads type support
-        while running():
-            if self.steps is not None and k >= self.steps:
+        start = None
+        last_ns = None
+        for t_ev, kind, k, stamp in self._events():
+            if not running():
                 return
-            deadline = start + (k + 1) * h
-            while running():
-                remaining = deadline - time.monotonic()
-                if remaining <= 0.0:
-                    break
-                executor.spin_once(timeout_sec=remaining)
-            late = time.monotonic() - deadline
-            self.max_late_s = max(self.max_late_s, late)
-            if late > h:
-                self.missed_ticks += 1
-                self.get_logger().warn(f"realtime loop {late * 1e3:.1f} ms late at "
-                                       f"t={k * h:.2f} s", throttle_duration_sec=1.0)
-            if k > 0:  # the first step is taken before the graph answered
-                self.late_replies += sum(not (v.dropped or v.replied(ns)) for v in self.vessels)
-            self._step_all(ns)
-            k += 1
-            ns = self._publish(k)
+            if start is not None:
+                deadline = start + t_ev
+                while running():
+                    remaining = deadline - time.monotonic()
+                    if remaining <= 0.0:
+                        break
+                    executor.spin_once(timeout_sec=remaining)
+                late = time.monotonic() - deadline
+                self.max_late_s = max(self.max_late_s, late)
+                if late > self.period_s:
+                    self.missed_ticks += 1
+                    self.get_logger().warn(f"realtime loop {late * 1e3:.1f} ms late at "
+                                           f"t={t_ev:.2f} s", throttle_duration_sec=1.0)
+            self._advance_all(t_ev)
+            self._publish_clock(t_ev)
+            if kind == SAMPLE:
+                self._sample(k, stamp)
+                continue
+            if last_ns is not None:  # steps taken before that sample's commands arrived
+                self.late_replies += sum(not (v.dropped or v.replied(last_ns))
+                                         for v in self.vessels)
+            last_ns = self._arrive(k, stamp)
+            if start is None:
+                start = time.monotonic() - t_ev  # after the first publish (type support)
 
 
 def main(args: list[str] | None = None) -> int:

@@ -18,8 +18,8 @@ from heol_usv_ros.validation import ConfigError, number, reject_unknown, section
 
 from .environment import Environment, environment_from_dict
 
-PLANT_KEYS = {"duration_s", "control_period_s", "vessel", "limits", "initial_state",
-              "disturbances"}
+PLANT_KEYS = {"duration_s", "control_period_s", "integration_step_s", "vessel", "limits",
+              "initial_state", "disturbances"}
 #: The other sections of a scenario file (read by the tools, not by the simulator).
 CONTROLLER_KEYS = {"name", "description", "settle_after_s", "reference", "controller",
                    "autopilot"}
@@ -28,12 +28,14 @@ STATE_KEYS = ("x", "y", "psi", "u", "v", "r")
 
 @dataclass(frozen=True)
 class Plant:
-    """name of the scenario; period_s [s] control (and odometry) period; duration_s [s];
-    the vessel, its actuator limits, its initial state (x, y, ψ, u, v, r), its environment."""
+    """name of the scenario; period_s [s] odometry (and control) period; duration_s [s];
+    integration_step_s [s] the largest RK4 step of the plant (default: the period); the
+    vessel, its actuator limits, its initial state (x, y, ψ, u, v, r), its environment."""
 
     name: str
     period_s: float
     duration_s: float
+    integration_step_s: float
     vessel: VesselParams
     limits: ActuatorLimits
     initial_state: tuple[float, ...]
@@ -44,6 +46,7 @@ def plant_from_dict(data: Mapping[str, Any], default_name: str = "scenario") -> 
     reject_unknown(data, PLANT_KEYS | CONTROLLER_KEYS, "")
     period = number(data, "control_period_s", default=0.01, lo=0.0, lo_open=True, hi=1.0)
     duration = number(data, "duration_s", lo=0.0, lo_open=True)
+    h_int = number(data, "integration_step_s", default=period, lo=0.0, lo_open=True, hi=period)
     vessel = vessel_from_dict(section(data.get("vessel"), "vessel"))
     lim = section(data.get("limits"), "limits")
     reject_unknown(lim, set(ActuatorLimits.__dataclass_fields__), "limits.")
@@ -63,10 +66,13 @@ def plant_from_dict(data: Mapping[str, Any], default_name: str = "scenario") -> 
     reject_unknown(init, set(STATE_KEYS), "initial_state.")
     state = tuple(number(init, k, "initial_state.", default=0.0) for k in STATE_KEYS)
     env = environment_from_dict(data.get("disturbances"))
+    if env.odometry.stamp_jitter_s >= 0.5 * period:
+        raise ConfigError(f"disturbances.odometry.stamp_jitter_s: {env.odometry.stamp_jitter_s}"
+                          f" s must be below half the period ({period} s)")
     name = data.get("name", default_name)
     if not isinstance(name, str):
         raise ConfigError(f"name: expected a string, got {name!r}")
-    return Plant(name, period, duration, vessel, limits, state, env)
+    return Plant(name, period, duration, h_int, vessel, limits, state, env)
 
 
 def load_plant(name_or_path: str) -> Plant:

@@ -250,6 +250,7 @@ class Ipd:
 
     def reset(self) -> None:
         p = self.params
+        self.F_hat, self.live = 0j, False
         self.window_s = p.window(self.period_s)
         self._lag = FirstOrderLag(self.lag_s, self.period_s)
         if p.estimator == "velocity":
@@ -274,14 +275,6 @@ class Ipd:
             self.reset()
 
     @property
-    def F_hat(self) -> complex:
-        return self.estimator.F_hat
-
-    @property
-    def live(self) -> bool:
-        return self.estimator.live
-
-    @property
     def restarts(self) -> int:
         return self.estimator.restarts
 
@@ -290,9 +283,12 @@ class Ipd:
         return self.estimator.bridged
 
     def command(self, t, zeta, zeta_dot, e, e_dot, a_ref):
-        restart = self.estimator.update(t, zeta_dot if self._velocity else zeta)
+        est = self.estimator
+        restart = est.update(t, zeta_dot if self._velocity else zeta)
+        F_hat = est.F_hat
+        self.F_hat, self.live = F_hat, est.live  # plain attributes: read at every step
         p = self.params
-        w = a_ref + p.Kp * e + p.Kd * e_dot - self.estimator.F_hat
+        w = a_ref + p.Kp * e + p.Kd * e_dot - F_hat
         return w, restart.reason if restart is not None else None
 
     def applied(self, t: float, w: complex) -> None:
@@ -312,11 +308,6 @@ class Riachy(Ipd):
         super().reset()
         self._integral = _Integral(self.params.window_s + 0.5 * self.period_s)
         self._a_ref = 0j
-        self._F_hat = 0j
-
-    @property
-    def F_hat(self) -> complex:
-        return self._F_hat
 
     def command(self, t, zeta, zeta_dot, e, e_dot, a_ref):
         p = self.params
@@ -324,7 +315,8 @@ class Riachy(Ipd):
         restart = self.estimator.update(t, e + p.Kd * integral)
         G_hat = self.estimator.F_hat
         self._a_ref = a_ref
-        self._F_hat = p.Kd * e_dot - G_hat if self.estimator.live else 0j
+        self.live = self.estimator.live
+        self.F_hat = p.Kd * e_dot - G_hat if self.live else 0j
         return a_ref + p.Kp * e + G_hat, restart.reason if restart is not None else None
 
     def applied(self, t: float, w: complex) -> None:

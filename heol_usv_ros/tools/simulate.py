@@ -1,11 +1,13 @@
 """Offline closed loop: simulator, guidance and autopilot stepped in one process.
 
-Each control period: measure, guidance (F_u*, ψ*), autopilot (τ_r), then the vessel
-integrates over the period with both commands held. The nodes do the same over topics,
-and the reference is the one they get: sampled as the trajectory node publishes it and
-evaluated between samples by the same quintic Hermite. A dropped odometry message
-(scenario `disturbances.dropout`) skips both loops for that period, as in the ROS graph
-where the message never arrives.
+The plant's timeline (`sim_node.timeline`) says when odometry samples are taken and when
+they arrive: at each sample the sensor measures (noise drawn, loss decided); at each
+arrival the guidance (F_u*, ψ*) and the autopilot (τ_r) run on it and their commands act
+from then on; between events the vessel is integrated with RK4 steps of at most
+`integration_step_s`. The nodes do the same over topics, and the reference is the one they
+get: sampled as the trajectory node publishes it, evaluated between samples by the same
+quintic Hermite. A lost odometry message (scenario `disturbances.dropout`) never arrives:
+the vessel holds its commands.
 """
 
 from __future__ import annotations
@@ -14,9 +16,11 @@ import numpy as np
 
 from heol_usv_ros.control.autopilot import HeadingAutopilot
 from heol_usv_ros.control.reference import END_MARGIN_S, SAMPLE_PERIOD_S, sample_reference
+from heol_usv_ros.model.thrusters import allocate
 from heol_usv_ros.tools.metrics import RunLog
 from heol_usv_ros.tools.scenario import Scenario
 from sim_node.dynamics import VesselSimulator
+from sim_node.timeline import SAMPLE, events
 
 
 def published_reference(scenario: Scenario):
@@ -26,7 +30,9 @@ def published_reference(scenario: Scenario):
 
 
 def run_offline(scenario: Scenario, guidance=None, autopilot=None) -> RunLog:
-    """Simulate the scenario for its duration; one log row per control step.
+    """Simulate the scenario for its duration; one log row per odometry sample: the true
+    state at its time and the commands computed from it (the held ones if it never
+    arrived).
 
     `guidance` replaces the scenario's own (another law, LOS, another estimator);
     `autopilot` likewise.
@@ -36,29 +42,43 @@ def run_offline(scenario: Scenario, guidance=None, autopilot=None) -> RunLog:
     guidance = guidance or scenario.controller.make()
     autopilot = autopilot or HeadingAutopilot(scenario.autopilot)
     ref = published_reference(scenario).sample
-    h = scenario.period_s
-    steps = int(round(scenario.duration_s / h)) + 1
-    rows = []
-    append = rows.append
-    cmd = tau_r = None
-    for k in range(steps):
-        t = k * h
-        sim.t = t  # no drift from summing h
-        true_x, true_y, true_psi = sim.state[:3]
-        x, y, psi, u, v, r = sim.measure()
-        p_ref, v_ref, a_ref = ref(guidance.reference_time(t))
-        # A lost odometry message: neither loop runs and the vessel holds its commands.
-        if cmd is None or not sim.odom_dropped():
-            cmd = guidance.step(t, x, y, psi, u, v, p_ref, v_ref, a_ref, r)
-            tau_r = autopilot.step(t, psi, r, cmd.psi_ref)
-        dist = sim.disturbance_world(t)
-        sim.step(cmd.tau_u, tau_r, h)  # on a thruster vessel, sets the thrust commands
-        append((t, true_x, true_y, p_ref, true_psi, cmd.psi_ref, cmd.tau_u, tau_r, cmd.F_hat,
-                dist, *sim.thrust_command))
-    return log_from_rows(rows, thrusters=scenario.vessel.thrusters is not None)
+    h_max = scenario.plant.integration_step_s
+    th = scenario.vessel.thrusters
+    rows: list[list] = []
+    measured: dict[int, tuple] = {}
+    held = [0.0, 0.0, 0.0, 0j, 0.0, 0.0]  # ψ*, τ_u, τ_r, F̂, T_L, T_R of the last command
+    commands = (0.0, 0.0)  # nothing acts before the first arrival
+    advance, measure = sim.advance, sim.measure
+    for t_ev, kind, k, stamp in events(scenario.environment.odometry, scenario.period_s,
+                                       scenario.duration_s):
+        advance(t_ev, commands, h_max)
+        if kind == SAMPLE:
+            x, y, psi = sim.state[:3]
+            state = measure()
+            at_stamp = ref(t_ev)
+            # The first sample is never lost: the loops need one to start.
+            if k == 0 or not sim.odom_dropped():
+                measured[k] = (state, at_stamp)
+            p, u_, r_, f_, tl, tr = held
+            rows.append([t_ev, x, y, at_stamp[0], psi, p, u_, r_, f_,
+                         sim.disturbance_world(t_ev), tl, tr])
+            continue
+        (x, y, psi, u, v, r), at_stamp = measured.pop(k)
+        t = stamp
+        t_ref = guidance.reference_time(t)
+        p_ref, v_ref, a_ref = at_stamp if t_ref == t else ref(t_ref)
+        cmd = guidance.step(t, x, y, psi, u, v, p_ref, v_ref, a_ref, r)
+        tau_r = autopilot.step(t, psi, r, cmd.psi_ref)
+        commands = (cmd.tau_u, tau_r)
+        thrust = allocate(cmd.tau_u, tau_r, th) if th is not None else (0.0, 0.0)
+        held = [cmd.psi_ref, cmd.tau_u, tau_r, cmd.F_hat, *thrust]
+        row = rows[k]
+        row[5:9], row[10:12] = held[:4], held[4:]
+    return log_from_rows(rows, thrusters=th is not None)
 
 
-def log_from_rows(rows: list[tuple], thrusters: bool = False) -> RunLog:
+def log_from_rows(rows: list[list], thrusters: bool = False) -> RunLog:
+    """RunLog from rows (t, x, y, ζ*, ψ, ψ*, τ_u, τ_r, F̂, disturbance, T_L, T_R)."""
     cols = list(zip(*rows))
     f = lambda i: np.asarray(cols[i], dtype=float)  # noqa: E731
     c = lambda i: np.asarray(cols[i], dtype=complex)  # noqa: E731
