@@ -63,7 +63,10 @@ def run_offline(scenario: Scenario, guidance=None, autopilot=None) -> RunLog:
             rows.append([t_ev, x, y, at_stamp[0], psi, p, u_, r_, f_,
                          sim.disturbance_world(t_ev), tl, tr])
             continue
-        (x, y, psi, u, v, r), at_stamp = measured.pop(k)
+        sample = measured.pop(k, None)
+        if sample is None:  # lost: the vessel holds its commands
+            continue
+        (x, y, psi, u, v, r), at_stamp = sample
         t = stamp
         t_ref = guidance.reference_time(t)
         p_ref, v_ref, a_ref = at_stamp if t_ref == t else ref(t_ref)
