@@ -153,3 +153,29 @@ def test_baseline_guidance_executables_run_the_baselines(ros_env, tmp_path):
         _assert_same_run(read_run(out / "bag"), run_offline(*controller_setup(scenario,
                                                                               controller)))
         assert m["rms_error_m"] == pytest.approx(offline["rms_error_m"], abs=1e-6)
+
+
+def test_lockstep_with_real_sensors_reproduces_offline(ros_env, tmp_path):
+    # RTK noise, 50 Hz odometry with 3 ms of stamp jitter, 0.1 s + up to 20 ms of latency,
+    # the plant integrated at 5 ms: the graph and the offline loop share one timeline.
+    import yaml
+
+    from heol_usv_ros.config_files import resolve_scenario_path
+
+    data = yaml.safe_load(resolve_scenario_path("s3_otter_figure8").read_text())
+    data.update(name="s3_sensors", duration_s=30.0, settle_after_s=10.0,
+                control_period_s=0.02, integration_step_s=0.005)
+    data["disturbances"].update(
+        noise={"position_std": 0.02, "heading_std": 0.005, "velocity_std": 0.03,
+               "yaw_rate_std": 0.01, "seed": 3},
+        odometry={"latency_s": 0.1, "latency_jitter_s": 0.02, "stamp_jitter_s": 0.003,
+                  "seed": 5})
+    data["controller"].update(estimator="velocity", window_s=0.3, odom_latency_s=0.11)
+    scenario = tmp_path / "s3_sensors.yaml"
+    scenario.write_text(yaml.safe_dump(data))
+    out = tmp_path / "run"
+    _run(["run", str(scenario), "--out", str(out), "--no-figures"], ros_env)
+    off = run_offline(load_scenario(str(scenario)))
+    bag = read_run(out / "bag")
+    assert np.unique(np.round(np.diff(bag.t), 6)).size > 10  # uneven stamps
+    _assert_same_run(bag, off)
