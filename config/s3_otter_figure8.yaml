@@ -22,7 +22,12 @@ controller:
   law: heol
   Kp: 1.0
   Kd: 2.0                        # double pole at -1 (as S1, S2)
-  window_s: 0.1
+  # Real sensors (issue 10): the velocity estimator, its window from the declared
+  # velocity noise (RTK-grade 0.03 m/s -> 0.26 s). SPEC's position kernel:
+  # estimator: position, window_s: 0.1.
+  estimator: velocity
+  velocity_std: 0.03
+  window_s: 0.0
   actuator_lag_s: 0.1            # the propellers' time constant: F_hat sees what they deliver
 autopilot:
   type: pd

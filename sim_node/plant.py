@@ -66,9 +66,9 @@ def plant_from_dict(data: Mapping[str, Any], default_name: str = "scenario") -> 
     reject_unknown(init, set(STATE_KEYS), "initial_state.")
     state = tuple(number(init, k, "initial_state.", default=0.0) for k in STATE_KEYS)
     env = environment_from_dict(data.get("disturbances"))
-    if env.odometry.stamp_jitter_s >= 0.5 * period:
+    if env.odometry.stamp_jitter_s > 0.5 * period:
         raise ConfigError(f"disturbances.odometry.stamp_jitter_s: {env.odometry.stamp_jitter_s}"
-                          f" s must be below half the period ({period} s)")
+                          f" s must be at most half the period ({period} s)")
     name = data.get("name", default_name)
     if not isinstance(name, str):
         raise ConfigError(f"name: expected a string, got {name!r}")

@@ -26,8 +26,8 @@ Event = tuple[float, int, int, float]
 
 def _times(timing: OdometryTiming, period_s: float) -> Iterator[tuple[float, float]]:
     """(s_k, a_k) [s] for k = 0, 1, ...: sample times and arrival times, seeded."""
-    if timing.stamp_jitter_s >= 0.5 * period_s:
-        raise ValueError(f"stamp_jitter_s {timing.stamp_jitter_s} s must be below half the "
+    if timing.stamp_jitter_s > 0.5 * period_s:
+        raise ValueError(f"stamp_jitter_s {timing.stamp_jitter_s} s must be at most half the "
                          f"period ({period_s} s): samples would change order")
     rng = np.random.default_rng(timing.seed)
     jitter, lat, lat_j = timing.stamp_jitter_s, timing.latency_s, timing.latency_jitter_s

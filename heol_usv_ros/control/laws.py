@@ -75,7 +75,9 @@ class IpdParams(PdParams):
         0.0, "declared odometry velocity noise [m/s], 1 sigma per axis; with window_s = 0 "
         "(velocity estimator) the window follows from it", 0.0, 10.0)
     fhat_std: float = declared(
-        0.02, "F_hat noise [m/s^2] the automatic window (window_s = 0) aims at", 1e-4, 10.0)
+        0.08, "F_hat noise [m/s^2] the automatic window (window_s = 0) aims at: T^3 = "
+        "12 T_s velocity_std^2 / fhat_std^2 (0.26 s for RTK-grade 0.03 m/s at 100 Hz)",
+        1e-4, 10.0)
 
     def validated(self, period_s: float | None = None) -> IpdParams:
         super().validated(period_s)

@@ -147,18 +147,21 @@ class VelocityEstimator:
         self._y[i] = self._y[i + cap] = y
         self._n = min(self._n + 1, cap)
         self._t_last = t
-        # The window: the samples of the last T seconds (and the one just before, so that
-        # a uniform grid holds N + 1 samples, as the position kernel's).
+        # The window: the samples of the last T seconds and the newest one at or before
+        # t − T (a uniform grid: N + 1 samples, as the position kernel's; uneven stamps:
+        # it still spans T). Live once there is such a sample.
         lo = i + cap - self._n + 1
         ts = self._t[lo:i + cap + 1]
-        k = int(np.searchsorted(ts, t - self.window_s - 0.25 * self.period_s))
-        self._n -= k
-        ts = ts[k:]
-        self.live = ts.size >= 3 and t - ts[0] >= self.window_s - 0.5 * self.period_s
+        k = int(np.searchsorted(ts, t - self.window_s + 0.25 * self.period_s,
+                                side="right")) - 1
+        self.live = k >= 0 and ts.size - k >= 3
+        if k > 0:
+            self._n -= k
+            ts = ts[k:]
         if not self.live:
             self.F_hat = 0j
             return event
-        ys = self._y[lo + k:i + cap + 1] - y
+        ys = self._y[lo + max(k, 0):i + cap + 1] - y
         d = ts - ts.mean()
         # Relative to the newest y (the weights sum to zero: the slope is unchanged), which
         # keeps the dot product well conditioned however large W has grown.

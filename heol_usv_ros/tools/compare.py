@@ -70,10 +70,11 @@ def run_metrics(scenario: Scenario, controller: str, log: RunLog) -> dict:
             "rms_cross_track_m": float(np.sqrt(np.mean(xte**2))), **eff}
 
 
-def compare(scenarios: list[str], controllers: list[str]) -> list[dict]:
+def compare(scenarios: list[str | Scenario], controllers: list[str]) -> list[dict]:
+    """One row per scenario (a name, or a Scenario as loaded) and controller."""
     rows = []
-    for name in scenarios:
-        base = load_scenario(name)
+    for item in scenarios:
+        base = load_scenario(item) if isinstance(item, str) else item
         for controller in controllers:
             scenario, guidance = controller_setup(base, controller)
             t0 = time.perf_counter()

@@ -121,3 +121,26 @@ def test_gaps_restart_only_beyond_the_window_and_time_going_back_restarts():
     assert est.update(0.49 + 0.3, 0.79 + 0j) is not None  # longer than the window
     assert est.restarts == 1 and not est.live
     assert est.update(0.5, 0j) is not None and est.restarts == 2
+
+
+def test_live_through_stamp_jitter_of_half_a_period():
+    # Samples k·T ± T/2: consecutive ones from 0 to 2T apart. The window keeps the newest
+    # sample at or before t − T, so it always spans T and F̂ never drops out.
+    rng = np.random.default_rng(1)
+    times = [k * 0.01 + (0.005 * (2 * rng.random() - 1) if k else 0.0) for k in range(3000)]
+    F = 0.5 - 0.3j
+    est = _run(times, F, lambda k: complex(math.sin(0.3 * k), math.cos(0.1 * k)))
+    assert est.live and abs(est.F_hat - F) < 1e-9
+    # ... at every sample after the first window, not only the last one.
+    est = VelocityEstimator(0.3, 0.01)
+    v, t_prev, w, worst = 0j, 0.0, 0j, 0.0
+    for k, t in enumerate(times):
+        v += (w + F) * (t - t_prev)
+        t_prev = t
+        est.update(t, v)
+        w = complex(math.sin(0.3 * k), math.cos(0.1 * k))
+        est.apply(t, w)
+        if t > 0.32:
+            assert est.live
+            worst = max(worst, abs(est.F_hat - F))
+    assert worst < 1e-9

@@ -57,8 +57,18 @@ def test_los_keeps_its_branch_on_a_circle_and_never_commands_beyond_limits():
 
 @pytest.fixture(scope="module")
 def s3_rows():
-    return {r["controller"]: r for r in compare(["s3_otter_figure8"],
-                                                ["heol", "flatness-pid", "los-pid"])}
+    # Clean S3 with SPEC's estimator (the shipped S3 runs the real-sensor one).
+    from heol_usv_ros.tools.scenario import load_scenario
+
+    spec = load_scenario("s3_otter_figure8").with_controller(estimator="position",
+                                                              window_s=0.1)
+    return {r["controller"]: r for r in compare([spec], ["heol", "flatness-pid", "los-pid"])}
+
+
+def test_s3_as_shipped_real_sensor_estimator_beats_flatness_pid_clean_too():
+    rows = {r["controller"]: r for r in compare(["s3_otter_figure8"], ["heol", "flatness-pid"])}
+    assert rows["flatness-pid"]["rms_error_m"] > 2.5 * rows["heol"]["rms_error_m"]
+    assert rows["heol"]["time_at_limit_s"] < 1.0
 
 
 def test_s3_heol_beats_flatness_pid_and_los_pid(s3_rows):

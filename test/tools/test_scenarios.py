@@ -149,8 +149,9 @@ def test_otter_scenarios_track_within_5_cm_and_never_command_beyond_the_thruster
 
 
 def test_s3_needs_the_actuator_lag_in_the_estimator():
-    # Without it, F̂ and w chase each other through the 0.1 s propeller lag.
-    s = load_scenario("s3_otter_figure8")
+    # Without it, F̂ and w chase each other through the 0.1 s propeller lag (SPEC's
+    # position estimator; the velocity one integrates the lag exactly, the same need).
+    s = load_scenario("s3_otter_figure8").with_controller(estimator="position", window_s=0.1)
     rms = {}
     for lag in (0.0, 0.1):
         s_lag = s.with_controller(actuator_lag_s=lag)

@@ -1,0 +1,90 @@
+"""S3 with real sensors: HEOL (as shipped: the velocity estimator) against flatness + PID.
+
+Run: .venv/bin/python bench/sensors.py [--seeds 1 2 3] [--workers 2]
+Prints, per sensor case, the RMS position error on lap 2 (median and worst over the
+seeds) and the time a propeller command sits at its limit on lap 2, for both controllers:
+the README's "Tuning for your sensors" table. Each case is S3 as shipped plus only what
+the case says (the noise block, the odometry timing, the odometry period).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import time
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import replace
+
+import numpy as np
+
+from heol_usv_ros.tools.compare import run_metrics
+from heol_usv_ros.tools.scenario import load_scenario
+from heol_usv_ros.tools.simulate import run_offline
+from sim_node.environment import Noise, OdometryTiming
+
+RTK = {"position_std": 0.02, "heading_std": math.radians(0.3), "velocity_std": 0.03,
+       "yaw_rate_std": 0.01}
+# case: (noise, odometry timing, plant changes, controller changes (both controllers))
+CASES = {
+    "clean": (None, None, {}, {}),
+    "RTK, 100 Hz": (RTK, None, {}, {}),
+    "standalone GNSS (0.5 m), 100 Hz": ({**RTK, "position_std": 0.5}, None, {}, {}),
+    "RTK, latency 0.1 s (known)": (RTK, {"latency_s": 0.1}, {}, {"odom_latency_s": 0.1}),
+    "RTK, latency 0.2 s (known)": (RTK, {"latency_s": 0.2}, {}, {"odom_latency_s": 0.2}),
+    "RTK, latency 0.1 s (not declared)": (RTK, {"latency_s": 0.1}, {}, {}),
+    "RTK, stamp jitter ±5 ms": (RTK, {"stamp_jitter_s": 0.005}, {}, {}),
+    "RTK, 10 Hz odometry (plant at 100 Hz)": (RTK, None, {"period_s": 0.1,
+                                                          "integration_step_s": 0.01}, {}),
+}
+CONTROLLERS = {"heol": {}, "flatness-pid": {"law": "pid"}}
+
+
+def run_case(args):
+    case, controller, seed = args
+    noise, timing, plant, ctrl = CASES[case]
+    s = load_scenario("s3_otter_figure8")
+    env = s.environment
+    if noise is not None:
+        env = replace(env, noise=Noise(**noise, seed=seed))
+    if timing is not None:
+        env = replace(env, odometry=OdometryTiming(**timing, seed=seed))
+    s = s.with_plant(environment=env, **plant)
+    if "period_s" in plant:
+        s = s.with_controller(period_s=plant["period_s"])
+    s = s.with_controller(**ctrl, **CONTROLLERS[controller])
+    t0 = time.perf_counter()
+    m = run_metrics(s, controller, run_offline(s))
+    return case, controller, seed, m["rms_error_m"], m["time_at_limit_s"], \
+        time.perf_counter() - t0
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
+    parser.add_argument("--workers", type=int, default=2)
+    args = parser.parse_args()
+    jobs = [(c, k, s) for c in CASES for k in CONTROLLERS for s in args.seeds]
+    t0 = time.perf_counter()
+    with ProcessPoolExecutor(args.workers) as pool:
+        results = list(pool.map(run_case, jobs))
+    lap = load_scenario("s3_otter_figure8")
+    lap2 = lap.duration_s - lap.settle_after_s
+    print(f"S3 (lap 2: {lap2:.0f} s), seeds {args.seeds}: RMS on lap 2 [cm] median / worst; "
+          f"time a propeller is at its limit [s] median / worst")
+    print("| sensors | HEOL RMS | flatness+PID RMS | ratio (worst) | HEOL at limit | "
+          "PID at limit |")
+    print("|---|---|---|---|---|---|")
+    for case in CASES:
+        row = {}
+        for k in CONTROLLERS:
+            r = np.array([(x[3], x[4]) for x in results if x[0] == case and x[1] == k])
+            row[k] = (np.median(r[:, 0]) * 100, r[:, 0].max() * 100, np.median(r[:, 1]),
+                      r[:, 1].max())
+        h, p = row["heol"], row["flatness-pid"]
+        print(f"| {case} | {h[0]:.2f} / {h[1]:.2f} | {p[0]:.2f} / {p[1]:.2f} | "
+              f"{p[1] / h[1]:.1f}x | {h[2]:.1f} / {h[3]:.1f} | {p[2]:.1f} / {p[3]:.1f} |")
+    print(f"{len(jobs)} runs in {time.perf_counter() - t0:.0f} s wall, {args.workers} workers")
+
+
+if __name__ == "__main__":
+    main()
