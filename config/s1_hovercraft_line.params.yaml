@@ -22,7 +22,7 @@
     gap_policy: bridge
     estimator: position
     velocity_std: 0.0
-    fhat_std: 0.02
+    fhat_std: 0.08
     armed: true
 /**/autopilot:
   ros__parameters:

@@ -21,11 +21,11 @@
     odom_latency_s: 0.0
     Kp: 1.0
     Kd: 2.0
-    window_s: 0.1
+    window_s: 0.0
     gap_policy: bridge
-    estimator: position
-    velocity_std: 0.0
-    fhat_std: 0.02
+    estimator: velocity
+    velocity_std: 0.03
+    fhat_std: 0.08
     armed: true
 /**/autopilot:
   ros__parameters:

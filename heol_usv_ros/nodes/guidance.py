@@ -31,7 +31,7 @@ from heol_usv_ros.control.laws import LAWS
 from heol_usv_ros.control.los import LosGuidance, LosParams
 from heol_usv_ros.control.reference import SampledReference
 from heol_usv_ros.declare import Param
-from heol_usv_ros.nodes.health import Health, has_listener
+from heol_usv_ros.nodes.health import Health, StampStats, has_listener
 from heol_usv_ros.nodes.runtime import (
     NODE_OPTIONS,
     QOS_LATCHED,
@@ -102,7 +102,11 @@ class GuidanceNode(Node):
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.health = Health(self, values["armed"], values["odom_timeout_s"],
                              on_stale=self._publish_zero, on_disarm=self._publish_zero,
-                             extra=self._diagnostic_values, checks=self._problems)
+                             extra=self._diagnostic_values, checks=self._problems,
+                             errors=self._errors)
+        self.timing = StampStats()
+        self._since = {"steps": 0, "saturated": 0, "not_live": 0, "restarts": 0}
+        self._restarts_seen = 0
         self._last_cmd = None
         self.reference: SampledReference | None = None
         self._last_stamp: int | None = None
@@ -143,9 +147,49 @@ class GuidanceNode(Node):
 
     def _diagnostic_values(self) -> dict[str, str]:
         c = self._last_cmd
+        period, age = self.timing.period_s, self.timing.age_s
         return {"fhat_norm_m_s2": f"{abs(c.F_hat):.3f}" if c else "nan",
                 "saturated": str(bool(c and c.saturated)),
+                "odom_period_s": "nan" if period is None else f"{period:.4f}",
+                "odom_age_s": "nan" if age is None else f"{age:.4f}",
                 **self.core.guidance.diagnostics()}
+
+    def _errors(self) -> list[str]:
+        """The odometry period the stamps show is not the one the estimator assumes."""
+        period = self.timing.period_s
+        declared = self.core.guidance.params.period_s
+        if period is not None and abs(period - declared) > 0.25 * declared:
+            return [f"odometry stamps come every {period:.4f} s but period_s is {declared} s: "
+                    f"set period_s:={period:.4f} (the estimator's taps and window assume it)"]
+        return []
+
+    def _blind(self) -> list[str]:
+        """Problems of the last diagnostics period that leave the controller blind or
+        limited: F̂ not an estimate, the window restarting, the surge force saturated."""
+        n = self._since
+        out = []
+        law = getattr(self.core.guidance, "law", None)
+        last = self._last_cmd
+        if last is not None and hasattr(law, "estimator"):  # a law with an estimate of F
+            if not last.estimate_live:
+                out.append(f"F_hat not live (not an estimate in {n['not_live']} of "
+                           f"{n['steps']} samples since the last report): window filling "
+                           "or restarting")
+            if n["restarts"] > 1:
+                out.append(f"estimator window keeps restarting ({n['restarts']} times since "
+                           "the last report)")
+        if n["steps"] and n["saturated"] > 0.05 * n["steps"]:
+            out.append(f"surge command saturated in {100 * n['saturated'] / n['steps']:.0f} % "
+                       "of the samples")
+        age = self.timing.age_s
+        declared = getattr(self.core.guidance.params, "odom_latency_s", 0.0)
+        # An age of seconds or more means stamps on another clock (a replay, a driver without
+        # time sync): reported in the values, not taken for a latency.
+        if age is not None and age < 5.0 and age - declared > max(0.02, 0.5 * declared):
+            out.append(f"odometry arrives {age:.3f} s after its stamp but odom_latency_s is "
+                       f"{declared} s: declare it (compensated) or fix the driver's stamps")
+        self._since = {"steps": 0, "saturated": 0, "not_live": 0, "restarts": 0}
+        return out
 
     def _problems(self) -> list[str]:
         """No reference yet, commands nobody acts on (a recorder does not count), or an
@@ -155,7 +199,7 @@ class GuidanceNode(Node):
         the DDS lease expires (Fast DDS: 20 s); the silence on cmd/yaw_moment shows it
         within odom_timeout_s. A vessel with its own autopilot never publishes there.
         """
-        problems = []
+        problems = self._blind()
         if self.reference is None:
             problems.append(f"no {topics.TRAJECTORY.name} yet: not commanding")
         if self._yaw_seen is not None and self.health.armed and not self.health.stale:
@@ -226,6 +270,7 @@ class GuidanceNode(Node):
         if self.health.fresh_start:
             self.health.fresh_start = False
             self.core.guidance.reset()
+            self.timing.reset()
         if not armed:
             self._publish_disarmed(msg)
             return
@@ -238,6 +283,7 @@ class GuidanceNode(Node):
         if t > ref.t_end and not self._warned_end:
             self.get_logger().warn(f"reference ended at t={ref.t_end:.3f} s: holding its end")
             self._warned_end = True
+        self.timing.add(t, self.get_clock().now().nanoseconds * 1e-9)
         x, y, psi, u, v, r = odometry_state(msg)
         core = self.core.guidance
         cmd = core.step(t, x, y, psi, u, v, *ref.sample(core.reference_time(t)), r)
@@ -272,6 +318,13 @@ class GuidanceNode(Node):
         self.pub_fhat.publish(fhat)
         self.pub_error.publish(err)
         self._last_cmd = cmd
+        n = self._since
+        n["steps"] += 1
+        n["saturated"] += cmd.saturated
+        n["not_live"] += not cmd.estimate_live
+        restarts = getattr(getattr(core, "law", None), "restarts", 0)
+        n["restarts"] += restarts - self._restarts_seen
+        self._restarts_seen = restarts
         self.health.took(time.perf_counter() - t0)
 
 

@@ -12,13 +12,46 @@
 from __future__ import annotations
 
 import time
+from collections import deque
 from collections.abc import Callable
 
+import numpy as np
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from std_srvs.srv import SetBool
 
 from heol_usv_ros.nodes.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, Status
+
+
+class StampStats:
+    """Odometry timing seen by a node: the period between stamps and the age of each
+    sample on arrival (node clock − stamp), medians over the last `size` samples [s]."""
+
+    def __init__(self, size: int = 200):
+        self._dt: deque[float] = deque(maxlen=size)
+        self._age: deque[float] = deque(maxlen=size)
+        self._last: float | None = None
+
+    def add(self, stamp_s: float, now_s: float) -> None:
+        if self._last is not None and stamp_s > self._last:
+            self._dt.append(stamp_s - self._last)
+        self._last = stamp_s
+        if now_s > 0.0:  # 0: no clock yet (simulated time before the first /clock)
+            self._age.append(now_s - stamp_s)
+
+    def reset(self) -> None:
+        self._dt.clear()
+        self._age.clear()
+        self._last = None
+
+    @property
+    def period_s(self) -> float | None:
+        return float(np.median(self._dt)) if len(self._dt) >= 20 else None
+
+    @property
+    def age_s(self) -> float | None:
+        return float(np.median(self._age)) if len(self._age) >= 20 else None
+
 
 # Nodes that subscribe to commands only to record them (ours, ros2 bag record).
 RECORDER_NODES = ("recorder", "rosbag2_recorder")
@@ -36,9 +69,11 @@ class Health:
     def __init__(self, node: Node, armed: bool, odom_timeout_s: float,
                  on_stale: Callable[[], None], on_disarm: Callable[[], None],
                  extra: Callable[[], dict[str, str]] | None = None,
-                 checks: Callable[[], list[str]] | None = None):
+                 checks: Callable[[], list[str]] | None = None,
+                 errors: Callable[[], list[str]] | None = None):
         self.node = node
         self.checks = checks
+        self.errors = errors
         self.armed = bool(armed)
         self.timeout_s = odom_timeout_s
         self.on_stale, self.on_disarm, self.extra = on_stale, on_disarm, extra
@@ -105,12 +140,15 @@ class Health:
         latency_ms = 1e3 * self._busy_s / self._count if self._count else 0.0
         self._count, self._busy_s, self._t_report = 0, 0.0, now
         problems = self.checks() if self.checks is not None else []
+        errors = self.errors() if self.errors is not None else []
         if self.stale:
             level, message = ERROR, "stale odometry: not commanding"
         elif self._last_odom is None:
             level, message = WARN, "waiting for odometry"
         elif not self.armed:
             level, message = WARN, "disarmed: zero commands"
+        elif errors:
+            level, message = ERROR, "; ".join(errors + problems)
         elif problems:
             level, message = WARN, "; ".join(problems)
         else:

@@ -205,10 +205,12 @@ class DiagnosticsProbe:
         from diagnostic_msgs.msg import DiagnosticArray
 
         self.levels: dict[str, list[int]] = {}
+        self.messages: dict[str, list[str]] = {}
         node.create_subscription(DiagnosticArray, "/diagnostics", self._on, 50)
 
     def _on(self, msg):
         for s in msg.status:
+            self.messages.setdefault(s.name, []).append(s.message)
             self.levels.setdefault(s.name, []).append(int.from_bytes(s.level, "little")
                                                        if isinstance(s.level, bytes)
                                                        else int(s.level))
@@ -335,6 +337,39 @@ def test_hostile_odometry_and_reference_never_reach_a_command(ros_env, installed
         vessel.pub_ref.publish(vessel.ref)
         vessel.run(executor, 1.0)
         assert all(p.poll() is None for p in procs)
+    finally:
+        vessel.node.destroy_node()
+        rclpy.try_shutdown()
+        _stop(procs)
+
+
+def test_odometry_at_another_rate_than_period_s_is_an_error_with_its_reason(ros_env,
+                                                                            installed):
+    # A 50 Hz driver under the shipped 100 Hz file: every sample a gap for the position
+    # kernel, F̂ never live. Diagnostics must not say OK: ERROR, naming period_s.
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+
+    procs = [_start(installed, "guidance", ros_env), _start(installed, "autopilot", ros_env)]
+    rclpy.init(args=[])
+    vessel = ContractVessel(rclpy)
+    try:
+        diag = DiagnosticsProbe(vessel.node)
+        executor = SingleThreadedExecutor()
+        executor.add_node(vessel.node)
+        t_end = time.monotonic() + 20.0
+
+        def reported():
+            return [(lvl, m) for lvl, m in zip(diag.levels.get("/guidance", []),
+                                               diag.messages.get("/guidance", []))
+                    if "period_s" in m]
+
+        vessel.run(executor, 3.0, h=0.02)
+        while time.monotonic() < t_end and not reported():
+            vessel.run(executor, 0.5, h=0.02)
+        level, message = reported()[0]
+        assert level == 2 and "0.0200 s but period_s is 0.01 s" in message, message
+        assert "F_hat not live" in message, message
     finally:
         vessel.node.destroy_node()
         rclpy.try_shutdown()
