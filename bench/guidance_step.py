@@ -1,7 +1,8 @@
 """Guidance step cost: µs per call, median and p99 over 100k calls, per law.
 
 Run: .venv/bin/python bench/guidance_step.py [--calls N]
-Target (issue 2): median <= 20 µs for the HEOL laws (estimator, iPD, reconstruction).
+Target (issues 2, 10): median <= 20 µs for the HEOL laws (estimator, iPD, reconstruction),
+the velocity estimator of real sensors included.
 """
 
 from __future__ import annotations
@@ -15,8 +16,8 @@ import numpy as np
 from heol_usv_ros.control.controller import make_guidance
 
 
-def time_law(law: str, calls: int) -> np.ndarray:
-    g = make_guidance(law)
+def time_law(law: str, calls: int, **params) -> np.ndarray:
+    g = make_guidance(law, **params)
     h = 0.01
     # A realistic state sequence: a vessel on a 20 m circle, slightly off the reference.
     durations = np.empty(calls)
@@ -41,10 +42,14 @@ def main() -> None:
     parser.add_argument("--calls", type=int, default=100_000)
     args = parser.parse_args()
     print(f"guidance step, {args.calls} calls per law (µs per call)")
-    print(f"{'law':<12} {'median':>8} {'p99':>8} {'mean':>8}")
-    for law in ("heol", "heol-riachy", "pd", "pid"):
-        d = time_law(law, args.calls)
-        print(f"{law:<12} {np.median(d):8.2f} {np.percentile(d, 99):8.2f} {d.mean():8.2f}")
+    print(f"{'law':<28} {'median':>8} {'p99':>8} {'mean':>8}")
+    cases = [("heol", "heol", {}),
+             ("heol (velocity, T = 0.26 s)", "heol", {"estimator": "velocity",
+                                                     "window_s": 0.26}),
+             ("heol-riachy", "heol-riachy", {}), ("pd", "pd", {}), ("pid", "pid", {})]
+    for label, law, params in cases:
+        d = time_law(law, args.calls, **params)
+        print(f"{label:<28} {np.median(d):8.2f} {np.percentile(d, 99):8.2f} {d.mean():8.2f}")
     print("target: median <= 20 µs for heol and heol-riachy; pd/pid show the cost of the"
           " estimator by difference")
 

@@ -4,7 +4,9 @@ Read ζ̈ = w + F as d/dt ζ̇ = w + F: with W(t) = ∫ w (the input the vessel 
 y = ζ̇ − W has slope F. F̂ is the least-squares slope of y over the samples of the last
 T seconds, at their actual stamps:
 
-    F̂ = Σ (τ_i − τ̄) y_i / Σ (τ_i − τ̄)²
+    F̂ = Σ (τ_i − τ̄) y_i / Σ (τ_i − τ̄)² = (n Στy − Στ Σy) / (n Στ² − (Στ)²)
+
+(the sums kept incrementally: O(1) per sample).
 
 On a uniform grid this is the discrete form of SPEC §8's kernel 6/T³ (2σ − T) (the
 least-squares slope is what that kernel computes in the continuous limit): one
@@ -20,8 +22,6 @@ from __future__ import annotations
 
 import math
 from collections import deque
-
-import numpy as np
 
 from heol_usv_ros.control.estimator import WindowEvent
 
@@ -63,20 +63,20 @@ class VelocityEstimator:
         self.window_s = float(window_s)
         self.period_s = float(period_s)
         self.lag_s = float(lag_s)
-        cap = int(math.ceil(window_s / period_s)) * 4 + 16
-        self._cap = cap
-        # Each sample is written twice (i and i + cap): the window is one contiguous slice.
-        self._t = np.zeros(2 * cap)
-        self._y = np.zeros(2 * cap, dtype=complex)
+        # The sums are kept incrementally (O(1) per sample) and recomputed from the window
+        # about once a window, so that rounding cannot accumulate.
+        self._rebase_every = int(math.ceil(window_s / period_s)) + 1
         self.restarts = 0
         self.bridged = 0
         self.reset()
 
     def reset(self) -> None:
         """Empty the window and forget the input history: F̂ = 0 until it has refilled."""
-        self._head = -1  # index of the newest sample
-        self._n = 0  # samples in the buffer
+        self._win: deque[tuple[float, complex]] = deque()  # (t, y) in the window
         self._t_last: float | None = None
+        self._origin: tuple[float, complex] | None = None
+        self._sums = [0.0, 0.0, 0.0, 0j, 0j]  # n, Στ, Στ², Σy, Στy (τ, y from the origin)
+        self._updates = 0
         self._segments: deque[tuple[float, complex]] = deque()
         self._w = 0j  # input acting at _t_int
         self._wf = 0j  # lagged input at _t_int
@@ -84,6 +84,26 @@ class VelocityEstimator:
         self._W = 0j
         self.F_hat = 0j
         self.live = False
+
+    def _add(self, t: float, y: complex, sign: float) -> None:
+        if self._origin is None:
+            self._origin = (t, y)
+        tau, yy = t - self._origin[0], y - self._origin[1]
+        S = self._sums
+        S[0] += sign
+        S[1] += sign * tau
+        S[2] += sign * tau * tau
+        S[3] += sign * yy
+        S[4] += sign * tau * yy
+
+    def _rebase(self) -> None:
+        """Sums recomputed from the window, about its oldest sample (well conditioned
+        however far t and W have grown)."""
+        self._updates = 0
+        self._origin = self._win[0]
+        self._sums = [0.0, 0.0, 0.0, 0j, 0j]
+        for t, y in self._win:
+            self._add(t, y, 1.0)
 
     @property
     def full(self) -> bool:
@@ -139,31 +159,24 @@ class VelocityEstimator:
         if self._t_int is None:
             self._t_int = t
         self._integrate_to(t)
-        cap = self._cap
-        self._head = (self._head + 1) % cap
-        i = self._head
         y = zeta_dot - self._W
-        self._t[i] = self._t[i + cap] = t
-        self._y[i] = self._y[i + cap] = y
-        self._n = min(self._n + 1, cap)
         self._t_last = t
+        win = self._win
+        win.append((t, y))
+        self._add(t, y, 1.0)
         # The window: the samples of the last T seconds and the newest one at or before
         # t − T (a uniform grid: N + 1 samples, as the position kernel's; uneven stamps:
         # it still spans T). Live once there is such a sample.
-        lo = i + cap - self._n + 1
-        ts = self._t[lo:i + cap + 1]
-        k = int(np.searchsorted(ts, t - self.window_s + 0.25 * self.period_s,
-                                side="right")) - 1
-        self.live = k >= 0 and ts.size - k >= 3
-        if k > 0:
-            self._n -= k
-            ts = ts[k:]
+        cutoff = t - self.window_s + 0.25 * self.period_s
+        while len(win) > 1 and win[1][0] <= cutoff:
+            self._add(*win.popleft(), -1.0)
+        self.live = win[0][0] <= cutoff and len(win) >= 3
+        self._updates += 1
+        if self._updates >= self._rebase_every:
+            self._rebase()
         if not self.live:
             self.F_hat = 0j
             return event
-        ys = self._y[lo + max(k, 0):i + cap + 1] - y
-        d = ts - ts.mean()
-        # Relative to the newest y (the weights sum to zero: the slope is unchanged), which
-        # keeps the dot product well conditioned however large W has grown.
-        self.F_hat = complex(np.dot(d, ys) / np.dot(d, d))
+        n, St, Stt, Sy, Sty = self._sums
+        self.F_hat = (n * Sty - St * Sy) / (n * Stt - St * St)
         return event

@@ -58,7 +58,10 @@ class FlatnessCore:
     def describe(self) -> str:
         g, law = self.guidance.params, self.guidance.law
         gains = ", ".join(f"{f.name} {getattr(law.params, f.name)}" for f in fields(law.params))
-        return f"law {law.name}: {gains}; beta {g.beta} 1/s at {g.period_s} s"
+        window = getattr(law, "window_s", None)
+        effective = "" if window is None else f"; estimator window {window:g} s"
+        return (f"law {law.name}: {gains}{effective}; beta {g.beta} 1/s at {g.period_s} s, "
+                f"odometry latency {g.odom_latency_s} s")
 
 
 class LosCore:
