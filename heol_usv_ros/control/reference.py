@@ -188,17 +188,21 @@ SAMPLE_PERIOD_S = 0.1
 END_MARGIN_S = 10.0
 
 
-def _hermite(p0, v0, a0, p1, v1, a1, h, s):
-    """Quintic Hermite through (p, v, a) at both ends of an interval of length h, at the
-    fraction s of it: (p, ṗ, p̈). Scalars or numpy arrays alike (one definition for both)."""
+def _hermite_coefficients(p0, v0, a0, p1, v1, a1, h):
+    """Coefficients (c0..c5, in the interval's fraction s) of the quintic Hermite through
+    (p, v, a) at both ends of an interval of length h. Scalars or numpy arrays alike."""
     c1, c2 = h * v0, 0.5 * h * h * a0
     P = p1 - (p0 + c1 + c2)
     V = h * v1 - (c1 + 2.0 * c2)
     A = h * h * a1 - 2.0 * c2
-    c3 = 10.0 * P - 4.0 * V + 0.5 * A
-    c4 = -15.0 * P + 7.0 * V - A
-    c5 = 6.0 * P - 3.0 * V + 0.5 * A
-    p = p0 + s * (c1 + s * (c2 + s * (c3 + s * (c4 + s * c5))))
+    return (p0, c1, c2, 10.0 * P - 4.0 * V + 0.5 * A, -15.0 * P + 7.0 * V - A,
+            6.0 * P - 3.0 * V + 0.5 * A)
+
+
+def _hermite_at(c, h, s):
+    """(p, ṗ, p̈) of the quintic with coefficients c at the fraction s of its interval."""
+    c0, c1, c2, c3, c4, c5 = c
+    p = c0 + s * (c1 + s * (c2 + s * (c3 + s * (c4 + s * c5))))
     dp = c1 + s * (2.0 * c2 + s * (3.0 * c3 + s * (4.0 * c4 + s * 5.0 * c5)))
     ddp = 2.0 * c2 + s * (6.0 * c3 + s * (12.0 * c4 + s * 20.0 * c5))
     return p, dp / h, ddp / (h * h)
@@ -225,6 +229,7 @@ class SampledReference:
         self.times = [self.t0 + float(o) for o in offsets]
         self.p, self.v, self.a = list(position), list(velocity), list(acceleration)
         self._arrays = None
+        self._segment: tuple[int, tuple] | None = None  # the last interval's coefficients
 
     @classmethod
     def from_msg(cls, msg) -> SampledReference:
@@ -263,8 +268,11 @@ class SampledReference:
         if t == t_i:
             return self.p[i], self.v[i], self.a[i]
         h = times[i + 1] - t_i
-        p, v, a = self.p, self.v, self.a
-        return _hermite(p[i], v[i], a[i], p[i + 1], v[i + 1], a[i + 1], h, (t - t_i) / h)
+        if self._segment is None or self._segment[0] != i:  # sequential calls: one per interval
+            p, v, a = self.p, self.v, self.a
+            self._segment = (i, _hermite_coefficients(p[i], v[i], a[i], p[i + 1], v[i + 1],
+                                                      a[i + 1], h))
+        return _hermite_at(self._segment[1], h, (t - t_i) / h)
 
     def positions(self, t: np.ndarray) -> np.ndarray:
         """ζ*(t) for an array of times (the interpolation of `sample`, vectorized)."""
@@ -280,8 +288,8 @@ class SampledReference:
         ti = t[inside]
         i = np.searchsorted(times, ti, side="right") - 1
         h = times[i + 1] - times[i]
-        out[inside] = _hermite(p[i], v[i], a[i], p[i + 1], v[i + 1], a[i + 1], h,
-                               (ti - times[i]) / h)[0]
+        c = _hermite_coefficients(p[i], v[i], a[i], p[i + 1], v[i + 1], a[i + 1], h)
+        out[inside] = _hermite_at(c, h, (ti - times[i]) / h)[0]
         return out
 
 

@@ -49,9 +49,10 @@ def run_offline(scenario: Scenario, guidance=None, autopilot=None) -> RunLog:
     held = [0.0, 0.0, 0.0, 0j, 0.0, 0.0]  # ψ*, τ_u, τ_r, F̂, T_L, T_R of the last command
     commands = (0.0, 0.0)  # nothing acts before the first arrival
     advance, measure = sim.advance, sim.measure
+    on_thrusters = th is not None
     for t_ev, kind, k, stamp in events(scenario.environment.odometry, scenario.period_s,
                                        scenario.duration_s):
-        advance(t_ev, commands, h_max)
+        advance(t_ev, commands, h_max, on_thrusters)
         if kind == SAMPLE:
             x, y, psi = sim.state[:3]
             state = measure()
@@ -72,8 +73,9 @@ def run_offline(scenario: Scenario, guidance=None, autopilot=None) -> RunLog:
         p_ref, v_ref, a_ref = at_stamp if t_ref == t else ref(t_ref)
         cmd = guidance.step(t, x, y, psi, u, v, p_ref, v_ref, a_ref, r)
         tau_r = autopilot.step(t, psi, r, cmd.psi_ref)
-        commands = (cmd.tau_u, tau_r)
+        # A thruster vessel gets the allocator's thrusts (the graph's allocator node).
         thrust = allocate(cmd.tau_u, tau_r, th) if th is not None else (0.0, 0.0)
+        commands = thrust if th is not None else (cmd.tau_u, tau_r)
         held = [cmd.psi_ref, cmd.tau_u, tau_r, cmd.F_hat, *thrust]
         row = rows[k]
         row[5:9], row[10:12] = held[:4], held[4:]
