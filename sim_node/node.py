@@ -202,6 +202,7 @@ class SimNode(Node):
             self.vessels.append(_Vessel(self, ns.strip("/"), sim, thrusters,
                                         keep_first=v["mode"] == "lockstep"))
         self.pub_clock = self.create_publisher(Clock, topics.CLOCK.name, QOS_PUB)
+        self._clock_ns = -1
         self._odom = Odometry()
         self._odom.header.frame_id = v["frame_id"]
         self._odom.child_frame_id = v["child_frame_id"]
@@ -258,6 +259,9 @@ class SimNode(Node):
 
     def _publish_clock(self, t: float) -> None:
         ns = round(t * 1e9)
+        if ns <= self._clock_ns:  # once per instant (a sample and its arrival share one)
+            return
+        self._clock_ns = ns
         self.sim_time_s = ns * 1e-9
         self.pub_clock.publish(Clock(clock=ns_to_stamp(ns)))
 
