@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import time
 from pathlib import Path
 
 from heol_usv_ros.control.laws import LAW_NAMES
@@ -261,6 +262,25 @@ def cmd_compare(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_sweep(args: argparse.Namespace) -> int:
+    from heol_usv_ros.config_files import config_dir
+    from heol_usv_ros.tools.sweep import load_campaign, sweep
+
+    path = Path(args.campaign)
+    if not path.exists() and path.suffix not in (".yaml", ".yml"):
+        path = config_dir() / "campaigns" / f"{args.campaign}.yaml"
+    campaign = load_campaign(path)
+    if args.workers < 1:
+        raise ConfigError(f"--workers: must be >= 1, got {args.workers}")
+    out = Path(args.out or f"out/sweep-{campaign.name}")
+    t0 = time.perf_counter()
+    rows = sweep(campaign, out, args.workers, args.dask, progress=not args.no_progress)
+    failed = sum(r.get("status") != "ok" for r in rows)
+    print(f"{len(rows)} cases ({failed} failed) in {time.perf_counter() - t0:.1f} s; wrote "
+          f"{out}/results.csv, results.jsonl, summary.md and envelope figures")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="heol-usv", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -323,6 +343,19 @@ def build_parser() -> argparse.ArgumentParser:
                       help="folder for compare.md, compare.json, compare.png")
     cmp_.add_argument("--no-figures", action="store_true")
     cmp_.set_defaults(func=cmd_compare)
+
+    swp = sub.add_parser("sweep", help="robustness campaign: many offline runs over axes, "
+                                       "seeds and controllers, resumable, in parallel")
+    swp.add_argument("campaign", help="campaign YAML (a file, or a name under "
+                                      "config/campaigns/)")
+    swp.add_argument("--out", help="results folder (default out/sweep-NAME); cases already "
+                                   "in its results.jsonl are skipped")
+    swp.add_argument("--workers", type=int, default=2,
+                     help="local worker processes (default 2; 1: in this process)")
+    swp.add_argument("--dask", metavar="ADDRESS",
+                     help="run on an existing Dask cluster (tcp://host:8786) instead")
+    swp.add_argument("--no-progress", action="store_true")
+    swp.set_defaults(func=cmd_sweep)
 
     par = sub.add_parser("params", help="print the ROS 2 params file of a scenario (all nodes, "
                                         "any namespace)")

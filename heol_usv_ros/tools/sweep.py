@@ -1,0 +1,410 @@
+"""`heol-usv sweep`: robustness campaigns, many offline runs of the same `simulate` path.
+
+A campaign file names base scenarios, controllers, axes (a dotted scenario key and its
+values, or a seeded random distribution), seeds, fixed settings and the metrics to
+report. The cases are the product of scenarios × axes × seeds × controllers; each is one
+offline run (`simulate.run_offline`, the compare tool's controller setups), identified by
+a stable hash of its resolved scenario. Results are appended to DIR/results.jsonl as
+they finish, so a rerun skips the cases already there; a failing case is recorded with
+its one-line reason and the campaign goes on.
+
+Parallel on a local process pool, or on an existing Dask cluster (`--dask ADDRESS`, the
+optional dask.distributed): the same cases, the same results.
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import itertools
+import json
+import math
+import signal
+import time
+from collections.abc import Mapping
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from heol_usv_ros.config_files import read_yaml, resolve_scenario_path
+from heol_usv_ros.validation import ConfigError, section
+
+CONTROLLERS = ("heol", "flatness-pid", "los-pid")
+METRICS = ("rms_error_m", "max_error_m", "rms_cross_track_m", "effort_tau_u", "effort_tau_r",
+           "time_at_limit_s")
+#: The stochastic parts of a scenario a case's seed sets.
+SEED_KEYS = ("disturbances.noise.seed", "disturbances.odometry.seed",
+             "disturbances.dropout.seed")
+_KEYS = {"name", "scenarios", "controllers", "axes", "seeds", "set", "metrics", "thresholds",
+         "timeout_s"}
+
+
+@dataclass(frozen=True)
+class Axis:
+    key: str  # dotted scenario key, e.g. disturbances.noise.velocity_std
+    values: tuple[Any, ...]
+
+
+@dataclass(frozen=True)
+class Campaign:
+    name: str
+    scenarios: tuple[str, ...]
+    controllers: tuple[str, ...]
+    axes: tuple[Axis, ...]
+    seeds: tuple[int, ...]
+    settings: Mapping[str, Any] = field(default_factory=dict)
+    metrics: tuple[str, ...] = ("rms_error_m",)
+    thresholds: Mapping[str, float] = field(default_factory=dict)
+    timeout_s: float = 600.0
+
+
+def _axis(key: str, spec: Any) -> Axis:
+    where = f"axes.{key}"
+    if isinstance(spec, list) and spec:
+        return Axis(key, tuple(spec))
+    if isinstance(spec, Mapping):
+        kind = spec.get("distribution")
+        count, seed = spec.get("count"), spec.get("seed", 0)
+        if not (isinstance(count, int) and count > 0 and isinstance(seed, int)):
+            raise ConfigError(f"{where}: a distribution needs count (an integer > 0) and an "
+                              "integer seed")
+        rng = np.random.default_rng(seed)
+        try:
+            if kind == "uniform":
+                lo, hi = float(spec["low"]), float(spec["high"])
+                values = rng.uniform(lo, hi, count)
+            elif kind == "normal":
+                values = rng.normal(float(spec["mean"]), float(spec["std"]), count)
+            else:
+                raise ConfigError(f"{where}.distribution: {kind!r} is not uniform or normal")
+        except (KeyError, TypeError, ValueError) as exc:
+            if isinstance(exc, ConfigError):
+                raise
+            raise ConfigError(f"{where}: {kind} needs numbers ({exc})") from None
+        return Axis(key, tuple(round(float(v), 12) for v in values))
+    raise ConfigError(f"{where}: expected a non-empty list of values or "
+                      "{distribution: uniform|normal, ..., count, seed}")
+
+
+def campaign_from_dict(data: Mapping[str, Any], default_name: str = "campaign") -> Campaign:
+    unknown = set(data) - _KEYS
+    if unknown:
+        raise ConfigError(f"{sorted(unknown)[0]}: unknown key (expected one of "
+                          f"{', '.join(sorted(_KEYS))})")
+    scenarios = data.get("scenarios")
+    if not (isinstance(scenarios, list) and scenarios and all(isinstance(s, str)
+                                                               for s in scenarios)):
+        raise ConfigError("scenarios: expected a non-empty list of scenario names or files")
+    controllers = data.get("controllers", ["heol"])
+    bad = [c for c in controllers if c not in CONTROLLERS] if isinstance(controllers, list) \
+        else [controllers]
+    if bad or not controllers:
+        raise ConfigError(f"controllers: {bad[0] if bad else '[]'!r} is not one of "
+                          f"{', '.join(CONTROLLERS)}")
+    axes = section(data.get("axes"), "axes")
+    seeds = data.get("seeds", [0])
+    if not (isinstance(seeds, list) and seeds and all(isinstance(s, int) and s >= 0
+                                                       for s in seeds)):
+        raise ConfigError("seeds: expected a non-empty list of integers >= 0")
+    metrics = data.get("metrics", ["rms_error_m"])
+    if not (isinstance(metrics, list) and metrics and all(m in METRICS for m in metrics)):
+        raise ConfigError(f"metrics: expected a list of {', '.join(METRICS)}")
+    thresholds = section(data.get("thresholds"), "thresholds")
+    for key, value in thresholds.items():
+        if key not in METRICS or isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ConfigError(f"thresholds.{key}: expected a metric name and a number")
+    timeout = data.get("timeout_s", 600.0)
+    if isinstance(timeout, bool) or not isinstance(timeout, (int, float)) or timeout <= 0:
+        raise ConfigError(f"timeout_s: expected a positive number of seconds, got {timeout!r}")
+    name = data.get("name", default_name)
+    return Campaign(str(name), tuple(scenarios), tuple(controllers),
+                    tuple(_axis(k, v) for k, v in axes.items()), tuple(seeds),
+                    dict(section(data.get("set"), "set")), tuple(metrics), dict(thresholds),
+                    float(timeout))
+
+
+def load_campaign(path: str | Path) -> Campaign:
+    """Read and validate a campaign; ConfigError (one line) names the file and the key."""
+    path = Path(path)
+    data = read_yaml(path, "campaign")
+    try:
+        return campaign_from_dict(section(data, "campaign"), path.stem)
+    except ConfigError as exc:
+        raise ConfigError(f"{path}: {exc}") from None
+
+
+def _set(data: dict, dotted: str, value: Any) -> None:
+    keys = dotted.split(".")
+    node = data
+    for k in keys[:-1]:
+        child = node.get(k)
+        if child is None:
+            child = node[k] = {}
+        if not isinstance(child, dict):
+            raise ConfigError(f"{dotted}: {k} is not a section")
+        node = child
+    node[keys[-1]] = value
+
+
+@dataclass(frozen=True)
+class Case:
+    id: str
+    scenario: str  # base scenario name
+    controller: str
+    seed: int
+    levels: tuple[tuple[str, Any], ...]  # (axis key, value)
+    data: Mapping[str, Any]  # the resolved scenario mapping
+
+
+def cases(campaign: Campaign) -> list[Case]:
+    """Every case of the campaign, in a stable order."""
+    out = []
+    for name in campaign.scenarios:
+        base = section(read_yaml(resolve_scenario_path(name)), "scenario")
+        for values in itertools.product(*(a.values for a in campaign.axes)):
+            levels = tuple(zip((a.key for a in campaign.axes), values))
+            for seed in campaign.seeds:
+                data = copy.deepcopy(dict(base))
+                for key, value in campaign.settings.items():
+                    _set(data, key, value)
+                for key, value in levels:
+                    _set(data, key, value)
+                for key in SEED_KEYS:
+                    _set(data, key, seed)
+                for controller in campaign.controllers:
+                    blob = json.dumps({"scenario": data, "controller": controller},
+                                      sort_keys=True, default=str)
+                    cid = hashlib.sha256(blob.encode()).hexdigest()[:16]
+                    out.append(Case(cid, name, controller, seed, levels, data))
+    return out
+
+
+class _Timeout(Exception):
+    pass
+
+
+def _alarm(signum, frame):
+    raise _Timeout
+
+
+def run_case(case: Case, metrics: tuple[str, ...], timeout_s: float) -> dict[str, Any]:
+    """One offline run; a row with the metrics, or with the one-line reason it failed."""
+    from heol_usv_ros.tools.compare import controller_setup, run_metrics
+    from heol_usv_ros.tools.scenario import scenario_from_dict
+    from heol_usv_ros.tools.simulate import run_offline
+
+    row: dict[str, Any] = {"id": case.id, "scenario": case.scenario,
+                           "controller": case.controller, "seed": case.seed,
+                           **{k: v for k, v in case.levels}}
+    t0 = time.perf_counter()
+    armed = False
+    try:
+        try:  # a per-case time limit where signals reach us (a pool's worker process)
+            signal.signal(signal.SIGALRM, _alarm)
+            signal.setitimer(signal.ITIMER_REAL, timeout_s)
+            armed = True
+        except ValueError:  # not the main thread (a Dask worker): no limit
+            pass
+        scenario = scenario_from_dict(case.data, case.scenario)
+        run = controller_setup(scenario, case.controller)
+        m = run_metrics(scenario, case.controller, run_offline(*run))
+        values = {k: float(m[k]) for k in metrics}
+        if not all(math.isfinite(v) for v in values.values()):
+            raise FloatingPointError("diverged (a metric is not finite)")
+        row.update(values, status="ok", reason="")
+    except _Timeout:
+        row.update(status="failed", reason=f"timeout after {timeout_s:g} s")
+    except Exception as exc:  # noqa: BLE001 - one line per failing case, the campaign goes on
+        text = str(exc).strip().splitlines()
+        row.update(status="failed", reason=f"{type(exc).__name__}: "
+                                           f"{text[0] if text else 'no message'}")
+    finally:
+        if armed:
+            signal.setitimer(signal.ITIMER_REAL, 0.0)
+    row["wall_s"] = round(time.perf_counter() - t0, 3)
+    return row
+
+
+def _done(results: Path) -> dict[str, dict]:
+    rows = {}
+    if results.exists():
+        for line in results.read_text().splitlines():
+            try:
+                row = json.loads(line)
+            except json.JSONDecodeError:
+                continue  # a line cut by an interruption: that case runs again
+            rows[row["id"]] = row
+    return rows
+
+
+def sweep(campaign: Campaign, out: Path, workers: int = 2, dask: str | None = None,
+          progress: bool = True) -> list[dict]:
+    """Run the cases not yet in out/results.jsonl; returns every row, in case order."""
+    out.mkdir(parents=True, exist_ok=True)
+    results = out / "results.jsonl"
+    todo_all = cases(campaign)
+    done = _done(results)
+    # Rewrite what was complete: a line cut by an interruption must not swallow the next.
+    results.write_text("".join(json.dumps(r) + "\n" for r in done.values()))
+    todo = [c for c in todo_all if c.id not in done]
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(todo_all), initial=len(todo_all) - len(todo), unit="case",
+                   desc=campaign.name, smoothing=0.1)
+    with results.open("a") as fh:
+        def record(row: dict) -> None:
+            done[row["id"]] = row
+            fh.write(json.dumps(row) + "\n")
+            fh.flush()
+            if bar is not None:
+                bar.update()
+
+        if todo and dask:
+            _run_dask(dask, todo, campaign, record)
+        elif todo and workers <= 1:
+            for c in todo:
+                record(run_case(c, campaign.metrics, campaign.timeout_s))
+        elif todo:
+            with ProcessPoolExecutor(workers) as pool:
+                futures = [pool.submit(run_case, c, campaign.metrics, campaign.timeout_s)
+                           for c in todo]
+                for fut in as_completed(futures):
+                    record(fut.result())
+    if bar is not None:
+        bar.close()
+    rows = [done[c.id] for c in todo_all]
+    write_outputs(campaign, rows, out)
+    return rows
+
+
+def _run_dask(address: str, todo: list[Case], campaign: Campaign, record) -> None:
+    try:
+        from distributed import Client
+        from distributed import as_completed as dask_completed
+    except ImportError:
+        raise ConfigError("--dask: dask.distributed is not installed (pip install "
+                          "'dask[distributed]'); without --dask the local pool runs") from None
+    try:
+        client = Client(address, timeout="10s")
+    except OSError as exc:
+        raise ConfigError(f"--dask: no Dask scheduler at {address} ({exc})") from None
+    try:
+        futures = client.map(run_case, todo, metrics=campaign.metrics,
+                             timeout_s=campaign.timeout_s, pure=False)
+        for fut in dask_completed(futures):
+            record(fut.result())
+    finally:
+        client.close()
+
+
+# -- outputs -------------------------------------------------------------------------------
+def table_columns(campaign: Campaign) -> list[str]:
+    return (["id", "scenario", "controller", "seed", *(a.key for a in campaign.axes),
+             *campaign.metrics, "status", "reason", "wall_s"])
+
+
+def write_outputs(campaign: Campaign, rows: list[dict], out: Path) -> None:
+    """results.csv (one row per case), summary.md and envelope figures."""
+    import csv
+
+    cols = table_columns(campaign)
+    with (out / "results.csv").open("w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=cols, extrasaction="ignore")
+        writer.writeheader()
+        for row in rows:
+            writer.writerow(row)
+    (out / "summary.md").write_text(summary(campaign, rows))
+    figures(campaign, rows, out)
+
+
+def _levels(campaign: Campaign, rows: list[dict], axis: Axis, controller: str, metric: str):
+    out = []
+    for value in axis.values:
+        vals = [r[metric] for r in rows if r.get("status") == "ok"
+                and r["controller"] == controller and r.get(axis.key) == value]
+        out.append((value, float(np.median(vals)) if vals else math.nan,
+                    float(np.max(vals)) if vals else math.nan))
+    return out
+
+
+def summary(campaign: Campaign, rows: list[dict]) -> str:
+    """Per axis level: median and worst per controller; breaking points."""
+    failed = [r for r in rows if r.get("status") != "ok"]
+    lines = [f"# Campaign {campaign.name}", "",
+             f"{len(rows)} cases ({len(rows) - len(failed)} ok, {len(failed)} failed); "
+             f"scenarios {', '.join(campaign.scenarios)}; seeds {list(campaign.seeds)}.", ""]
+    for metric in campaign.metrics:
+        for axis in campaign.axes:
+            lines += [f"## {metric} against `{axis.key}` (median / worst over the other axes "
+                      "and the seeds)", "",
+                      "| " + " | ".join([axis.key, *campaign.controllers]) + " |",
+                      "|" + "---|" * (1 + len(campaign.controllers))]
+            per = {c: _levels(campaign, rows, axis, c, metric) for c in campaign.controllers}
+            for i, value in enumerate(axis.values):
+                cells = [f"{per[c][i][1]:.4g} / {per[c][i][2]:.4g}" for c in campaign.controllers]
+                lines.append(f"| {value} | " + " | ".join(cells) + " |")
+            lines += ["", *(_breaking(campaign, axis, metric, per)), ""]
+    if failed:
+        lines += ["## Failed cases", "", "| id | controller | seed | levels | reason |",
+                  "|---|---|---|---|---|"]
+        for r in failed:
+            levels = ", ".join(f"{a.key}={r.get(a.key)}" for a in campaign.axes)
+            lines.append(f"| {r['id']} | {r['controller']} | {r['seed']} | {levels} | "
+                         f"{r['reason']} |")
+        lines.append("")
+    return "\n".join(lines)
+
+
+def _breaking(campaign: Campaign, axis: Axis, metric: str, per: dict) -> list[str]:
+    out = []
+    if "heol" not in per:
+        return out
+    heol = per["heol"]
+    for base in (c for c in campaign.controllers if c != "heol"):
+        first = next((v for (v, _m, w), (_v, _bm, bw) in zip(heol, per[base]) if w > bw), None)
+        out.append(f"- first level where HEOL's worst is worse than {base}'s: "
+                   f"{'none' if first is None else first}")
+    limit = campaign.thresholds.get(metric)
+    if limit is not None:
+        first = next((v for v, _m, w in heol if w > limit), None)
+        out.append(f"- first level where HEOL's worst exceeds {limit:g}: "
+                   f"{'none' if first is None else first}")
+    return out
+
+
+def figures(campaign: Campaign, rows: list[dict], out: Path) -> None:
+    """envelope_<axis>.png per axis and metric: median line, median-to-worst band."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    for axis in campaign.axes:
+        numeric = all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                      for v in axis.values)
+        fig, axs = plt.subplots(1, len(campaign.metrics), figsize=(5.5 * len(campaign.metrics),
+                                                                   4), squeeze=False)
+        for ax, metric in zip(axs[0], campaign.metrics):
+            for c in campaign.controllers:
+                lv = _levels(campaign, rows, axis, c, metric)
+                xs = [v for v, _, _ in lv] if numeric else list(range(len(lv)))
+                med = [m for _, m, _ in lv]
+                worst = [w for _, _, w in lv]
+                ax.plot(xs, med, marker="o", label=c)
+                ax.fill_between(xs, med, worst, alpha=0.2)
+            if not numeric:
+                ax.set_xticks(range(len(axis.values)), [str(v) for v in axis.values])
+            ax.set_xlabel(axis.key)
+            ax.set_ylabel(metric)
+            ax.set_yscale("log")
+            ax.grid(True, which="both", alpha=0.3)
+            ax.legend()
+        fig.suptitle(f"{campaign.name}: median and worst")
+        fig.tight_layout()
+        fig.savefig(out / f"envelope_{axis.key.replace('.', '_')}.png", dpi=110)
+        plt.close(fig)

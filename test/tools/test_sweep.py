@@ -1,0 +1,105 @@
+"""`heol-usv sweep`: identical tables across worker counts and backends, resume, failing
+cases recorded, malformed campaigns refused in one line."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+import yaml
+
+from heol_usv_ros.tools.sweep import cases, load_campaign, sweep
+
+CAMPAIGN = {
+    "name": "t",
+    "scenarios": ["s1_hovercraft_line"],
+    "controllers": ["heol", "flatness-pid"],
+    "seeds": [1, 2],
+    "set": {"duration_s": 3.0, "settle_after_s": 1.0},
+    "axes": {"disturbances.noise.velocity_std": [0.0, 0.02],
+             "disturbances.wind.gust_std": {"distribution": "uniform", "low": 0.0,
+                                            "high": 10.0, "count": 2, "seed": 3}},
+    "metrics": ["rms_error_m", "max_error_m"],
+}
+
+
+def _campaign(tmp_path, **changes):
+    path = tmp_path / "c.yaml"
+    path.write_text(yaml.safe_dump({**CAMPAIGN, **changes}))
+    return load_campaign(path)
+
+
+def _table(rows):
+    return [(r["id"], r["status"], r["rms_error_m"], r["max_error_m"]) for r in rows]
+
+
+def test_same_table_with_one_and_two_workers_and_a_dask_cluster(tmp_path):
+    c = _campaign(tmp_path)
+    assert len(cases(c)) == 2 * 2 * 2 * 2
+    one = sweep(c, tmp_path / "one", workers=1, progress=False)
+    two = sweep(c, tmp_path / "two", workers=2, progress=False)
+    assert all(r["status"] == "ok" for r in one)
+    assert _table(one) == _table(two)
+    assert (tmp_path / "one" / "results.csv").read_text().splitlines()[0].startswith("id,")
+    pytest.importorskip("distributed")
+    from distributed import LocalCluster
+
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                      dashboard_address=None) as cluster:
+        dask = sweep(c, tmp_path / "dask", dask=cluster.scheduler_address, progress=False)
+    assert _table(one) == _table(dask)
+
+
+def test_an_interrupted_campaign_resumes_without_redoing_finished_cases(tmp_path):
+    c = _campaign(tmp_path)
+    out = tmp_path / "run"
+    full = sweep(c, out, workers=1, progress=False)
+    lines = (out / "results.jsonl").read_text().splitlines()
+    # As if interrupted: five cases done, the sixth cut mid-line.
+    (out / "results.jsonl").write_text("\n".join(lines[:5]) + "\n" + lines[5][:20])
+    again = sweep(c, out, workers=1, progress=False)
+    after = (out / "results.jsonl").read_text().splitlines()
+    assert len(after) == len(full)  # the 5 kept, then the 11 others (the cut one again)
+    assert after[:5] == lines[:5]
+    assert _table(again) == _table(full)
+    done_ids = {json.loads(x)["id"] for x in lines[:5]}
+    assert not done_ids & {json.loads(x)["id"] for x in after[5:]}
+
+
+def test_a_failing_case_is_recorded_with_its_reason_and_the_campaign_goes_on(tmp_path):
+    c = _campaign(tmp_path, axes={"disturbances.noise.velocity_std": [-1.0, 0.0]})
+    rows = sweep(c, tmp_path / "f", workers=2, progress=False)
+    bad = [r for r in rows if r["disturbances.noise.velocity_std"] == -1.0]
+    good = [r for r in rows if r["disturbances.noise.velocity_std"] == 0.0]
+    assert bad and all(r["status"] == "failed" and "velocity_std" in r["reason"]
+                       and "\n" not in r["reason"] for r in bad)
+    assert good and all(r["status"] == "ok" for r in good)
+    assert "## Failed cases" in (tmp_path / "f" / "summary.md").read_text()
+
+
+@pytest.mark.parametrize("changes,needle", [
+    ({"controllers": ["mpc"]}, "controllers"),
+    ({"axes": {"x.y": []}}, "axes.x.y"),
+    ({"seeds": "one"}, "seeds"),
+    ({"speed": 3}, "speed"),
+    ({"metrics": ["happiness"]}, "metrics"),
+])
+def test_a_malformed_campaign_is_one_line_and_exit_2(tmp_path, changes, needle):
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump({**CAMPAIGN, **changes}))
+    proc = subprocess.run([sys.executable, "-m", "heol_usv_ros.tools.cli", "sweep", str(path),
+                           "--out", str(tmp_path / "o")], capture_output=True, text=True,
+                          timeout=120)
+    lines = [x for x in proc.stderr.splitlines() if x.strip()]
+    assert proc.returncode == 2 and len(lines) == 1 and needle in lines[0], proc.stderr
+
+
+def test_dask_address_that_does_not_answer_is_one_line(tmp_path):
+    pytest.importorskip("distributed")
+    path = tmp_path / "c.yaml"
+    path.write_text(yaml.safe_dump(CAMPAIGN))
+    proc = subprocess.run([sys.executable, "-m", "heol_usv_ros.tools.cli", "sweep", str(path),
+                           "--out", str(tmp_path / "o"), "--dask", "tcp://127.0.0.1:9",
+                           "--no-progress"], capture_output=True, text=True, timeout=120)
+    lines = [x for x in proc.stderr.splitlines() if x.strip()]
+    assert proc.returncode == 2 and len(lines) == 1 and "--dask" in lines[0], proc.stderr
