@@ -1,5 +1,5 @@
 """Campaign throughput: cases per second of S2 through `heol-usv sweep`, beside a plain
-sequential loop over `simulate` in the same run.
+sequential loop over `simulate` (and the same metrics) in the same run.
 
 Run: .venv/bin/python bench/sweep.py [--cases N]
 Targets (issue 13): 2 local workers >= 1.8x the sequential loop; a 2-worker Dask
@@ -13,6 +13,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from heol_usv_ros.tools.compare import run_metrics
 from heol_usv_ros.tools.scenario import scenario_from_dict
 from heol_usv_ros.tools.simulate import run_offline
 from heol_usv_ros.tools.sweep import campaign_from_dict, cases, sweep
@@ -20,7 +21,7 @@ from heol_usv_ros.tools.sweep import campaign_from_dict, cases, sweep
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--cases", type=int, default=24, help="S2 cases (noise levels)")
+    parser.add_argument("--cases", type=int, default=48, help="S2 cases (noise levels)")
     args = parser.parse_args()
     c = campaign_from_dict({
         "name": "bench", "scenarios": ["s2_otter_circle"], "controllers": ["heol"],
@@ -29,8 +30,9 @@ def main() -> None:
                                                      for i in range(args.cases)]}})
     todo = cases(c)
     t0 = time.perf_counter()
-    for case in todo:
-        run_offline(scenario_from_dict(case.data, case.scenario))
+    for case in todo:  # what a hand-written campaign loop does: run, then the metrics
+        scenario = scenario_from_dict(case.data, case.scenario)
+        run_metrics(scenario, "heol", run_offline(scenario))
     seq = time.perf_counter() - t0
     results = {"sequential loop over simulate": seq}
     with tempfile.TemporaryDirectory() as tmp:

@@ -1,7 +1,7 @@
-# The robustness envelope of S3 (Fossen's Otter, figure-eight) as shipped: each axis is
-# swept on top of RTK-grade noise (the `set` block), one axis at a time per campaign
-# section is not possible in one grid, so the grid is noise x latency x odometry rate
-# x model mismatch of m_u, against flatness + PID and LOS + PID, 3 seeds.
+# The robustness envelope of S3 (Fossen's Otter, figure-eight) as shipped, against
+# flatness + PID and LOS + PID, 3 seeds: velocity noise x odometry latency x stamp jitter
+# x gusts, on top of RTK-grade position, heading and yaw-rate noise (the `set` block).
+# 324 cases, about 12 min on 2 cores. Odometry rate and model mismatch: s3_mismatch.
 name: s3_envelope
 scenarios: [s3_otter_figure8]
 controllers: [heol, flatness-pid, los-pid]
@@ -11,7 +11,7 @@ set:
   disturbances.noise.heading_std: 0.005236
   disturbances.noise.yaw_rate_std: 0.01
 axes:
-  disturbances.noise.velocity_std: [0.0, 0.01, 0.03, 0.06]
+  disturbances.noise.velocity_std: [0.0, 0.03, 0.06]
   disturbances.odometry.latency_s: [0.0, 0.05, 0.1]
   disturbances.odometry.stamp_jitter_s: [0.0, 0.005]
   disturbances.wind.gust_std: [5.0, 15.0]
