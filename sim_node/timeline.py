@@ -45,12 +45,6 @@ def _times(timing: OdometryTiming, period_s: float) -> Iterator[tuple[float, flo
         k += 1
 
 
-def sample_times(timing: OdometryTiming, period_s: float, count: int) -> list[tuple[float, float]]:
-    """(s_k, a_k) [s] of the first `count` samples: sample times and arrival times."""
-    gen = _times(timing, period_s)
-    return [next(gen) for _ in range(count)]
-
-
 def events(timing: OdometryTiming, period_s: float,
            duration_s: float | None) -> Iterator[Event]:
     """Every sample and arrival up to duration_s (samples 0..round(duration/T); None: for

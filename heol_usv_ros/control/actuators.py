@@ -6,11 +6,12 @@ import math
 
 
 class FirstOrderLag:
-    """w_f with time constant τ [s] behind the commanded w, sampled every T_s [s].
+    """w_f with time constant τ [s] behind the commanded w (τ = 0: the command itself).
 
-    Over one period with w held: w_f(s) = w + (w_f(0) − w) e^(−s/τ); `delivered(w)` returns
-    its mean over the period (what a zero-order-hold estimator tap integrates) and keeps its
-    end value. τ = 0: the command itself.
+    Over an interval of length d with w held: w_f(s) = w + (w_f(0) − w) e^(−s/τ).
+    `integral(w, d)` is its exact integral over the interval (what the velocity estimator
+    accumulates, for any stamps); `delivered(w)` its mean over one period T_s (what a
+    zero-order-hold tap of the position estimator integrates). Both keep the end value.
     """
 
     def __init__(self, time_constant_s: float, period_s: float):
@@ -18,21 +19,24 @@ class FirstOrderLag:
         self.set(time_constant_s, period_s)
 
     def set(self, time_constant_s: float, period_s: float) -> None:
-        if time_constant_s > 0.0:
-            decay = math.exp(-period_s / time_constant_s)
-            self._coef: tuple[float, float] | None = (
-                decay, time_constant_s / period_s * (1.0 - decay))
-        else:
-            self._coef = None
+        self.time_constant_s = float(time_constant_s)
+        self.period_s = float(period_s)
 
     def reset(self) -> None:
         self.state = 0j
 
-    def delivered(self, w: complex) -> complex:
-        """Mean of w_f over the coming period, w being held over it."""
-        if self._coef is None:
-            return w
-        decay, mean = self._coef
+    def integral(self, w: complex, d: float) -> complex:
+        """∫ w_f over the coming d [s], w being held over it; the state moves to its end."""
+        tau = self.time_constant_s
+        if tau <= 0.0:
+            return w * d
+        decay = math.exp(-d / tau)
         start = self.state - w
         self.state = w + start * decay
-        return w + start * mean
+        return w * d + start * tau * (1.0 - decay)
+
+    def delivered(self, w: complex) -> complex:
+        """Mean of w_f over the coming period, w being held over it."""
+        if self.time_constant_s <= 0.0:
+            return w
+        return self.integral(w, self.period_s) / self.period_s

@@ -23,6 +23,7 @@ from __future__ import annotations
 import math
 from collections import deque
 
+from heol_usv_ros.control.actuators import FirstOrderLag
 from heol_usv_ros.control.estimator import WindowEvent
 
 
@@ -79,7 +80,7 @@ class VelocityEstimator:
         self._updates = 0
         self._segments: deque[tuple[float, complex]] = deque()
         self._w = 0j  # input acting at _t_int
-        self._wf = 0j  # lagged input at _t_int
+        self._lag = FirstOrderLag(self.lag_s, self.period_s)  # the input delivered at _t_int
         self._t_int: float | None = None  # W is integrated up to here
         self._W = 0j
         self.F_hat = 0j
@@ -119,14 +120,7 @@ class VelocityEstimator:
         d = t - self._t_int
         if d <= 0.0:
             return
-        w = self._w
-        if self.lag_s > 0.0:
-            decay = math.exp(-d / self.lag_s)
-            start = self._wf - w
-            self._W += w * d + start * self.lag_s * (1.0 - decay)
-            self._wf = w + start * decay
-        else:
-            self._W += w * d
+        self._W += self._lag.integral(self._w, d)
         self._t_int = t
 
     def _integrate_to(self, t: float) -> None:
@@ -150,12 +144,12 @@ class VelocityEstimator:
                                     f"{self.window_s} s)")
             if event is not None:
                 segs = list(self._segments)
-                w, wf = self._w, self._wf
+                w, lag = self._w, self._lag
                 self.reset()
                 self.restarts += 1
                 if dt > 0.0:  # what acts on the vessel goes on acting
                     self._segments.extend(segs)
-                    self._w, self._wf = w, wf
+                    self._w, self._lag = w, lag
         if self._t_int is None:
             self._t_int = t
         self._integrate_to(t)
