@@ -103,3 +103,12 @@ def choice(data: Mapping[str, Any], key: str, options: tuple[str, ...], prefix: 
     if value not in options:
         raise ConfigError(f"{name}: {value!r} is not one of {', '.join(options)}")
     return value
+
+
+def require_numbers(params: Any, names: tuple[str, ...]) -> None:
+    """ConfigError naming the first of `names` whose attribute of `params` (a parameter
+    dataclass) is not a number (NaN and booleans included)."""
+    for name in names:
+        value = getattr(params, name)
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or math.isnan(value):
+            raise ConfigError(f"{name}: expected a number, got {value!r}")

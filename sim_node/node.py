@@ -86,7 +86,6 @@ class _Vessel:
         self.drops = 0
         self.samples: dict[int, tuple] = {}  # measured samples not yet arrived, by index
         self.last_odom: tuple | None = None  # the latest sample published (for re-sends)
-        self.odom_ns = -1
         self.zeroed: tuple[bool, bool] = (False, False)  # (surge, yaw) replaced by zero
         self.logger = node.get_logger()
         # Thrust commands (Float64, no stamp): (receive step ns, value, messages so far).
@@ -292,7 +291,6 @@ class SimNode(Node):
         for vessel in self.vessels:
             measured = vessel.samples.pop(k, None)
             vessel.dropped = measured is None
-            vessel.odom_ns = ns
             if measured is not None:
                 vessel.expect_reply(ns)
                 vessel.last_odom = measured

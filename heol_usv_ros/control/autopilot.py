@@ -14,7 +14,7 @@ from typing import Any
 
 from heol_usv_ros.control.flatness import wrap_angle
 from heol_usv_ros.declare import declared
-from heol_usv_ros.validation import ConfigError, dataclass_from_dict
+from heol_usv_ros.validation import ConfigError, dataclass_from_dict, require_numbers
 
 AUTOPILOTS = ("pd", "pid", "smc")
 
@@ -45,11 +45,11 @@ class AutopilotParams:
     def validated(self) -> AutopilotParams:
         if self.type not in AUTOPILOTS:
             raise ConfigError(f"type: {self.type!r} is not one of {', '.join(AUTOPILOTS)}")
-        for name in ("k_psi", "k_r", "k_i", "lambda_s", "k_s", "phi_s", "gamma", "I_r",
-                     "yaw_moment_max", "integral_limit"):
+        names = ("k_psi", "k_r", "k_i", "lambda_s", "k_s", "phi_s", "gamma", "I_r",
+                 "yaw_moment_max", "integral_limit")
+        require_numbers(self, names)
+        for name in names:
             value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or math.isnan(value):
-                raise ConfigError(f"{name}: expected a number, got {value!r}")
             if value < 0.0:
                 raise ConfigError(f"{name}: must be >= 0, got {value}")
         if not (self.k_psi > 0.0 and self.k_r > 0.0):

@@ -16,7 +16,7 @@ from heol_usv_ros.control.flatness import HeadingSetpoint, q_vector, surge_of
 from heol_usv_ros.control.laws import Law
 from heol_usv_ros.control.safety import reference_problem, state_problem
 from heol_usv_ros.declare import declared
-from heol_usv_ros.validation import ConfigError
+from heol_usv_ros.validation import ConfigError, require_numbers
 
 FEEDFORWARDS = ("reference", "measured")
 
@@ -53,11 +53,8 @@ class GuidanceParams:
             raise ConfigError(
                 f"velocity_feedforward: {self.velocity_feedforward!r} is not reference or measured"
             )
-        for name in ("beta", "period_s", "q_min", "m_u", "surge_force_max", "surge_force_min",
-                     "actuator_lag_s", "odom_latency_s"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or math.isnan(value):
-                raise ConfigError(f"{name}: expected a number, got {value!r}")
+        require_numbers(self, ("beta", "period_s", "q_min", "m_u", "surge_force_max",
+                               "surge_force_min", "actuator_lag_s", "odom_latency_s"))
         for name in ("beta", "q_min", "actuator_lag_s", "odom_latency_s"):
             if getattr(self, name) < 0.0 or math.isinf(getattr(self, name)):
                 raise ConfigError(f"{name}: must be finite and >= 0, got {getattr(self, name)}")

@@ -22,17 +22,10 @@ from heol_usv_ros.control.actuators import FirstOrderLag
 from heol_usv_ros.control.estimator import GAP_POLICIES, AlgebraicEstimator, window_samples
 from heol_usv_ros.control.velocity_estimator import VelocityEstimator, auto_window
 from heol_usv_ros.declare import declared
-from heol_usv_ros.validation import ConfigError, dataclass_from_dict
+from heol_usv_ros.validation import ConfigError, dataclass_from_dict, require_numbers
 
 ESTIMATORS = ("position", "velocity")
 
-
-
-def _require_numbers(params: Any, names: tuple[str, ...]) -> None:
-    for name in names:
-        value = getattr(params, name)
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or math.isnan(value):
-            raise ConfigError(f"{name}: expected a number, got {value!r}")
 
 
 def _require_hurwitz2(kp: float, kd: float) -> None:
@@ -50,7 +43,7 @@ class PdParams:
     Kd: float = declared(2.0, "iPD/PD gain K_d [1/s] (> 0)", 0.0, 1e6)
 
     def validated(self, period_s: float | None = None) -> PdParams:
-        _require_numbers(self, ("Kp", "Kd"))
+        require_numbers(self, ("Kp", "Kd"))
         _require_hurwitz2(self.Kp, self.Kd)
         return self
 
@@ -87,7 +80,7 @@ class IpdParams(PdParams):
         if self.estimator not in ESTIMATORS:
             raise ConfigError(
                 f"estimator: {self.estimator!r} is not one of {', '.join(ESTIMATORS)}")
-        _require_numbers(self, ("window_s", "velocity_std", "fhat_std"))
+        require_numbers(self, ("window_s", "velocity_std", "fhat_std"))
         if not (self.velocity_std >= 0.0 and self.fhat_std > 0.0):
             raise ConfigError("velocity_std must be >= 0 and fhat_std > 0")
         if self.window_s == 0.0 and self.estimator != "velocity":
@@ -136,7 +129,7 @@ class PidParams:
     Ki_pid: float = declared(1.0, "PID baseline integral gain [1/s^3]", 0.0, 1e6)
 
     def validated(self, period_s: float | None = None) -> PidParams:
-        _require_numbers(self, ("Kp_pid", "Kd_pid", "Ki_pid"))
+        require_numbers(self, ("Kp_pid", "Kd_pid", "Ki_pid"))
         kp, kd, ki = self.Kp_pid, self.Kd_pid, self.Ki_pid
         # Routh-Hurwitz for s³ + Kd s² + Kp s + Ki.
         if not (kp > 0.0 and kd > 0.0 and ki > 0.0 and kd * kp > ki
@@ -220,8 +213,7 @@ class Pid(Pd):
     name = "pid"
 
     def __init__(self, params: PidParams, period_s: float, lag_s: float = 0.0):
-        self.params = params.validated(period_s)
-        self.period_s = period_s
+        super().__init__(params, period_s, lag_s)
         self.reset()
 
     def reset(self) -> None:
@@ -355,9 +347,3 @@ def make_law(law: str, params: Any, period_s: float, lag_s: float = 0.0) -> Law:
         params = pcls(**{k: getattr(params, k) for k in pcls.__dataclass_fields__
                          if hasattr(params, k)})
     return cls(params, period_s, lag_s)
-
-
-def law_param_keys() -> set[str]:
-    """Every key any law takes (the scenario's `controller` section accepts these)."""
-    return {k for _, pcls in LAWS.values() for k in pcls.__dataclass_fields__}
-

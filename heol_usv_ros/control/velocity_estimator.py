@@ -56,8 +56,6 @@ class VelocityEstimator:
     longer gap, or time going back, restarts the window (reported).
     """
 
-    restarts_on_gap = True
-
     def __init__(self, window_s: float, period_s: float, lag_s: float = 0.0):
         if not (window_s > 0.0 and period_s > 0.0):
             raise ValueError("window and period must be > 0 s")
@@ -105,10 +103,6 @@ class VelocityEstimator:
         self._sums = [0.0, 0.0, 0.0, 0j, 0j]
         for t, y in self._win:
             self._add(t, y, 1.0)
-
-    @property
-    def full(self) -> bool:
-        return self.live
 
     def apply(self, t0: float, w: complex) -> None:
         """The input w acts from t0 [s] on (until the next `apply`)."""
