@@ -49,8 +49,10 @@ class FlatnessCore:
     """FlatnessGuidance with its law, built and updated from flat node parameters."""
 
     def __init__(self, law: str, values: dict[str, Any]):
-        keys = set(GuidanceParams.__dataclass_fields__) | set(LAWS[law][1].__dataclass_fields__)
-        self.guidance = make_guidance(law, **{k: values[k] for k in keys})
+        #: The node parameters this core takes (the shared ones and its law's).
+        self.keys = (set(GuidanceParams.__dataclass_fields__)
+                     | set(LAWS[law][1].__dataclass_fields__))
+        self.guidance = make_guidance(law, **{k: values[k] for k in self.keys})
 
     def update(self, changes: dict[str, Any]) -> None:
         update_guidance(self.guidance, changes)
@@ -67,6 +69,8 @@ class FlatnessCore:
 class LosCore:
     """LosGuidance, built and updated from flat node parameters."""
 
+    keys = set(LosParams.__dataclass_fields__)
+
     def __init__(self, values: dict[str, Any]):
         self.guidance = LosGuidance(LosParams(**{f.name: values[f.name]
                                                  for f in fields(LosParams)}))
@@ -82,12 +86,12 @@ class LosCore:
 
 @dataclass(frozen=True)
 class GuidanceSpec:
-    """What a guidance executable runs: node name, parameters, and how to build its core."""
+    """What a guidance executable runs: node name, parameters, and how to build its core
+    (which says, in `keys`, which parameters it takes)."""
 
     name: str
     params: Callable[[Node], tuple[Param, ...]]
     make_core: Callable[[dict[str, Any]], Any]
-    core_keys: Callable[[dict[str, Any]], set[str]]
 
 
 class GuidanceNode(Node):
@@ -101,7 +105,6 @@ class GuidanceNode(Node):
             self.core = spec.make_core(values)
         except ConfigError as exc:
             raise ConfigError(f"{self.get_fully_qualified_name()}: {exc}") from None
-        self._core_keys = spec.core_keys(values)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.health = Health(self, values["armed"], values["odom_timeout_s"],
                              on_stale=self._publish_zero, on_disarm=self._publish_zero,
@@ -135,7 +138,7 @@ class GuidanceNode(Node):
         updates = {p.name: p.value for p in params}
         if "frame_id" in updates:
             return result(False, "frame_id is read-only")
-        changes = {k: v for k, v in updates.items() if k in self._core_keys}
+        changes = {k: v for k, v in updates.items() if k in self.core.keys}
         if changes:
             try:
                 self.core.update(changes)
@@ -340,21 +343,12 @@ def _law_params(node: Node) -> tuple[Param, ...]:
     return tuple(p for p in parameters.guidance(law) if p.name != "law")
 
 
-def _flatness_keys(law: str) -> Callable[[dict[str, Any]], set[str]]:
-    return lambda values: (set(GuidanceParams.__dataclass_fields__)
-                           | set(LAWS[law][1].__dataclass_fields__))
-
-
-HEOL = GuidanceSpec(
-    "guidance", _law_params,
-    lambda values: FlatnessCore(values["law"], values),
-    lambda values: _flatness_keys(values["law"])(values))
-FLATNESS_PID = GuidanceSpec(
-    "flatness_pid_guidance", lambda node: parameters.FLATNESS_PID_GUIDANCE,
-    lambda values: FlatnessCore("pid", values), _flatness_keys("pid"))
-LOS = GuidanceSpec(
-    "los_guidance", lambda node: parameters.LOS_GUIDANCE, LosCore,
-    lambda values: set(LosParams.__dataclass_fields__))
+HEOL = GuidanceSpec("guidance", _law_params,
+                    lambda values: FlatnessCore(values["law"], values))
+FLATNESS_PID = GuidanceSpec("flatness_pid_guidance",
+                            lambda node: parameters.FLATNESS_PID_GUIDANCE,
+                            lambda values: FlatnessCore("pid", values))
+LOS = GuidanceSpec("los_guidance", lambda node: parameters.LOS_GUIDANCE, LosCore)
 
 
 def main(args: list[str] | None = None) -> int:
