@@ -28,7 +28,10 @@ RTK = {"position_std": 0.02, "heading_std": math.radians(0.3), "velocity_std": 0
 CASES = {
     "clean": (None, None, {}, {}),
     "RTK, 100 Hz": (RTK, None, {}, {}),
-    "standalone GNSS (0.5 m), 100 Hz": ({**RTK, "position_std": 0.5}, None, {}, {}),
+    "RTK, position noise declared": (RTK, None, {}, {"position_std": 0.02}),
+    "standalone GNSS (0.5 m), not declared": ({**RTK, "position_std": 0.5}, None, {}, {}),
+    "standalone GNSS (0.5 m), declared": ({**RTK, "position_std": 0.5}, None, {},
+                                          {"position_std": 0.5}),
     "RTK, latency 0.1 s (known)": (RTK, {"latency_s": 0.1}, {}, {"odom_latency_s": 0.1}),
     "RTK, latency 0.2 s (known)": (RTK, {"latency_s": 0.2}, {}, {"odom_latency_s": 0.2}),
     "RTK, latency 0.1 s (not declared)": (RTK, {"latency_s": 0.1}, {}, {}),

@@ -16,12 +16,13 @@
     velocity_feedforward: reference
     actuator_lag_s: 0.0
     odom_latency_s: 0.0
+    velocity_std: 0.0
+    position_std: 0.0
     Kp: 1.0
     Kd: 2.0
     window_s: 0.1
     gap_policy: bridge
     estimator: position
-    velocity_std: 0.0
     fhat_std: 0.08
     armed: true
 /**/autopilot:
@@ -36,6 +37,8 @@
     gamma: 1.0
     I_r: 1.0
     integral_limit: 1.0
+    odom_latency_s: 0.0
+    actuator_lag_s: 0.0
     armed: true
 /**/trajectory:
   ros__parameters:
@@ -58,6 +61,8 @@
     velocity_feedforward: reference
     actuator_lag_s: 0.0
     odom_latency_s: 0.0
+    velocity_std: 0.0
+    position_std: 0.0
     Kp_pid: 3.0
     Kd_pid: 3.0
     Ki_pid: 1.0

@@ -19,12 +19,13 @@
     velocity_feedforward: reference
     actuator_lag_s: 0.1
     odom_latency_s: 0.0
+    velocity_std: 0.03
+    position_std: 0.0
     Kp: 1.0
     Kd: 2.0
     window_s: 0.0
     gap_policy: bridge
     estimator: velocity
-    velocity_std: 0.03
     fhat_std: 0.08
     armed: true
 /**/autopilot:
@@ -40,6 +41,8 @@
     I_r: 42.65145019531249
     yaw_moment_max: 73.628
     integral_limit: 1.0
+    odom_latency_s: 0.0
+    actuator_lag_s: 0.1
     armed: true
 /**/trajectory:
   ros__parameters:
@@ -81,6 +84,8 @@
     velocity_feedforward: reference
     actuator_lag_s: 0.1
     odom_latency_s: 0.0
+    velocity_std: 0.03
+    position_std: 0.0
     Kp_pid: 3.0
     Kd_pid: 3.0
     Ki_pid: 1.0

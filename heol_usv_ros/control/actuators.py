@@ -35,6 +35,19 @@ class FirstOrderLag:
         self.state = w + start * decay
         return w * d + start * tau * (1.0 - decay)
 
+    def integrals(self, w: complex, d: float) -> tuple[complex, complex]:
+        """(∫₀ᵈ w_f ds, ∫₀ᵈ (d − s) w_f ds) over the coming d [s], w held: what w_f adds to
+        a velocity and to a position; the state moves to its end."""
+        tau = self.time_constant_s
+        if tau <= 0.0:
+            return w * d, 0.5 * w * d * d
+        decay = math.exp(-d / tau)
+        start = self.state - w
+        self.state = w + start * decay
+        first = w * d + start * tau * (1.0 - decay)
+        second = 0.5 * w * d * d + start * tau * (d - tau * (1.0 - decay))
+        return first, second
+
     def delivered(self, w: complex) -> complex:
         """Mean of w_f over the coming period, w being held over it."""
         if self.time_constant_s <= 0.0:

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from heol_usv_ros.control.flatness import wrap_angle
+from heol_usv_ros.control.prediction import HeadingPredictor
 from heol_usv_ros.declare import declared
 from heol_usv_ros.validation import ConfigError, dataclass_from_dict, require_numbers
 
@@ -41,12 +42,18 @@ class AutopilotParams:
                                      0.0, math.inf)
     integral_limit: float = declared(1.0, "anti-windup bound on the heading integral "
                                      "[rad s] (pid)", 0.0, 1e3)
+    odom_latency_s: float = declared(
+        0.0, "known odometry latency [s]: heading and yaw rate are predicted to the time "
+        "the yaw moment acts from the moments already sent (0: none)", 0.0, 5.0)
+    actuator_lag_s: float = declared(
+        0.0, "first-order lag of the thrusters [s], used by the latency prediction "
+        "(Fossen's Otter: 0.1)", 0.0, 10.0)
 
     def validated(self) -> AutopilotParams:
         if self.type not in AUTOPILOTS:
             raise ConfigError(f"type: {self.type!r} is not one of {', '.join(AUTOPILOTS)}")
         names = ("k_psi", "k_r", "k_i", "lambda_s", "k_s", "phi_s", "gamma", "I_r",
-                 "yaw_moment_max", "integral_limit")
+                 "yaw_moment_max", "integral_limit", "odom_latency_s", "actuator_lag_s")
         require_numbers(self, names)
         for name in names:
             value = getattr(self, name)
@@ -59,6 +66,9 @@ class AutopilotParams:
             raise ConfigError(f"k_i: s³ + k_r s² + k_psi s + k_i is not Hurwitz for k_i={self.k_i}")
         if self.type == "smc" and not (self.lambda_s > 0.0 and self.phi_s > 0.0):
             raise ConfigError("lambda_s, phi_s: must be > 0 for the sliding-mode autopilot")
+        for name in ("odom_latency_s", "actuator_lag_s"):
+            if math.isinf(getattr(self, name)):
+                raise ConfigError(f"{name}: must be finite, got {getattr(self, name)}")
         if not self.I_r > 0.0:
             raise ConfigError(f"I_r: must be > 0, got {self.I_r}")
         if not self.yaw_moment_max > 0.0:
@@ -77,25 +87,36 @@ class HeadingAutopilot:
 
     def __init__(self, params: AutopilotParams):
         self.params = params.validated()
+        self._predictor = self._new_predictor()
         self._integral = 0.0
         self._t_prev: float | None = None
         self.saturated = False
 
+    def _new_predictor(self) -> HeadingPredictor:
+        p = self.params
+        return HeadingPredictor(p.odom_latency_s, p.actuator_lag_s, p.gamma)
+
     def reset(self) -> None:
         self._integral = 0.0
         self._t_prev = None
+        self._predictor.reset()
 
     def set_params(self, params: AutopilotParams) -> None:
-        self.params = params.validated()
+        old, self.params = self.params, params.validated()
+        if (old.odom_latency_s, old.actuator_lag_s, old.gamma) != (
+                params.odom_latency_s, params.actuator_lag_s, params.gamma):
+            self._predictor = self._new_predictor()
 
     def step(self, t: float, psi: float, r: float, psi_ref: float,
              psi_ref_rate: float = 0.0, psi_ref_acc: float = 0.0) -> float:
-        """Yaw moment τ_r [N·m] at time t [s] for heading ψ [rad] and rate r [rad/s]."""
+        """Yaw moment τ_r [N·m] from the sample stamped t [s]: heading ψ [rad] and rate
+        r [rad/s]; ψ* and its derivatives are those for t + odom_latency_s."""
         p = self.params
         if not all(map(math.isfinite, (t, psi, r, psi_ref, psi_ref_rate, psi_ref_acc))):
             self.reset()
             self.saturated = False
             return 0.0
+        psi, r = self._predictor.predict(t, psi, r)
         # Wrap each first: two huge unwrapped angles would overflow their difference.
         psi_err = wrap_angle(wrap_angle(psi) - wrap_angle(psi_ref))
         r_err = r - psi_ref_rate
@@ -120,4 +141,5 @@ class HeadingAutopilot:
         self.saturated = abs(tau) > limit
         if self.saturated:
             tau = math.copysign(limit, tau)
+        self._predictor.applied(t + p.odom_latency_s, tau / p.I_r)
         return tau

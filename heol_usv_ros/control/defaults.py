@@ -32,10 +32,15 @@ def guidance_defaults(vessel: VesselParams, limits: ActuatorLimits,
     return ControllerConfig(guidance=guidance)
 
 
-def autopilot_defaults(vessel: VesselParams, limits: ActuatorLimits) -> AutopilotParams:
-    """The heading autopilot's yaw damping, inertia and moment limit for this vessel."""
+def autopilot_defaults(vessel: VesselParams, limits: ActuatorLimits,
+                       odom_latency_s: float = 0.0) -> AutopilotParams:
+    """The heading autopilot's yaw damping, inertia, moment limit and propeller lag for
+    this vessel, and the odometry latency the guidance is told of."""
+    th = vessel.thrusters
     return AutopilotParams(gamma=vessel.gamma, I_r=vessel.I_r,
-                           yaw_moment_max=limits.yaw_moment_max)
+                           yaw_moment_max=limits.yaw_moment_max,
+                           odom_latency_s=odom_latency_s,
+                           actuator_lag_s=th.time_constant_s if th else 0.0)
 
 
 def los_defaults(vessel: VesselParams, guidance: GuidanceParams) -> LosParams:

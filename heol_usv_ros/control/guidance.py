@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from heol_usv_ros.control.command import GuidanceCommand
 from heol_usv_ros.control.flatness import HeadingSetpoint, q_vector, surge_of
 from heol_usv_ros.control.laws import Law
+from heol_usv_ros.control.position_filter import PositionFilter
 from heol_usv_ros.control.safety import reference_problem, state_problem
 from heol_usv_ros.declare import declared
 from heol_usv_ros.validation import ConfigError, require_numbers
@@ -46,6 +47,14 @@ class GuidanceParams:
         0.0, "known odometry latency [s] (measurement to command): the state is predicted "
         "to the time the command acts and the estimator's inputs are aligned with it",
         0.0, 5.0)
+    velocity_std: float = declared(
+        0.0, "declared odometry velocity noise [m/s], 1 sigma per axis: sets the velocity "
+        "estimator's automatic window (window_s = 0) and the position filter's gain",
+        0.0, 10.0)
+    position_std: float = declared(
+        0.0, "declared odometry position noise [m], 1 sigma per axis; > 0 blends the "
+        "position with the integrated velocity (steady-state Kalman gain, needs "
+        "velocity_std > 0); 0: the position as measured", 0.0, 100.0)
 
     def validated(self) -> GuidanceParams:
         """Self, or ConfigError naming the first bad field."""
@@ -54,10 +63,15 @@ class GuidanceParams:
                 f"velocity_feedforward: {self.velocity_feedforward!r} is not reference or measured"
             )
         require_numbers(self, ("beta", "period_s", "q_min", "m_u", "surge_force_max",
-                               "surge_force_min", "actuator_lag_s", "odom_latency_s"))
-        for name in ("beta", "q_min", "actuator_lag_s", "odom_latency_s"):
+                               "surge_force_min", "actuator_lag_s", "odom_latency_s",
+                               "velocity_std", "position_std"))
+        for name in ("beta", "q_min", "actuator_lag_s", "odom_latency_s", "velocity_std",
+                     "position_std"):
             if getattr(self, name) < 0.0 or math.isinf(getattr(self, name)):
                 raise ConfigError(f"{name}: must be finite and >= 0, got {getattr(self, name)}")
+        if self.position_std > 0.0 and not self.velocity_std > 0.0:
+            raise ConfigError("position_std: the position filter needs the velocity noise "
+                              "too (velocity_std > 0)")
         if not (self.period_s > 0.0 and math.isfinite(self.period_s)):
             raise ConfigError(f"period_s: must be a positive number of seconds, got "
                               f"{self.period_s}")
@@ -76,8 +90,9 @@ class FlatnessGuidance:
     def __init__(self, params: GuidanceParams, law: Law):
         self.params = params.validated()
         self.law = law
-        law.set_lag(params.actuator_lag_s)
+        law.set_sensors(params.actuator_lag_s, params.velocity_std)
         self._heading = HeadingSetpoint(params.q_min)
+        self._position = PositionFilter(params.position_std, params.velocity_std)
         self.refused = 0  # samples refused as implausible
         self._w_last = 0j  # the input commanded at the previous sample
         self._limits(params)
@@ -106,7 +121,10 @@ class FlatnessGuidance:
             raise ConfigError("period_s: a new control period needs a new law (its taps)")
         self.params = params
         self._heading.q_min = params.q_min
-        self.law.set_lag(params.actuator_lag_s)
+        self.law.set_sensors(params.actuator_lag_s, params.velocity_std)
+        if (params.position_std, params.velocity_std) != (
+                self._position.position_std, self._position.velocity_std):
+            self._position = PositionFilter(params.position_std, params.velocity_std)
         self._limits(params)
 
     def diagnostics(self) -> dict[str, str]:
@@ -127,8 +145,8 @@ class FlatnessGuidance:
             return self._refuse(t, psi, f"rejected input: {problem or 'yaw rate not finite'}")
         p = self.params
         c, s = math.cos(psi), math.sin(psi)
-        zeta = complex(x, y)
         velocity = complex(u * c - v * s, u * s + v * c)
+        zeta = self._position.update(t, complex(x, y), velocity)
         law = self.law
         L = p.odom_latency_s
         if L > 0.0:

@@ -64,13 +64,10 @@ class IpdParams(PdParams):
         "position", "position: SPEC section 4 kernel on the position (nu = 2, taps for a "
         "uniform grid); velocity: least-squares slope of the measured velocity minus the "
         "integrated input (nu = 1, SPEC section 8), exact for any stamps, for real sensors")
-    velocity_std: float = declared(
-        0.0, "declared odometry velocity noise [m/s], 1 sigma per axis; with window_s = 0 "
-        "(velocity estimator) the window follows from it", 0.0, 10.0)
     fhat_std: float = declared(
         0.08, "F_hat noise [m/s^2] the automatic window (window_s = 0) aims at: T^3 = "
-        "12 T_s velocity_std^2 / fhat_std^2 (0.26 s for RTK-grade 0.03 m/s at 100 Hz)",
-        1e-4, 10.0)
+        "12 T_s velocity_std^2 / fhat_std^2, velocity_std the declared odometry velocity "
+        "noise (0.26 s for RTK-grade 0.03 m/s at 100 Hz)", 1e-4, 10.0)
 
     def validated(self, period_s: float | None = None) -> IpdParams:
         super().validated(period_s)
@@ -80,9 +77,9 @@ class IpdParams(PdParams):
         if self.estimator not in ESTIMATORS:
             raise ConfigError(
                 f"estimator: {self.estimator!r} is not one of {', '.join(ESTIMATORS)}")
-        require_numbers(self, ("window_s", "velocity_std", "fhat_std"))
-        if not (self.velocity_std >= 0.0 and self.fhat_std > 0.0):
-            raise ConfigError("velocity_std must be >= 0 and fhat_std > 0")
+        require_numbers(self, ("window_s", "fhat_std"))
+        if not self.fhat_std > 0.0:
+            raise ConfigError(f"fhat_std: must be > 0, got {self.fhat_std}")
         if self.window_s == 0.0 and self.estimator != "velocity":
             raise ConfigError("window_s: 0 (automatic) needs estimator: velocity")
         if period_s is None or self.estimator == "velocity":
@@ -98,11 +95,12 @@ class IpdParams(PdParams):
             raise ConfigError(f"window_s: {exc}") from None
         return self
 
-    def window(self, period_s: float) -> float:
-        """The estimator window T [s]: window_s, or the automatic one (window_s = 0)."""
+    def window(self, period_s: float, velocity_std: float = 0.0) -> float:
+        """The estimator window T [s]: window_s, or the automatic one (window_s = 0) for
+        the declared velocity noise [m/s]."""
         if self.window_s > 0.0:
             return self.window_s
-        return auto_window(period_s, self.velocity_std, self.fhat_std)
+        return auto_window(period_s, velocity_std, self.fhat_std)
 
 
 @dataclass(frozen=True)
@@ -155,6 +153,8 @@ class Law(Protocol):
 
     def applied(self, t: float, w: complex) -> None: ...
 
+    def set_sensors(self, lag_s: float, velocity_std: float) -> None: ...
+
     def reset(self) -> None: ...
 
     def set_params(self, params: Any) -> None: ...
@@ -196,7 +196,7 @@ class Pd:
     def applied(self, t: float, w: complex) -> None:
         pass
 
-    def set_lag(self, lag_s: float) -> None:
+    def set_sensors(self, lag_s: float, velocity_std: float) -> None:
         pass
 
     def reset(self) -> None:
@@ -232,20 +232,23 @@ class Ipd:
 
     `lag_s`: first-order lag of the actuators [s]. The position estimator is fed the mean
     of the lagged input over each period; the velocity estimator integrates it exactly
-    from the time each command acts (`applied(t, w)`: the stamp plus a known latency)."""
+    from the time each command acts (`applied(t, w)`: the stamp plus a known latency).
+    `velocity_std`: the declared velocity noise [m/s] (the automatic window follows)."""
 
     name = "heol"
 
-    def __init__(self, params: IpdParams, period_s: float, lag_s: float = 0.0):
+    def __init__(self, params: IpdParams, period_s: float, lag_s: float = 0.0,
+                 velocity_std: float = 0.0):
         self.params = params.validated(period_s)
         self.period_s = period_s
         self.lag_s = lag_s
+        self.velocity_std = velocity_std
         self.reset()
 
     def reset(self) -> None:
         p = self.params
         self.F_hat, self.live = 0j, False
-        self.window_s = p.window(self.period_s)
+        self.window_s = p.window(self.period_s, self.velocity_std)
         self._lag = FirstOrderLag(self.lag_s, self.period_s)
         if p.estimator == "velocity":
             self.estimator = VelocityEstimator(self.window_s, self.period_s, self.lag_s)
@@ -255,17 +258,20 @@ class Ipd:
                                                 gap_policy=p.gap_policy)
             self._velocity = False
 
-    def set_lag(self, lag_s: float) -> None:
-        if lag_s != self.lag_s:
-            self.lag_s = lag_s
+    def set_sensors(self, lag_s: float, velocity_std: float) -> None:
+        """The actuators' lag [s] and the declared velocity noise [m/s]; the window
+        restarts if either changed."""
+        if (lag_s, velocity_std) != (self.lag_s, self.velocity_std):
+            self.lag_s, self.velocity_std = lag_s, velocity_std
             self.reset()
 
     def set_params(self, params: IpdParams) -> None:
         """New gains; the window restarts only if the estimator, its window or gap policy
         changed."""
         old, self.params = self.params, params.validated(self.period_s)
-        if (params.window(self.period_s), params.gap_policy, params.estimator) != (
-                old.window(self.period_s), old.gap_policy, old.estimator):
+        vs = self.velocity_std
+        if (params.window(self.period_s, vs), params.gap_policy, params.estimator) != (
+                old.window(self.period_s, vs), old.gap_policy, old.estimator):
             self.reset()
 
     @property

@@ -58,8 +58,13 @@ class Scenario:
         return replace(self, controller=self.controller.with_law(law))
 
     def with_controller(self, **values: Any) -> Scenario:
-        """The scenario with flat controller values changed (as in its `controller:`)."""
-        return replace(self, controller=self.controller.updated(**values))
+        """The scenario with flat controller values changed (as in its `controller:`); a
+        new `odom_latency_s` is the autopilot's too, as in a scenario file."""
+        s = replace(self, controller=self.controller.updated(**values))
+        if "odom_latency_s" in values:
+            s = replace(s, autopilot=replace(s.autopilot,
+                                             odom_latency_s=float(values["odom_latency_s"])))
+        return s
 
     def with_plant(self, **changes: Any) -> Scenario:
         """The scenario with plant fields replaced (environment, initial_state, ...)."""
@@ -87,8 +92,10 @@ def scenario_from_dict(data: Mapping[str, Any], default_name: str = "scenario") 
         raise ConfigError("controller.period_s: set control_period_s at the top level instead")
     controller = controller_from_dict(
         ctrl, guidance_defaults(plant.vessel, plant.limits, plant.period_s))
-    autopilot = autopilot_params_from_dict(section(data.get("autopilot"), "autopilot"),
-                                           autopilot_defaults(plant.vessel, plant.limits))
+    # One declared latency serves both loops (the autopilot section may say otherwise).
+    autopilot = autopilot_params_from_dict(
+        section(data.get("autopilot"), "autopilot"),
+        autopilot_defaults(plant.vessel, plant.limits, controller.guidance.odom_latency_s))
     return Scenario(name=plant.name, description=str(data.get("description", "")),
                     settle_after_s=settle, plant=plant, reference=reference,
                     reference_spec=ref_spec, controller=controller, autopilot=autopilot)
