@@ -1,6 +1,7 @@
 """S3 with real sensors: HEOL (as shipped: the velocity estimator) against flatness + PID.
 
-Run: .venv/bin/python bench/sensors.py [--seeds 1 2 3] [--workers 2]
+Run: .venv/bin/python bench/sensors.py [--seeds 1 2 3] [--workers 2] [--heol KEY=VALUE ...]
+     [--cases WORD ...]
 Prints, per sensor case, the RMS position error on lap 2 (median and worst over the
 seeds) and the time a propeller command sits at its limit on lap 2, for both controllers:
 the README's "Tuning for your sensors" table. Each case is S3 as shipped plus only what
@@ -16,6 +17,7 @@ from concurrent.futures import ProcessPoolExecutor
 from dataclasses import replace
 
 import numpy as np
+import yaml
 
 from heol_usv_ros.tools.compare import run_metrics
 from heol_usv_ros.tools.scenario import load_scenario
@@ -43,7 +45,7 @@ CONTROLLERS = {"heol": {}, "flatness-pid": {"law": "pid"}}
 
 
 def run_case(args):
-    case, controller, seed = args
+    case, controller, seed, heol = args
     noise, timing, plant, ctrl = CASES[case]
     s = load_scenario("s3_otter_figure8")
     env = s.environment
@@ -55,6 +57,8 @@ def run_case(args):
     if "period_s" in plant:
         s = s.with_controller(period_s=plant["period_s"])
     s = s.with_controller(**ctrl, **CONTROLLERS[controller])
+    if controller == "heol" and heol:
+        s = s.with_controller(**heol)
     t0 = time.perf_counter()
     m = run_metrics(s, controller, run_offline(s))
     return case, controller, seed, m["rms_error_m"], m["time_at_limit_s"], \
@@ -65,8 +69,14 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--heol", nargs="*", default=[], metavar="KEY=VALUE",
+                        help="controller values for HEOL on top of S3's (e.g. fhat_max=0.6)")
+    parser.add_argument("--cases", nargs="*", help="only the cases whose name contains one "
+                        "of these words")
     args = parser.parse_args()
-    jobs = [(c, k, s) for c in CASES for k in CONTROLLERS for s in args.seeds]
+    heol = {k: yaml.safe_load(v) for k, v in (kv.split("=", 1) for kv in args.heol)}
+    cases = [c for c in CASES if not args.cases or any(w in c for w in args.cases)]
+    jobs = [(c, k, s, heol) for c in cases for k in CONTROLLERS for s in args.seeds]
     t0 = time.perf_counter()
     with ProcessPoolExecutor(args.workers) as pool:
         results = list(pool.map(run_case, jobs))
@@ -77,7 +87,9 @@ def main() -> None:
     print("| sensors | HEOL RMS | flatness+PID RMS | ratio (worst) | HEOL at limit | "
           "PID at limit |")
     print("|---|---|---|---|---|---|")
-    for case in CASES:
+    if heol:
+        print(f"HEOL with {heol}")
+    for case in cases:
         row = {}
         for k in CONTROLLERS:
             r = np.array([(x[3], x[4]) for x in results if x[0] == case and x[1] == k])

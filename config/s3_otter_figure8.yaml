@@ -28,6 +28,8 @@ controller:
   estimator: velocity
   velocity_std: 0.03
   window_s: 0.0
+  fhat_max: 0.8                  # [m/s^2] 3x the largest F_hat of a clean lap: bounds the
+                                 # runaway when the vessel cannot follow (10 Hz odometry, noise)
   actuator_lag_s: 0.1            # the propellers' time constant: F_hat sees what they deliver
 autopilot:
   type: pd

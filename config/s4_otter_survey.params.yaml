@@ -27,6 +27,7 @@
     gap_policy: bridge
     estimator: velocity
     fhat_std: 0.08
+    fhat_max: 0.8
     armed: true
 /**/autopilot:
   ros__parameters:

@@ -68,6 +68,10 @@ class IpdParams(PdParams):
         0.08, "F_hat noise [m/s^2] the automatic window (window_s = 0) aims at: T^3 = "
         "12 T_s velocity_std^2 / fhat_std^2, velocity_std the declared odometry velocity "
         "noise (0.26 s for RTK-grade 0.03 m/s at 100 Hz)", 1e-4, 10.0)
+    fhat_max: float = declared(
+        math.inf, "bound on abs(F_hat) [m/s^2] (inf: none): the largest disturbance the "
+        "vessel can meet; stops F_hat running away when the vessel cannot follow the "
+        "command (heading authority lost, slow or noisy odometry)", 0.0, math.inf)
 
     def validated(self, period_s: float | None = None) -> IpdParams:
         super().validated(period_s)
@@ -77,9 +81,12 @@ class IpdParams(PdParams):
         if self.estimator not in ESTIMATORS:
             raise ConfigError(
                 f"estimator: {self.estimator!r} is not one of {', '.join(ESTIMATORS)}")
-        require_numbers(self, ("window_s", "fhat_std"))
+        require_numbers(self, ("window_s", "fhat_std", "fhat_max"))
         if not self.fhat_std > 0.0:
             raise ConfigError(f"fhat_std: must be > 0, got {self.fhat_std}")
+        if not self.fhat_max > 0.0:
+            raise ConfigError(f"fhat_max: must be > 0 m/s^2 (inf: no bound), got "
+                              f"{self.fhat_max}")
         if self.window_s == 0.0 and self.estimator != "velocity":
             raise ConfigError("window_s: 0 (automatic) needs estimator: velocity")
         if period_s is None or self.estimator == "velocity":
@@ -147,6 +154,7 @@ class Law(Protocol):
     live: bool
     restarts: int
     bridged: int
+    bounded: int
 
     def command(self, t: float, zeta: complex, zeta_dot: complex, e: complex,
                 e_dot: complex, a_ref: complex) -> tuple[complex, str | None]: ...
@@ -184,6 +192,7 @@ class Pd:
     live = False
     restarts = 0
     bridged = 0
+    bounded = 0
 
     def __init__(self, params: PdParams, period_s: float, lag_s: float = 0.0):
         self.params = params.validated(period_s)
@@ -245,6 +254,8 @@ class Ipd:
         self.velocity_std = velocity_std
         self.reset()
 
+    bounded = 0  # samples whose F̂ was brought back to fhat_max
+
     def reset(self) -> None:
         p = self.params
         self.F_hat, self.live = 0j, False
@@ -286,8 +297,11 @@ class Ipd:
         est = self.estimator
         restart = est.update(t, zeta_dot if self._velocity else zeta)
         F_hat = est.F_hat
-        self.F_hat, self.live = F_hat, est.live  # plain attributes: read at every step
         p = self.params
+        if abs(F_hat) > p.fhat_max:
+            F_hat *= p.fhat_max / abs(F_hat)
+            self.bounded += 1
+        self.F_hat, self.live = F_hat, est.live  # plain attributes: read at every step
         w = a_ref + p.Kp * e + p.Kd * e_dot - F_hat
         return w, restart.reason if restart is not None else None
 

@@ -111,8 +111,9 @@ class GuidanceNode(Node):
                              extra=self._diagnostic_values, checks=self._problems,
                              errors=self._errors)
         self.timing = StampStats()
-        self._since = {"steps": 0, "saturated": 0, "not_live": 0, "restarts": 0}
+        self._since = {"steps": 0, "saturated": 0, "not_live": 0, "restarts": 0, "bounded": 0}
         self._restarts_seen = 0
+        self._bounded_seen = 0
         self._last_cmd = None
         self.reference: SampledReference | None = None
         self._last_stamp: int | None = None
@@ -184,6 +185,9 @@ class GuidanceNode(Node):
             if n["restarts"] > 1:
                 out.append(f"estimator window keeps restarting ({n['restarts']} times since "
                            "the last report)")
+        if n["steps"] and n["bounded"] > 0.05 * n["steps"]:
+            out.append(f"F_hat held at fhat_max in {100 * n['bounded'] / n['steps']:.0f} % of "
+                       "the samples: the vessel is not following the commands")
         if n["steps"] and n["saturated"] > 0.05 * n["steps"]:
             out.append(f"surge command saturated in {100 * n['saturated'] / n['steps']:.0f} % "
                        "of the samples")
@@ -194,7 +198,7 @@ class GuidanceNode(Node):
         if age is not None and age < 5.0 and age - declared > max(0.02, 0.5 * declared):
             out.append(f"odometry arrives {age:.3f} s after its stamp but odom_latency_s is "
                        f"{declared} s: declare it (compensated) or fix the driver's stamps")
-        self._since = {"steps": 0, "saturated": 0, "not_live": 0, "restarts": 0}
+        self._since = {"steps": 0, "saturated": 0, "not_live": 0, "restarts": 0, "bounded": 0}
         return out
 
     def _problems(self) -> list[str]:
@@ -328,6 +332,9 @@ class GuidanceNode(Node):
         n["steps"] += 1
         n["saturated"] += cmd.saturated
         n["not_live"] += not cmd.estimate_live
+        bounded = getattr(getattr(core, "law", None), "bounded", 0)
+        n["bounded"] += max(0, bounded - self._bounded_seen)  # a new law counts from 0
+        self._bounded_seen = bounded
         restarts = getattr(getattr(core, "law", None), "restarts", 0)
         n["restarts"] += restarts - self._restarts_seen
         self._restarts_seen = restarts

@@ -137,3 +137,24 @@ def test_actuator_lag_feeds_the_estimator_what_a_lagged_actuator_delivers():
         out[lag] = max(errs)
     assert out[tau] < 0.01 * abs(F)  # the lagged input is what the vessel got
     assert out[0.0] > 3 * out[tau]
+
+
+def test_fhat_max_bounds_the_estimate_keeping_its_direction():
+    # The double integrator above with F larger than the declared bound: F̂ stops at the
+    # bound, along the estimate, and the law counts the samples it bounded.
+    F, bound, h = 3.0 - 4.0j, 2.0, 0.01
+    g = make_guidance("heol", fhat_max=bound)
+    zeta, vel, psi = 0 + 10j, 0j, 0.0
+    for k in range(1000):
+        t = k * h
+        cmd = g.step(t, *_state_from(zeta, vel, psi), complex(2 * t, 0), 2 + 0j, 0j)
+        psi = cmd.psi_ref
+        acc = cmd.F_u * complex(math.cos(psi), math.sin(psi)) - 10.0 * vel + F
+        zeta += h * vel + 0.5 * h * h * acc
+        vel += h * acc
+    assert abs(cmd.F_hat) == pytest.approx(bound, rel=1e-12)
+    raw = g.law.estimator.F_hat  # what the estimator itself says, unbounded
+    assert abs(raw) > bound and abs(cmd.F_hat - raw * bound / abs(raw)) < 1e-12
+    assert g.law.bounded > 500
+    with pytest.raises(ConfigError, match="fhat_max"):
+        make_guidance("heol", fhat_max=0.0)
