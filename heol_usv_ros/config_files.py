@@ -44,3 +44,19 @@ def read_yaml(path: Path, what: str = "scenario") -> Any:
         where = f" line {mark.line + 1}" if mark is not None else ""
         problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
         raise ConfigError(f"{path}:{where} malformed YAML ({problem})") from None
+
+
+class ParamsFileLoader(yaml.SafeLoader):
+    """Safe YAML, plus the `!!python/tuple` tag that launch_ros writes for list
+    parameters into the params files it hands a node (rcl reads those as lists)."""
+
+
+ParamsFileLoader.add_constructor(
+    "tag:yaml.org,2002:python/tuple",
+    lambda loader, node: loader.construct_sequence(node, deep=True))
+
+
+def load_params_file(stream: Any) -> Any:
+    """A ROS 2 params file as rcl reads it (yaml.YAMLError if malformed)."""
+    return yaml.load(stream, Loader=ParamsFileLoader)  # noqa: S506 - a safe loader
+

@@ -88,7 +88,8 @@ class RecorderNode(Node):
             self.create_timer(0.2, self._discover, clock=steady)
         self._ready_topics = [self.resolve_topic_name(t) for t in v["ready_topics"] if t]
         self._ready_file = v["ready_file"]
-        if self._ready_file:
+        # The "discovered" line is what the launch file waits for; the file, `heol-usv run`.
+        if self._ready_topics:
             self._ready_timer = self.create_timer(0.05, self._check_ready, clock=steady)
         self._open()
         self.diagnostics = DiagnosticsPublisher(self, self._status)
@@ -142,7 +143,8 @@ class RecorderNode(Node):
         missing = [t for t in self._ready_topics if self.count_publishers(t) < 1]
         if missing:
             return
-        Path(self._ready_file).touch()
+        if self._ready_file:
+            Path(self._ready_file).touch()
         self._ready_timer.cancel()
         self.get_logger().info(f"publishers of {len(self._ready_topics)} topic(s) discovered")
 

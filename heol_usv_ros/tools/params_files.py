@@ -1,6 +1,8 @@
 """ROS 2 params files derived from a scenario, so that nodes and `simulate` agree.
 
-Keys are `/**/NODE` so the file applies in any namespace (`-r __ns:=/usv1`).
+Keys are `/**/NODE` so the file applies in any namespace (`-r __ns:=/usv1`); there is no
+`/**:` section, so that `--params-file F -p key:=value` overrides the file (see
+`scenario_params`).
 """
 
 from __future__ import annotations
@@ -47,25 +49,24 @@ def scenario_params(scenario: Scenario, scenario_ref: str, mode: str = "lockstep
     trajectory.update(duration_s=float(scenario.duration_s + END_MARGIN_S),
                       sample_period_s=SAMPLE_PERIOD_S, start_now=False, start_time_s=0.0)
     sim = {"scenario": scenario_ref, "mode": mode}
-    out = {
-        "/**": {"ros__parameters": {"use_sim_time": True}},
-        "/**/sim": {"ros__parameters": sim},
-        "/**/guidance": {"ros__parameters": guidance},
-        "/**/autopilot": {"ros__parameters": autopilot},
-        "/**/trajectory": {"ros__parameters": trajectory},
+    sections = {
+        "sim": sim, "guidance": guidance, "autopilot": autopilot, "trajectory": trajectory,
+        # The baselines, for `guidance_flatness_pid` and `guidance_los` on the same vessel.
+        "flatness_pid_guidance": {**_finite(ctrl.node_values("pid")), "armed": True},
+        "los_guidance": {**_finite(asdict(los_defaults(scenario.vessel, ctrl.guidance))),
+                         "armed": True},
+        "recorder": {},
     }
-    # The baselines, for `guidance_flatness_pid` and `guidance_los` on the same vessel.
-    out["/**/flatness_pid_guidance"] = {"ros__parameters": {
-        **_finite(ctrl.node_values("pid")), "armed": True}}
-    los = los_defaults(scenario.vessel, ctrl.guidance)
-    out["/**/los_guidance"] = {"ros__parameters": {**_finite(asdict(los)), "armed": True}}
     th = scenario.vessel.thrusters
     if th is not None:  # driven through the allocator, as on the boat
         sim["command_input"] = "thrusters"
-        out["/**/allocator"] = {"ros__parameters": {
-            "arm_m": th.arm_m, "thrust_max_n": th.thrust_max_n,
-            "thrust_min_n": th.thrust_min_n}}
-    return out
+        sections["allocator"] = {"arm_m": th.arm_m, "thrust_max_n": th.thrust_max_n,
+                                 "thrust_min_n": th.thrust_min_n}
+    # One section per node and no `/**:` section: rcl lets a node's own section win over
+    # the wildcard one wherever it appears, and `-p key:=value` lands in the wildcard, so a
+    # `/**:` section here would make every `-p` after this file silently lose.
+    return {f"/**/{node}": {"ros__parameters": {"use_sim_time": True, **values}}
+            for node, values in sections.items()}
 
 
 def dump_params(params: dict[str, Any], header: str = "") -> str:

@@ -1,0 +1,93 @@
+"""The ROS graph of a simulated run: which nodes, in which namespaces, with which
+parameters on top of the scenario's params file.
+
+One description for the two launchers: `heol-usv run` turns it into command lines
+(`--ros-args --params-file F -p key:=value`), the launch file into `launch_ros` Node
+actions (`parameters=[F, overrides]`). Start order matters: the recorder first (it must
+have discovered every publisher before the simulator starts), the simulator last.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from heol_usv_ros.contract import topics
+from heol_usv_ros.contract.fleet import VESSEL_SPACING, fleet_namespaces, vessel_offset
+
+#: The executable of each controller the graph can run in the `guidance` slot, and the
+#: node name it runs under (its section of the params file).
+GUIDANCE_NODES = {"heol": ("guidance", "guidance"),
+                  "flatness-pid": ("guidance_flatness_pid", "flatness_pid_guidance"),
+                  "los-pid": ("guidance_los", "los_guidance")}
+
+
+@dataclass(frozen=True)
+class NodeSpec:
+    """One process: executable, node name, namespace ('' = root) and the parameters that
+    override the params file for it."""
+
+    executable: str
+    name: str
+    namespace: str = ""
+    overrides: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def label(self) -> str:
+        """`ns/name`, or `name` in the root namespace (log file and process names)."""
+        return f"{self.namespace}/{self.name}" if self.namespace else self.name
+
+
+#: The LOS baseline's heading loop: the scenario's PD plus an integral
+#: (`control.defaults.los_autopilot` of a scenario whose k_i is 0, as all shipped ones).
+LOS_AUTOPILOT = {"type": "pid", "k_i": 1.0}
+
+
+def simulated_graph(vessels: int = 1, thrusters: bool = False, mode: str = "lockstep",
+                    guidance: str = "heol", record: bool = True, bag: str = "",
+                    ready_file: str = "", autopilot: dict[str, Any] | None = None
+                    ) -> list[NodeSpec]:
+    """The nodes of a simulated run of `vessels` vessels, in start order.
+
+    `thrusters`: the vessel is driven through the allocator (twin-thruster scenarios).
+    `autopilot`: parameters over the params file's for the autopilots (default: none, and
+    LOS_AUTOPILOT with the LOS baseline).
+    `bag`: the recorder's output directory ('' = its default name). `ready_file`: the
+    recorder creates it once it has discovered the command publishers (for a launcher
+    that waits on it; the simulator itself waits for the recorder's subscriptions)."""
+    if guidance not in GUIDANCE_NODES:
+        raise ValueError(f"guidance: {guidance!r} is not one of {', '.join(GUIDANCE_NODES)}")
+    names = fleet_namespaces(vessels)
+    nodes = []
+    if record:
+        rec_topics = topics.recorded(names, thrusters)
+        # Publishers started before the simulator: the recorder must have found them all.
+        early = [t for t in rec_topics
+                 if any(k in t for k in ("/cmd/", "/heol/", "/reference/"))
+                 or ("/thrusters/" in t and thrusters)]
+        nodes.append(NodeSpec("recorder", "recorder", "", {
+            "output": bag, "topics": rec_topics, "ready_topics": early,
+            "ready_file": ready_file}))
+    exe, node = GUIDANCE_NODES[guidance]
+    if autopilot is None:
+        autopilot = dict(LOS_AUTOPILOT) if guidance == "los-pid" else {}
+    for i, ns in enumerate(names):
+        nodes.append(NodeSpec("trajectory", "trajectory", ns, {"offset": vessel_offset(i)}))
+        nodes.append(NodeSpec(exe, node, ns))
+        nodes.append(NodeSpec("autopilot", "autopilot", ns, dict(autopilot)))
+        if thrusters:
+            nodes.append(NodeSpec("allocator", "allocator", ns))
+    nodes.append(NodeSpec("sim", "sim", "", {
+        "mode": mode, "vessels": names, "vessel_offset": list(VESSEL_SPACING),
+        "wait_for_subscribers": 3, "wait_for_recorder": record}))
+    return nodes
+
+
+def ros_arg(value: Any) -> str:
+    """A parameter value as `-p key:=VALUE` takes it: YAML, lists in brackets, strings
+    quoted (so that 'true' or '' stay strings)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(ros_arg(v) for v in value) + "]"
+    return repr(value)
