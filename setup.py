@@ -34,6 +34,7 @@ setup(
             "allocator = heol_usv_ros.nodes.allocator:main",
             "guidance_flatness_pid = heol_usv_ros.nodes.guidance:main_flatness_pid",
             "guidance_los = heol_usv_ros.nodes.guidance:main_los",
+            "gnss_odometry = heol_usv_ros.nodes.gnss_odometry:main",
         ],
     },
 )

@@ -30,16 +30,17 @@ from std_msgs.msg import Float64
 
 from heol_usv_ros.contract import topics
 from heol_usv_ros.contract.messages import set_yaw_quaternion, stamp_to_ns
-from heol_usv_ros.nodes.diagnostics import OK, WARN, DiagnosticsPublisher, Status
+from heol_usv_ros.nodes.authority import CommandAuthority
+from heol_usv_ros.nodes.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, Status
 from heol_usv_ros.nodes.runtime import (
     NODE_OPTIONS,
     QOS_PUB,
-    QOS_STREAM,
     declare_all,
     ns_to_stamp,
     result,
     run_node,
     running,
+    stream_subscription,
 )
 from heol_usv_ros.validation import ConfigError
 
@@ -95,22 +96,25 @@ class _Vessel:
         self.now_ns = 0
         if thrusters:
             self.cmd_topics = (prefix + topics.THRUST_LEFT.name, prefix + topics.THRUST_RIGHT.name)
+        self.authority = CommandAuthority(node, list(self.cmd_topics))
+        self._resolved = dict(zip(("left", "right") if thrusters else ("surge", "yaw"),
+                                  self.authority.topics))
+        if thrusters:
             for side, topic in zip(("left", "right"), self.cmd_topics):
-                node.create_subscription(Float64, topic,
-                                         lambda m, s=side: self._on_thrust(s, m.data),
-                                         QOS_STREAM)
+                stream_subscription(node, Float64, topic,
+                                    lambda m, s=side: self._on_thrust(s, m.data))
             return
-        node.create_subscription(WrenchStamped, self.cmd_topics[0],
-                                 lambda m: self._on_command("surge", m, m.wrench.force.x),
-                                 QOS_STREAM)
-        node.create_subscription(WrenchStamped, self.cmd_topics[1],
-                                 lambda m: self._on_command("yaw", m, m.wrench.torque.z),
-                                 QOS_STREAM)
+        stream_subscription(node, WrenchStamped, self.cmd_topics[0],
+                            lambda m: self._on_command("surge", m, m.wrench.force.x))
+        stream_subscription(node, WrenchStamped, self.cmd_topics[1],
+                            lambda m: self._on_command("yaw", m, m.wrench.torque.z))
 
     def _on_thrust(self, side: str, value: float) -> None:
         if not math.isfinite(value):
             self.rejected += 1
             return
+        if not self.authority.allowed(self._resolved[side]):
+            value = 0.0  # a second commanding node: nobody drives this propeller
         count = getattr(self, side)[2] + 1
         setattr(self, side, (self.now_ns, value, count))
 
@@ -123,6 +127,8 @@ class _Vessel:
         if not math.isfinite(value):
             self.rejected += 1
             return
+        if not self.authority.allowed(self._resolved[which]):
+            value = 0.0  # a second commanding node: nobody drives this axis
         ns = stamp_to_ns(msg.header.stamp)
         # Lockstep: the command of a step is the one computed from its odometry, the first
         # with its stamp; a later one (a node's watchdog zero while another vessel is slow to
@@ -230,7 +236,10 @@ class SimNode(Node):
                     problems.append(f"{v.name}: no fresh {what} command, applying zero")
             if not v.responsive:
                 problems.append(f"{v.name}: commands missing in lockstep")
-        if self.phase != "stepping":
+        contested = [p for v in self.vessels for p in v.authority.problems()]
+        if contested:
+            level, message = ERROR, "; ".join(contested)
+        elif self.phase != "stepping":
             level, message = WARN, self.phase
         elif problems:
             level, message = WARN, "; ".join(problems)

@@ -72,8 +72,9 @@ RECORDER = (
           "table", read_only=True),
     Param("output", "", "bag directory to create (must not exist; '' = heol_<date>_<time>)",
           read_only=True),
-    Param("ready_topics", [""], "topics whose publishers must be discovered before "
-          "ready_file is written (for launchers that start publishers after the recorder)",
+    Param("ready_topics", [""], "topics whose publishers must be discovered before the "
+          "recorder logs 'publishers of N topic(s) discovered' and writes ready_file (for "
+          "launchers that start the simulator once the recorder sees every publisher)",
           read_only=True),
     Param("ready_file", "", "file created once every ready_topics has a publisher ('' = none)",
           read_only=True),
@@ -90,4 +91,27 @@ ALLOCATOR = (
           "negative", -1e6, 0.0),
     Param("cmd_timeout_s", 0.5, "a command this much older than the other, or no command for "
           "this long [s, wall clock], counts as zero", 0.01, 60.0),
+)
+GNSS_ODOMETRY = (
+    Param("fix_topic", "gps/fix", "sensor_msgs/NavSatFix input (WGS-84)", read_only=True),
+    Param("imu_topic", "imu/data", "sensor_msgs/Imu input: orientation in ENU (REP-103), "
+          "angular velocity in the body frame", read_only=True),
+    Param("velocity_topic", "", "optional geometry_msgs/TwistWithCovarianceStamped input: "
+          "world (ENU) velocity, as u-blox fix_velocity ('' = none: the velocity is the "
+          "least-squares slope of the last fixes)", read_only=True),
+    Param("datum_from_first_fix", True, "anchor the local ENU frame at the first fix "
+          "(false: at datum_latitude_deg, datum_longitude_deg, datum_altitude_m)",
+          read_only=True),
+    Param("datum_latitude_deg", 0.0, "datum latitude [deg], WGS-84", -90.0, 90.0,
+          read_only=True),
+    Param("datum_longitude_deg", 0.0, "datum longitude [deg], WGS-84", -180.0, 180.0,
+          read_only=True),
+    Param("datum_altitude_m", 0.0, "datum ellipsoidal altitude [m]", -1e4, 1e5,
+          read_only=True),
+    Param("imu_timeout_s", 0.2, "an IMU sample further than this from a fix's stamp [s]: "
+          "no odometry for that fix (ERROR)", 1e-3, 10.0),
+    Param("velocity_window_s", 0.5, "without velocity_topic: fixes of the last this many "
+          "seconds give the velocity [s] (lags about half of it)", 0.05, 10.0),
+    Param("frame_id", "odom", "world frame of the odometry (ENU at the datum)", read_only=True),
+    Param("child_frame_id", "base_link", "body frame of the odometry twist", read_only=True),
 )

@@ -14,27 +14,28 @@ import time
 
 from geometry_msgs.msg import WrenchStamped
 from rclpy.clock import Clock, ClockType
-from rclpy.node import Node
 from std_msgs.msg import Float64
 
 from heol_usv_ros.contract import parameters, topics
 from heol_usv_ros.contract.messages import stamp_to_ns
 from heol_usv_ros.model.thrusters import TwinThrusters, allocate
+from heol_usv_ros.nodes.authority import CommandAuthority
 from heol_usv_ros.nodes.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, Status
+from heol_usv_ros.nodes.lifecycle import ArmedLifecycle
 from heol_usv_ros.nodes.runtime import (
     NODE_OPTIONS,
     QOS_PUB,
-    QOS_STREAM,
     declare_all,
     result,
     run_node,
+    stream_subscription,
 )
 from heol_usv_ros.validation import ConfigError
 
 PARAMS = parameters.ALLOCATOR
 
 
-class AllocatorNode(Node):
+class AllocatorNode(ArmedLifecycle):
     def __init__(self) -> None:
         super().__init__("allocator", **NODE_OPTIONS)
         v = declare_all(self, PARAMS)
@@ -53,12 +54,13 @@ class AllocatorNode(Node):
         self.count = 0
         self.pub_left = self.create_publisher(Float64, topics.THRUST_LEFT.name, QOS_PUB)
         self.pub_right = self.create_publisher(Float64, topics.THRUST_RIGHT.name, QOS_PUB)
-        self.create_subscription(WrenchStamped, topics.SURGE_FORCE.name,
-                                 lambda m: self._on_command("surge", m, m.wrench.force.x),
-                                 QOS_STREAM)
-        self.create_subscription(WrenchStamped, topics.YAW_MOMENT.name,
-                                 lambda m: self._on_command("yaw", m, m.wrench.torque.z),
-                                 QOS_STREAM)
+        stream_subscription(self, WrenchStamped, topics.SURGE_FORCE.name,
+                                 lambda m: self._on_command("surge", m, m.wrench.force.x))
+        stream_subscription(self, WrenchStamped, topics.YAW_MOMENT.name,
+                                 lambda m: self._on_command("yaw", m, m.wrench.torque.z))
+        self.authority = CommandAuthority(self, [topics.SURGE_FORCE.name,
+                                                 topics.YAW_MOMENT.name])
+        self._resolved = dict(zip(("surge", "yaw"), self.authority.topics))
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.create_timer(0.05, self._watch, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.diagnostics = DiagnosticsPublisher(self, self._status)
@@ -66,6 +68,7 @@ class AllocatorNode(Node):
         self.get_logger().info(f"propellers at +-{th.arm_m} m, thrust {th.thrust_min_n} .. "
                                f"{th.thrust_max_n} N each (|tau_r| <= "
                                f"{th.yaw_moment_max:.1f} N.m)")
+        self.start_lifecycle(True, None)  # no `armed`: active from the start
 
     @staticmethod
     def _thrusters(v: dict) -> TwinThrusters:
@@ -87,6 +90,8 @@ class AllocatorNode(Node):
         return result(True)
 
     def _on_command(self, which: str, msg: WrenchStamped, value: float) -> None:
+        if not self.authority.allowed(self._resolved[which]):
+            value = 0.0  # a second commanding node: nobody drives this axis
         ns = stamp_to_ns(msg.header.stamp)
         setattr(self, which, (ns, value))
         self._last_wall = time.monotonic()
@@ -109,6 +114,8 @@ class AllocatorNode(Node):
 
     def _publish(self, ns: int, tau_u: float, tau_r: float) -> None:
         left, right = allocate(tau_u, tau_r, self.thrusters)
+        if self.lifecycle_state != "active":
+            left = right = 0.0  # inactive: zero thrust, whatever the commands
         th = self.thrusters
         self.limited += left in (th.thrust_min_n, th.thrust_max_n) or right in (
             th.thrust_min_n, th.thrust_max_n)
@@ -137,6 +144,11 @@ class AllocatorNode(Node):
 
     def _status(self) -> Status:
         values = {"allocations": str(self.count), "at_a_thrust_limit": str(self.limited)}
+        contested = self.authority.problems()
+        if contested:
+            return ERROR, "; ".join(contested), values
+        if self.lifecycle_state != "active":
+            return WARN, f"{self.lifecycle_state}: zero thrust", values
         if self.zeroed:
             return ERROR, "no commands: zero thrust", values
         if self._last_wall is None:

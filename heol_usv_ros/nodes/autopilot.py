@@ -16,18 +16,18 @@ from dataclasses import fields
 
 from geometry_msgs.msg import QuaternionStamped, WrenchStamped
 from nav_msgs.msg import Odometry
-from rclpy.node import Node
 
 from heol_usv_ros.contract import parameters, topics
 from heol_usv_ros.contract.messages import stamp_to_ns, yaw_of_quaternion
 from heol_usv_ros.control.autopilot import AutopilotParams, HeadingAutopilot
 from heol_usv_ros.nodes.health import Health, has_listener
+from heol_usv_ros.nodes.lifecycle import ArmedLifecycle
 from heol_usv_ros.nodes.runtime import (
     NODE_OPTIONS,
     QOS_PUB,
-    QOS_STREAM,
     declare_all,
     run_node,
+    stream_subscription,
     update_core,
 )
 from heol_usv_ros.validation import ConfigError
@@ -36,7 +36,7 @@ PARAMS = parameters.AUTOPILOT
 _CORE = tuple(f.name for f in fields(AutopilotParams))
 
 
-class AutopilotNode(Node):
+class AutopilotNode(ArmedLifecycle):
     def __init__(self) -> None:
         super().__init__("autopilot", **NODE_OPTIONS)
         values = declare_all(self, PARAMS)
@@ -57,12 +57,12 @@ class AutopilotNode(Node):
         self._done: int | None = None
         self._last_msg: WrenchStamped | None = None
         self.pub = self.create_publisher(WrenchStamped, topics.YAW_MOMENT.name, QOS_PUB)
-        self.create_subscription(Odometry, topics.ODOM.name, self._on_odom, QOS_STREAM)
-        self.create_subscription(QuaternionStamped, topics.HEADING.name, self._on_heading,
-                                 QOS_STREAM)
+        stream_subscription(self, Odometry, topics.ODOM.name, self._on_odom)
+        stream_subscription(self, QuaternionStamped, topics.HEADING.name, self._on_heading)
         p = self.core.params
         self.get_logger().info(f"{p.type} autopilot, k_psi {p.k_psi}, k_r {p.k_r}, "
                                f"gamma {p.gamma} 1/s, sync_heading {self.sync}")
+        self.start_lifecycle(values["armed"], self.health.set_armed)
 
     def _on_set_parameters(self, params):
         updates = {p.name: p.value for p in params}
@@ -74,6 +74,7 @@ class AutopilotNode(Node):
                 self.health.timeout_s = updates["odom_timeout_s"]
             if "armed" in updates:
                 self.health.set_armed(bool(updates["armed"]))
+                self.follow_armed(bool(updates["armed"]))
         return result_
 
     def _inputs_missing(self) -> list[str]:

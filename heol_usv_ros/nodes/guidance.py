@@ -32,15 +32,16 @@ from heol_usv_ros.control.los import LosGuidance, LosParams
 from heol_usv_ros.control.reference import SampledReference
 from heol_usv_ros.declare import Param
 from heol_usv_ros.nodes.health import Health, StampStats, has_listener
+from heol_usv_ros.nodes.lifecycle import ArmedLifecycle
 from heol_usv_ros.nodes.runtime import (
     NODE_OPTIONS,
     QOS_LATCHED,
     QOS_PUB,
-    QOS_STREAM,
     declare_all,
     declare_one,
     result,
     run_node,
+    stream_subscription,
 )
 from heol_usv_ros.validation import ConfigError
 
@@ -94,7 +95,7 @@ class GuidanceSpec:
     make_core: Callable[[dict[str, Any]], Any]
 
 
-class GuidanceNode(Node):
+class GuidanceNode(ArmedLifecycle):
     """Odometry and reference in, guidance commands out, with the core it is handed."""
 
     def __init__(self, spec: GuidanceSpec) -> None:
@@ -127,13 +128,14 @@ class GuidanceNode(Node):
                                                QOS_PUB)
         self.create_subscription(MultiDOFJointTrajectory, topics.TRAJECTORY.name,
                                  self._on_reference, QOS_LATCHED)
-        self.create_subscription(Odometry, topics.ODOM.name, self._on_odom, QOS_STREAM)
+        stream_subscription(self, Odometry, topics.ODOM.name, self._on_odom)
         self._yaw_seen: float | None = None  # wall time of the last cmd/yaw_moment
         # Liveness only: best effort, and raw (no deserialization at 100 Hz).
         self.create_subscription(WrenchStamped, topics.YAW_MOMENT.name, self._on_yaw_moment,
                                  qos_profile_sensor_data, raw=True)
         self.get_logger().info(f"{self.core.describe()}; waiting for {topics.TRAJECTORY.name} "
                                f"and {topics.ODOM.name}")
+        self.start_lifecycle(values["armed"], self.health.set_armed)
 
     def _on_set_parameters(self, params):
         updates = {p.name: p.value for p in params}
@@ -150,6 +152,7 @@ class GuidanceNode(Node):
             self.health.timeout_s = updates["odom_timeout_s"]
         if "armed" in updates:
             self.health.set_armed(bool(updates["armed"]))
+            self.follow_armed(bool(updates["armed"]))
         return result(True)
 
     def _diagnostic_values(self) -> dict[str, str]:

@@ -28,12 +28,15 @@ from rclpy.signals import SignalHandlerOptions
 from heol_usv_ros.declare import Param
 from heol_usv_ros.validation import ConfigError
 
-#: Reliable, keep last 20: commands and odometry must not be dropped in lockstep.
+#: Odometry and command subscriptions: best effort, which matches reliable publishers
+#: (the bundled nodes) and best-effort ones (MAVROS, sensor-data drivers) alike; a
+#: reliable subscription would receive nothing from the latter, silently. On loopback
+#: nothing is lost; a lost lockstep sample is asked for again by the simulator.
 QOS_STREAM = QoSProfile(depth=20, history=HistoryPolicy.KEEP_LAST,
-                        reliability=ReliabilityPolicy.RELIABLE,
+                        reliability=ReliabilityPolicy.BEST_EFFORT,
                         durability=DurabilityPolicy.VOLATILE)
 #: Publishers keep a deep history: a slow reliable reader (the recorder on a loaded
-#: machine) catches up instead of losing samples. Control subscribers keep QOS_STREAM.
+#: machine) catches up instead of losing samples.
 QOS_PUB = QoSProfile(depth=1000, history=HistoryPolicy.KEEP_LAST,
                      reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.VOLATILE)
@@ -112,6 +115,17 @@ def check_no_unknown_overrides(node: Node) -> None:
         raise ConfigError(f"{node.get_fully_qualified_name()}: unknown parameter '{name}'{hint}")
 
 
+def stream_subscription(node: Node, msg_type: type, topic: str, callback: Callable,
+                        **kwargs: Any):
+    """A QOS_STREAM subscription whose history, depth, reliability and durability can be
+    overridden by parameters (`qos_overrides.<topic>.subscription.reliability: reliable`)."""
+    from rclpy.qos_overriding_options import QoSOverridingOptions
+
+    return node.create_subscription(
+        msg_type, topic, callback, QOS_STREAM,
+        qos_overriding_options=QoSOverridingOptions.with_default_policies(), **kwargs)
+
+
 def result(ok: bool, reason: str = "") -> SetParametersResult:
     return SetParametersResult(successful=ok, reason=reason)
 
@@ -138,13 +152,15 @@ def check_params_files(args: list[str]) -> None:
     (rcl would log its own multi-line error first)."""
     import yaml
 
+    from heol_usv_ros.config_files import load_params_file
+
     for i, arg in enumerate(args[:-1]):
         if arg != "--params-file":
             continue
         path = args[i + 1]
         try:
             with open(path) as fh:
-                yaml.safe_load(fh)
+                load_params_file(fh)
         except OSError as exc:
             raise ConfigError(f"params file {path}: {exc.strerror}") from None
         except yaml.YAMLError as exc:

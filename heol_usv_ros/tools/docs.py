@@ -14,6 +14,7 @@ from sim_node.parameters import PARAMS as SIM
 NODES = (("sim", SIM), ("guidance", parameters.GUIDANCE),
          ("autopilot", parameters.AUTOPILOT), ("trajectory", parameters.TRAJECTORY),
          ("recorder", parameters.RECORDER), ("allocator", parameters.ALLOCATOR),
+         ("gnss_odometry", parameters.GNSS_ODOMETRY),
          ("guidance_los", parameters.LOS_GUIDANCE))
 
 

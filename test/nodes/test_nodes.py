@@ -16,7 +16,7 @@ class ContractVessel:
     """A hovercraft written against the topic contract only (no project code), stepped in
     lockstep: publish odom(t_k), wait for both commands stamped t_k, integrate."""
 
-    def __init__(self, rclpy):
+    def __init__(self, rclpy, odom_reliability=None):
         from builtin_interfaces.msg import Duration, Time
         from geometry_msgs.msg import Transform, Twist, WrenchStamped
         from nav_msgs.msg import Odometry
@@ -29,7 +29,9 @@ class ContractVessel:
         reliable = QoSProfile(depth=20, reliability=ReliabilityPolicy.RELIABLE)
         latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                              durability=DurabilityPolicy.TRANSIENT_LOCAL)
-        self.pub_odom = self.node.create_publisher(Odometry, "odom", reliable)
+        odom_qos = reliable if odom_reliability is None else QoSProfile(
+            depth=20, reliability=odom_reliability)
+        self.pub_odom = self.node.create_publisher(Odometry, "odom", odom_qos)
         self.pub_ref = self.node.create_publisher(MultiDOFJointTrajectory,
                                                   "reference/trajectory", latched)
         self.surge, self.yaw = {}, {}
@@ -171,6 +173,62 @@ def test_installed_guidance_and_autopilot_drive_a_contract_vessel(ros_env, insta
         _stop(procs)
     for p in procs:
         assert p.returncode == 0, p.stdout.read()
+
+
+def test_a_best_effort_odometry_publisher_drives_guidance_and_autopilot(ros_env, installed):
+    # MAVROS and sensor-data drivers publish odometry best effort: a reliable subscription
+    # would receive nothing from them.
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.qos import ReliabilityPolicy
+
+    procs = [_start(installed, "guidance", ros_env), _start(installed, "autopilot", ros_env)]
+    rclpy.init(args=[])
+    vessel = ContractVessel(rclpy, odom_reliability=ReliabilityPolicy.BEST_EFFORT)
+    try:
+        executor = SingleThreadedExecutor()
+        executor.add_node(vessel.node)
+        errors = dict((round(t, 2), err) for t, err in vessel.run(executor, 10.0))
+        assert errors[10.0] < 0.05 < errors[0.0]
+    finally:
+        vessel.node.destroy_node()
+        rclpy.try_shutdown()
+        _stop(procs)
+    for p in procs:
+        assert p.returncode == 0, p.stdout.read()
+
+
+def _first_lines_until(proc, needle: str, timeout_s: float = 30.0) -> str:
+    import os
+    import select
+
+    seen, deadline, fd = b"", time.monotonic() + timeout_s, proc.stdout.fileno()
+    while needle.encode() not in seen and time.monotonic() < deadline:
+        if select.select([fd], [], [], 0.2)[0]:
+            chunk = os.read(fd, 65536)
+            if not chunk:
+                break
+            seen += chunk
+    return seen.decode(errors="replace")
+
+
+def test_p_after_the_shipped_params_file_overrides_it(ros_env, installed):
+    # What a ROS user types: the shipped file, then -p. The file has no `/**:` section, so
+    # rcl lets the later -p win; the node logs the values it runs with.
+    proc = _start(installed, "guidance", ros_env, extra=["-p", "period_s:=0.02", "-p",
+                                                           "window_s:=0.12", "-p",
+                                                           "Kp:=0.5", "-p", "armed:=false"])
+    try:
+        out = _first_lines_until(proc, "waiting for")
+    finally:
+        _stop([proc])
+    assert "Kp 0.5," in out and "at 0.02 s" in out, out
+    ap = _start(installed, "autopilot", ros_env, extra=["-p", "k_psi:=64.0"])
+    try:
+        out = _first_lines_until(ap, "autopilot, k_psi")
+    finally:
+        _stop([ap])
+    assert "k_psi 64.0" in out, out
 
 
 @pytest.mark.parametrize("body,needle", [

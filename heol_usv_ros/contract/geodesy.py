@@ -1,0 +1,50 @@
+"""GNSS fixes and world-frame velocities as the contract's odometry quantities.
+
+Geodetic (WGS-84 latitude, longitude [deg], ellipsoidal altitude [m]) to the local ENU
+frame `odom` anchored at a datum: pymap3d's geodetic2enu (no hand-written ellipsoid). A
+world-frame (ENU) velocity to the body velocities (u, v) of `base_link`, and the
+covariance that goes with it.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+import pymap3d
+
+
+class Datum(NamedTuple):
+    """Origin of the local ENU frame: latitude, longitude [deg], altitude [m] (WGS-84)."""
+
+    lat_deg: float
+    lon_deg: float
+    alt_m: float
+
+
+def enu_of_fix(lat_deg: float, lon_deg: float, alt_m: float, datum: Datum
+               ) -> tuple[float, float, float]:
+    """(east, north, up) [m] of a fix in the ENU frame at `datum`."""
+    e, n, u = pymap3d.geodetic2enu(lat_deg, lon_deg, alt_m, *datum)
+    return float(e), float(n), float(u)
+
+
+def fix_of_enu(east: float, north: float, up: float, datum: Datum
+               ) -> tuple[float, float, float]:
+    """The inverse of `enu_of_fix`: (latitude, longitude [deg], altitude [m])."""
+    lat, lon, alt = pymap3d.enu2geodetic(east, north, up, *datum)
+    return float(lat), float(lon), float(alt)
+
+
+def body_velocity(v_east: float, v_north: float, psi: float) -> tuple[float, float]:
+    """(u, v) [m/s] in `base_link` of a world (ENU) velocity, for heading ψ [rad]."""
+    c, s = math.cos(psi), math.sin(psi)
+    return c * v_east + s * v_north, -s * v_east + c * v_north
+
+
+def rotated_covariance(cov_xy: np.ndarray, angle: float) -> np.ndarray:
+    """R(angle) C R(angle)ᵀ for a 2 × 2 covariance (R the planar rotation by `angle`)."""
+    c, s = math.cos(angle), math.sin(angle)
+    R = np.array([[c, -s], [s, c]])
+    return R @ cov_xy @ R.T

@@ -1,0 +1,157 @@
+"""A VRX-style driver (NavSatFix at 20 Hz, Imu at 100 Hz, u-blox-style fix_velocity,
+thrust commands on thrusters/*/thrust) through `gnss_odometry` and the installed
+controllers tracks S3's figure-eight. The stand-in knows only those documented topics;
+its plant is the project's Otter model."""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import time
+from dataclasses import replace
+
+import numpy as np
+from conftest import REPO
+
+from heol_usv_ros.contract.geodesy import Datum, fix_of_enu
+from heol_usv_ros.tools.scenario import load_scenario
+from sim_node.dynamics import VesselSimulator
+from sim_node.environment import Noise
+
+PARAMS_S3 = REPO / "config" / "s3_otter_figure8.params.yaml"
+DATUM = Datum(-33.7228, 150.6740, 0.0)  # VRX's Sydney Regatta Centre, roughly
+FIX_PERIOD_S, IMU_PERIOD_S = 0.05, 0.01
+NOISE = {"position": 0.02, "heading": math.radians(0.3), "velocity": 0.03, "yaw_rate": 0.01}
+
+
+class VrxStandIn:
+    """Publishes what VRX's WAM-V publishes, takes what it takes; stepped in lockstep."""
+
+    def __init__(self, rclpy, seed: int = 1):
+        from geometry_msgs.msg import TwistWithCovarianceStamped
+        from rclpy.qos import qos_profile_sensor_data
+        from sensor_msgs.msg import Imu, NavSatFix
+        from std_msgs.msg import Float64
+
+        self.msgs = Imu, NavSatFix, TwistWithCovarianceStamped
+        self.node = rclpy.create_node("vrx_stand_in")
+        # Sensor-data QoS, as Gazebo bridges publish: best effort.
+        self.pub_fix = self.node.create_publisher(NavSatFix, "gps/fix", qos_profile_sensor_data)
+        self.pub_imu = self.node.create_publisher(Imu, "imu/data", qos_profile_sensor_data)
+        self.pub_vel = self.node.create_publisher(TwistWithCovarianceStamped,
+                                                  "gps/fix_velocity", qos_profile_sensor_data)
+        self.thrust = {"left": [], "right": []}
+        for side in self.thrust:
+            self.node.create_subscription(
+                Float64, f"thrusters/{side}/thrust",
+                lambda m, s=side: self.thrust[s].append(m.data), 10)
+        s = load_scenario("s3_otter_figure8")
+        self.scenario = s
+        self.sim = VesselSimulator(s.vessel, s.initial_state, replace(s.environment,
+                                                                       noise=Noise()),
+                                   s.limits)
+        self.rng = np.random.default_rng(seed)
+
+    def _stamp(self, t: float):
+        from builtin_interfaces.msg import Time
+
+        ns = round(t * 1e9)
+        return Time(sec=ns // 10**9, nanosec=ns % 10**9)
+
+    def publish_imu(self, t: float) -> None:
+        Imu = self.msgs[0]
+        x, y, psi, u, v, r = self.sim.state
+        m = Imu()
+        m.header.stamp, m.header.frame_id = self._stamp(t), "wamv/imu_link"
+        yaw = psi + NOISE["heading"] * self.rng.standard_normal()
+        m.orientation.z, m.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
+        m.orientation_covariance[8] = NOISE["heading"] ** 2
+        m.angular_velocity.z = r + NOISE["yaw_rate"] * self.rng.standard_normal()
+        m.angular_velocity_covariance[8] = NOISE["yaw_rate"] ** 2
+        self.pub_imu.publish(m)
+
+    def publish_fix(self, t: float) -> None:
+        _, NavSatFix, Twist = self.msgs
+        x, y, psi, u, v, r = self.sim.state
+        e = x + NOISE["position"] * self.rng.standard_normal()
+        n = y + NOISE["position"] * self.rng.standard_normal()
+        fix = NavSatFix()
+        fix.header.stamp, fix.header.frame_id = self._stamp(t), "wamv/gps_link"
+        fix.status.status = 0  # STATUS_FIX
+        fix.latitude, fix.longitude, fix.altitude = fix_of_enu(e, n, 0.0, DATUM)
+        fix.position_covariance = [NOISE["position"] ** 2, 0.0, 0.0, 0.0,
+                                   NOISE["position"] ** 2, 0.0, 0.0, 0.0, 0.01]
+        fix.position_covariance_type = 2  # diagonal known
+        vel = Twist()
+        vel.header.stamp = fix.header.stamp
+        c, s = math.cos(psi), math.sin(psi)
+        vel.twist.twist.linear.x = u * c - v * s + NOISE["velocity"] * self.rng.standard_normal()
+        vel.twist.twist.linear.y = u * s + v * c + NOISE["velocity"] * self.rng.standard_normal()
+        vel.twist.covariance[0] = vel.twist.covariance[7] = NOISE["velocity"] ** 2
+        self.pub_vel.publish(vel)
+        self.pub_fix.publish(fix)
+
+    def run(self, executor, seconds: float) -> list[tuple[float, float]]:
+        """Errors (t, |ζ* − ζ|) of the true position, one per fix."""
+        ref = self.scenario.reference
+        errors = []
+        steps = int(round(seconds / FIX_PERIOD_S))
+        per = int(round(FIX_PERIOD_S / IMU_PERIOD_S))
+        for k in range(steps):
+            t = k * FIX_PERIOD_S
+            seen = (len(self.thrust["left"]), len(self.thrust["right"]))
+            self.publish_imu(t)
+            self.publish_fix(t)
+            t0 = t_resend = time.monotonic()
+            while not (len(self.thrust["left"]) > seen[0] and len(self.thrust["right"]) > seen[1]):
+                executor.spin_once(timeout_sec=0.005)
+                if time.monotonic() - t_resend > 0.5:  # best effort: ask again
+                    t_resend = time.monotonic()
+                    self.publish_imu(t)
+                    self.publish_fix(t)
+                assert time.monotonic() - t0 < (60.0 if k == 0 else 5.0), f"no thrust at {t}"
+            x, y = self.sim.state[:2]
+            errors.append((t, abs(ref.sample(t)[0] - complex(x, y))))
+            cmd = (self.thrust["left"][-1], self.thrust["right"][-1])
+            for j in range(1, per + 1):  # the IMU keeps publishing between fixes
+                self.sim.advance(t + j * IMU_PERIOD_S, cmd, 0.01, thrusters=True)
+                if j < per:
+                    self.publish_imu(t + j * IMU_PERIOD_S)
+        return errors
+
+
+def test_vrx_style_driver_through_the_adapter_tracks_s3(ros_env, installed):
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+
+    common = ["--ros-args", "--params-file", str(PARAMS_S3), "-p", "use_sim_time:=false"]
+    nodes = {
+        "gnss_odometry": ["-p", "velocity_topic:=gps/fix_velocity", "-p",
+                          "datum_from_first_fix:=false", "-p",
+                          f"datum_latitude_deg:={DATUM.lat_deg}", "-p",
+                          f"datum_longitude_deg:={DATUM.lon_deg}"],
+        # The fix period, and the receiver's noise declared.
+        "guidance": ["-p", f"period_s:={FIX_PERIOD_S}", "-p", "position_std:=0.02"],
+        "autopilot": [],
+        "allocator": [],
+        "trajectory": [],
+    }
+    procs = [subprocess.Popen([str(installed(name)), *common, *extra], env=ros_env,
+                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+             for name, extra in nodes.items()]
+    rclpy.init(args=[])
+    try:
+        driver = VrxStandIn(rclpy)
+        executor = SingleThreadedExecutor()
+        executor.add_node(driver.node)
+        errors = np.array(driver.run(executor, 120.0))
+    finally:
+        rclpy.try_shutdown()
+        for p in procs:
+            p.send_signal(2)
+        outs = [p.communicate(timeout=20)[0] for p in procs]
+    for p, out in zip(procs, outs):
+        assert p.returncode == 0, out[-2000:]
+    rms = float(np.sqrt(np.mean(errors[errors[:, 0] >= 60.0, 1] ** 2)))
+    print(f"VRX-style stand-in, S3, 20 Hz fixes, RTK noise: RMS after 60 s {rms * 100:.2f} cm")
+    assert rms < 0.05, rms

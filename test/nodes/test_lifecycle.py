@@ -1,0 +1,71 @@
+"""Managed lifecycle of the controller nodes: transitions by label, inactive = zero
+commands, and the arm service and parameter moving the same state machine."""
+
+from __future__ import annotations
+
+import time
+
+from test_nodes import ContractVessel, _start, _stop
+
+
+def _call(node, executor, srv_type, name: str, request, timeout_s: float = 20.0):
+    client = node.create_client(srv_type, name)
+    assert client.wait_for_service(timeout_sec=timeout_s), name
+    future = client.call_async(request)
+    deadline = time.monotonic() + timeout_s
+    while not future.done() and time.monotonic() < deadline:
+        executor.spin_once(timeout_sec=0.05)
+    assert future.done(), name
+    return future.result()
+
+
+def test_transitions_by_label_and_inactive_nodes_command_zero(ros_env, installed):
+    import rclpy
+    from lifecycle_msgs.srv import ChangeState, GetState
+    from rclpy.executors import SingleThreadedExecutor
+    from std_srvs.srv import SetBool
+
+    procs = [_start(installed, name, ros_env, extra=["-p", "armed:=false"])
+             for name in ("guidance", "autopilot")] + [_start(installed, "allocator", ros_env)]
+    rclpy.init(args=[])
+    vessel = ContractVessel(rclpy)
+    try:
+        ex = SingleThreadedExecutor()
+        ex.add_node(vessel.node)
+
+        def state(target: str) -> str:
+            return _call(vessel.node, ex, GetState, f"/{target}/get_state",
+                         GetState.Request()).current_state.label
+
+        def change(target: str, label: str) -> bool:
+            req = ChangeState.Request()
+            req.transition.label = label
+            return _call(vessel.node, ex, ChangeState, f"/{target}/change_state", req).success
+
+        # Started disarmed: configured, inactive; the allocator (no `armed`) is active.
+        assert state("guidance") == state("autopilot") == "inactive"
+        assert state("allocator") == "active"
+        vessel.run(ex, 0.5)
+        assert vessel.surge_log and all(f == 0.0 for f in vessel.surge_log)
+        assert change("guidance", "activate") and change("autopilot", "activate")
+        assert state("guidance") == "active"
+        vessel.surge_log.clear()
+        vessel.run(ex, 1.0)
+        assert any(abs(f) > 1e-3 for f in vessel.surge_log)
+        assert change("guidance", "deactivate") and state("guidance") == "inactive"
+        vessel.surge_log.clear()
+        vessel.run(ex, 0.3)
+        assert all(f == 0.0 for f in vessel.surge_log)
+        # A transition that is not valid from here is refused, and the node lives on.
+        assert not change("guidance", "deactivate")
+        # The arm service drives the same state machine.
+        res = _call(vessel.node, ex, SetBool, "/guidance/arm", SetBool.Request(data=True))
+        assert res.success and state("guidance") == "active"
+        # Inactive allocator: zero thrust whatever the commands.
+        assert change("allocator", "deactivate") and state("allocator") == "inactive"
+    finally:
+        vessel.node.destroy_node()
+        rclpy.try_shutdown()
+        _stop(procs)
+    for p in procs:
+        assert p.returncode == 0, p.stdout.read()
