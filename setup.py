@@ -35,6 +35,9 @@ setup(
             "guidance_flatness_pid = heol_usv_ros.nodes.guidance:main_flatness_pid",
             "guidance_los = heol_usv_ros.nodes.guidance:main_los",
             "gnss_odometry = heol_usv_ros.nodes.gnss_odometry:main",
+            "viewer = heol_usv_ros.nodes.viewer:main",
+            "ned_odometry = heol_usv_ros.nodes.ned_odometry:main",
+            "normalised_wrench = heol_usv_ros.nodes.normalised_wrench:main",
         ],
     },
 )

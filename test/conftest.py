@@ -63,3 +63,11 @@ def processes_mentioning(text: str) -> list[str]:
         if text in cmd and int(pid) != os.getpid():
             found.append(f"{pid}: {cmd}")
     return found
+
+
+def stop_nodes(procs) -> list[str]:
+    """SIGINT every node process (as Ctrl-C does) and return their outputs."""
+    for p in procs:
+        p.send_signal(2)
+    return [p.communicate(timeout=20)[0] for p in procs]
+

@@ -115,3 +115,33 @@ GNSS_ODOMETRY = (
     Param("frame_id", "odom", "world frame of the odometry (ENU at the datum)", read_only=True),
     Param("child_frame_id", "base_link", "body frame of the odometry twist", read_only=True),
 )
+VIEWER = (
+    Param("frame_prefix", "", "prefix of the body frame in /tf and the markers ('' = the "
+          "node's namespace: usv1/base_link in /usv1)", read_only=True),
+    Param("child_frame_id", "base_link", "body frame (before the prefix)", read_only=True),
+    Param("track_period_s", 0.2, "one pose of the travelled track per this many seconds of "
+          "odometry stamps [s]", 0.0, 60.0),
+    Param("track_length", 5000, "poses kept in the travelled track", 1, 1000000,
+          read_only=True),
+    Param("markers_period_s", 0.1, "markers published every this many seconds of odometry "
+          "stamps [s]", 0.0, 60.0),
+    Param("fhat_scale", 2.0, "length of the F_hat arrow per m/s^2 of estimate [m]",
+          0.0, 1e4),
+)
+NED_ODOMETRY = (
+    Param("input_topic", "ned/odom", "nav_msgs/Odometry in NED (world) / FRD (body)",
+          read_only=True),
+    Param("frame_id", "odom", "world frame of the ENU odometry", read_only=True),
+    Param("child_frame_id", "base_link", "body frame (FLU) of the ENU odometry",
+          read_only=True),
+)
+NORMALISED_WRENCH = (
+    Param("output_topic", "cmd/wrench_normalised", "geometry_msgs/WrenchStamped out, "
+          "force.x and torque.z in [-1, 1]", read_only=True),
+    Param("surge_force_max", 200.0, "the surge force that maps to 1 [N]", 1e-6, 1e7),
+    Param("yaw_moment_max", 50.0, "the yaw moment that maps to 1 [N m]", 1e-6, 1e7),
+    Param("frd", False, "the driver's body frame is FRD (z down): the yaw moment's sign "
+          "is turned", read_only=True),
+    Param("cmd_timeout_s", 0.5, "a command this much older than the other counts as zero "
+          "[s]", 0.01, 60.0),
+)

@@ -14,7 +14,9 @@ from sim_node.parameters import PARAMS as SIM
 NODES = (("sim", SIM), ("guidance", parameters.GUIDANCE),
          ("autopilot", parameters.AUTOPILOT), ("trajectory", parameters.TRAJECTORY),
          ("recorder", parameters.RECORDER), ("allocator", parameters.ALLOCATOR),
-         ("gnss_odometry", parameters.GNSS_ODOMETRY),
+         ("gnss_odometry", parameters.GNSS_ODOMETRY), ("viewer", parameters.VIEWER),
+         ("ned_odometry", parameters.NED_ODOMETRY),
+         ("normalised_wrench", parameters.NORMALISED_WRENCH),
          ("guidance_los", parameters.LOS_GUIDANCE))
 
 

@@ -11,7 +11,7 @@ import time
 from dataclasses import replace
 
 import numpy as np
-from conftest import REPO
+from conftest import REPO, stop_nodes
 
 from heol_usv_ros.contract.geodesy import Datum, fix_of_enu
 from heol_usv_ros.tools.scenario import load_scenario
@@ -147,9 +147,7 @@ def test_vrx_style_driver_through_the_adapter_tracks_s3(ros_env, installed):
         errors = np.array(driver.run(executor, 120.0))
     finally:
         rclpy.try_shutdown()
-        for p in procs:
-            p.send_signal(2)
-        outs = [p.communicate(timeout=20)[0] for p in procs]
+        outs = stop_nodes(procs)
     for p, out in zip(procs, outs):
         assert p.returncode == 0, out[-2000:]
     rms = float(np.sqrt(np.mean(errors[errors[:, 0] >= 60.0, 1] ** 2)))

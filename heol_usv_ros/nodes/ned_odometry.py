@@ -1,0 +1,82 @@
+"""`ned_odometry` adapter: odometry of a vessel that reports NED / FRD -> `odom` (ENU / FLU).
+
+Subscribes `ned/odom` (nav_msgs/Odometry, pose in a north-east-down world frame, twist in a
+forward-right-down body frame, as Fossen's toolbox and OtterROS report) and republishes it
+as the contract's `odom`: position (x, y, z) -> (y, x, −z), attitude turned into ENU/FLU
+(yaw ψ -> π/2 − ψ), body twist (u, v, w) -> (u, −v, −w) and (p, q, r) -> (p, −q, −r),
+covariances mapped alike. Stamps are kept.
+"""
+
+from __future__ import annotations
+
+from nav_msgs.msg import Odometry
+from rclpy.node import Node
+
+from heol_usv_ros.contract import parameters, topics
+from heol_usv_ros.contract.frames import (
+    M_ENU_NED,
+    M_FLU_FRD,
+    covariance_in,
+    enu_of_ned,
+    flu_of_frd,
+    orientation_enu_flu,
+)
+from heol_usv_ros.nodes.diagnostics import OK, WARN, DiagnosticsPublisher, Status
+from heol_usv_ros.nodes.runtime import (
+    NODE_OPTIONS,
+    QOS_PUB,
+    declare_all,
+    run_node,
+    stream_subscription,
+)
+
+PARAMS = parameters.NED_ODOMETRY
+
+
+def enu_odometry(msg: Odometry, frame_id: str, child_frame_id: str) -> Odometry:
+    """The ENU / FLU odometry of a NED / FRD one."""
+    out = Odometry()
+    out.header.stamp = msg.header.stamp
+    out.header.frame_id, out.child_frame_id = frame_id, child_frame_id
+    p, q = msg.pose.pose.position, msg.pose.pose.orientation
+    o = out.pose.pose
+    o.position.x, o.position.y, o.position.z = enu_of_ned(p.x, p.y, p.z)
+    o.orientation.x, o.orientation.y, o.orientation.z, o.orientation.w = \
+        orientation_enu_flu((q.x, q.y, q.z, q.w))
+    out.pose.covariance = covariance_in(msg.pose.covariance, M_ENU_NED).ravel().tolist()
+    lin, ang = msg.twist.twist.linear, msg.twist.twist.angular
+    t = out.twist.twist
+    t.linear.x, t.linear.y, t.linear.z = flu_of_frd(lin.x, lin.y, lin.z)
+    t.angular.x, t.angular.y, t.angular.z = flu_of_frd(ang.x, ang.y, ang.z)
+    out.twist.covariance = covariance_in(msg.twist.covariance, M_FLU_FRD).ravel().tolist()
+    return out
+
+
+class NedOdometryNode(Node):
+    def __init__(self) -> None:
+        super().__init__("ned_odometry", **NODE_OPTIONS)
+        self.values = declare_all(self, PARAMS)
+        self.count = 0
+        self.pub = self.create_publisher(Odometry, topics.ODOM.name, QOS_PUB)
+        stream_subscription(self, Odometry, self.values["input_topic"], self._on_odom)
+        self.diagnostics = DiagnosticsPublisher(self, self._status)
+        self.get_logger().info(f"{self.resolve_topic_name(self.values['input_topic'])} "
+                               f"(NED/FRD) -> {self.pub.topic_name} (ENU/FLU)")
+
+    def _status(self) -> Status:
+        values = {"converted": str(self.count)}
+        return (OK, "converting", values) if self.count else (WARN, "waiting for odometry",
+                                                               values)
+
+    def _on_odom(self, msg: Odometry) -> None:
+        self.pub.publish(enu_odometry(msg, self.values["frame_id"],
+                                      self.values["child_frame_id"]))
+        self.count += 1
+
+
+def main(args: list[str] | None = None) -> int:
+    return run_node(NedOdometryNode, args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,93 @@
+"""`normalised_wrench` adapter: cmd/surge_force + cmd/yaw_moment -> one normalised wrench.
+
+For drivers that take a single geometry_msgs/WrenchStamped with components in [−1, 1]
+(OtterROS, many ESC bridges): force.x = τ_u / `surge_force_max`, torque.z = τ_r /
+`yaw_moment_max`, clipped, with the yaw moment's sign turned for an FRD body (`frd: true`,
+z down). Published once per odometry stamp, when both commands of that stamp are in (a
+command older than `cmd_timeout_s` than the other counts as zero), stamped with it.
+"""
+
+from __future__ import annotations
+
+from geometry_msgs.msg import WrenchStamped
+from rclpy.node import Node
+
+from heol_usv_ros.contract import parameters, topics
+from heol_usv_ros.contract.frames import normalised
+from heol_usv_ros.contract.messages import stamp_to_ns
+from heol_usv_ros.nodes.authority import CommandAuthority
+from heol_usv_ros.nodes.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, Status
+from heol_usv_ros.nodes.runtime import (
+    NODE_OPTIONS,
+    QOS_PUB,
+    declare_all,
+    run_node,
+    stream_subscription,
+)
+
+PARAMS = parameters.NORMALISED_WRENCH
+
+
+def normalised_wrench(tau_u: float, tau_r: float, surge_max: float, yaw_max: float,
+                      frd: bool) -> tuple[float, float]:
+    """(force.x, torque.z) in [−1, 1] for τ_u [N], τ_r [N·m] (τ_r about z up)."""
+    return normalised(tau_u, surge_max), normalised(-tau_r if frd else tau_r, yaw_max)
+
+
+class NormalisedWrenchNode(Node):
+    def __init__(self) -> None:
+        super().__init__("normalised_wrench", **NODE_OPTIONS)
+        v = self.values = declare_all(self, PARAMS)
+        self.latest = {"surge": None, "yaw": None}  # (stamp ns, value)
+        self._done = -1
+        self.count = 0
+        self.pub = self.create_publisher(WrenchStamped, v["output_topic"], QOS_PUB)
+        self.authority = CommandAuthority(self, [topics.SURGE_FORCE.name,
+                                                 topics.YAW_MOMENT.name])
+        self._resolved = dict(zip(("surge", "yaw"), self.authority.topics))
+        stream_subscription(self, WrenchStamped, topics.SURGE_FORCE.name,
+                            lambda m: self._on_command("surge", m, m.wrench.force.x))
+        stream_subscription(self, WrenchStamped, topics.YAW_MOMENT.name,
+                            lambda m: self._on_command("yaw", m, m.wrench.torque.z))
+        self.diagnostics = DiagnosticsPublisher(self, self._status)
+        self.get_logger().info(
+            f"{self._resolved['surge']} / {v['surge_force_max']} N, {self._resolved['yaw']} / "
+            f"{v['yaw_moment_max']} N.m -> {self.pub.topic_name} in [-1, 1]"
+            + (" (FRD: yaw sign turned)" if v["frd"] else ""))
+
+    def _status(self) -> Status:
+        values = {"published": str(self.count)}
+        problems = self.authority.problems()
+        if problems:
+            return ERROR, "; ".join(problems), values
+        if not self.count:
+            return WARN, "waiting for cmd/surge_force and cmd/yaw_moment", values
+        return OK, "publishing", values
+
+    def _on_command(self, which: str, msg: WrenchStamped, value: float) -> None:
+        if not self.authority.allowed(self._resolved[which]):
+            value = 0.0
+        ns = stamp_to_ns(msg.header.stamp)
+        self.latest[which] = (ns, value)
+        other = self.latest["yaw" if which == "surge" else "surge"]
+        timeout_ns = round(self.values["cmd_timeout_s"] * 1e9)
+        if ns <= self._done or other is None or (other[0] != ns and ns - other[0] <= timeout_ns):
+            return  # the other command of this stamp is on its way
+        other_value = other[1] if other[0] == ns else 0.0  # the other node is down
+        tau_u, tau_r = (value, other_value) if which == "surge" else (other_value, value)
+        v = self.values
+        out = WrenchStamped()
+        out.header = msg.header
+        out.wrench.force.x, out.wrench.torque.z = normalised_wrench(
+            tau_u, tau_r, v["surge_force_max"], v["yaw_moment_max"], v["frd"])
+        self.pub.publish(out)
+        self._done = ns
+        self.count += 1
+
+
+def main(args: list[str] | None = None) -> int:
+    return run_node(NormalisedWrenchNode, args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,75 @@
+"""The viewer node: travelled track, markers for vessel, reference point and F̂, frame
+prefix from the namespace; /tf where tf2_msgs is installed."""
+
+from __future__ import annotations
+
+import importlib.util
+import math
+import subprocess
+import time
+
+
+def test_viewer_publishes_track_and_markers_with_the_vessel_prefix(ros_env, installed):
+    import rclpy
+    from builtin_interfaces.msg import Time
+    from geometry_msgs.msg import Vector3Stamped
+    from nav_msgs.msg import Odometry, Path
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    from visualization_msgs.msg import MarkerArray
+
+    proc = subprocess.Popen([str(installed("viewer")), "--ros-args", "-r", "__ns:=/usv1"],
+                            env=ros_env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            text=True)
+    rclpy.init(args=[])
+    try:
+        node = rclpy.create_node("driver", namespace="/usv1")
+        ex = SingleThreadedExecutor()
+        ex.add_node(node)
+        pub_odom = node.create_publisher(Odometry, "odom", 10)
+        pub_err = node.create_publisher(Vector3Stamped, "heol/tracking_error", 10)
+        pub_f = node.create_publisher(Vector3Stamped, "heol/disturbance_estimate", 10)
+        tracks, markers = [], []
+        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        node.create_subscription(Path, "viewer/track", tracks.append, latched)
+        node.create_subscription(MarkerArray, "viewer/markers", markers.append, 10)
+        deadline = time.monotonic() + 30
+        while node.count_subscribers("/usv1/odom") < 1 and time.monotonic() < deadline:
+            ex.spin_once(timeout_sec=0.05)
+        for k in range(200):  # 2 s of a vessel moving east at 1 m/s, heading east
+            t = 0.01 * k
+            stamp = Time(sec=int(t), nanosec=round((t - int(t)) * 1e9))
+            err, f = Vector3Stamped(), Vector3Stamped()
+            err.header.stamp = f.header.stamp = stamp
+            err.vector.x, err.vector.y = 0.5, -0.2
+            f.vector.x, f.vector.y = 0.0, -0.3
+            pub_err.publish(err)
+            pub_f.publish(f)
+            o = Odometry()
+            o.header.stamp, o.header.frame_id = stamp, "odom"
+            o.pose.pose.position.x = t
+            o.pose.pose.orientation.w = 1.0
+            pub_odom.publish(o)
+            ex.spin_once(timeout_sec=0.005)
+        end = time.monotonic() + 3
+        while time.monotonic() < end:
+            ex.spin_once(timeout_sec=0.05)
+    finally:
+        rclpy.try_shutdown()
+        proc.send_signal(2)
+        out = proc.communicate(timeout=20)[0]
+    assert proc.returncode == 0, out
+    track = tracks[-1]
+    assert 8 <= len(track.poses) <= 11  # one pose per 0.2 s of stamps over 2 s
+    assert math.isclose(track.poses[-1].pose.position.x, 1.99, abs_tol=0.2)
+    last = markers[-1].markers
+    assert [m.ns for m in last] == ["usv1"] * 3
+    vessel, ref, fhat = last
+    assert math.isclose(ref.pose.position.x, vessel.pose.position.x + 0.5, abs_tol=1e-9)
+    assert math.isclose(ref.pose.position.y, -0.2, abs_tol=1e-9)
+    assert math.isclose(fhat.points[1].y - fhat.points[0].y, 2.0 * -0.3, abs_tol=1e-9)
+    if importlib.util.find_spec("tf2_msgs") is None:
+        assert "tf2_msgs is not installed" in out
+    else:
+        assert "/tf (usv1/base_link)" in out
