@@ -102,3 +102,12 @@ def test_declared_latency_keeps_the_heading_loop_stable():
     # prediction makes it the loop without latency again.
     assert heading_loop_error(0.3, 0.0) > 0.1
     assert heading_loop_error(0.3, 0.3) < 1e-3
+
+
+def test_the_history_stays_bounded_on_a_long_run():
+    # 100 Hz for six minutes of stamps: what is kept is the latency's worth, not the run.
+    for latency in (0.0, 0.2):
+        ap = HeadingAutopilot(AutopilotParams(k_psi=9.0, k_r=6.0, odom_latency_s=latency))
+        for k in range(360_000 // 10):
+            ap.step(k * 0.01, 0.0, 0.0, 0.1)
+        assert len(ap._predictor._segments) <= 25
