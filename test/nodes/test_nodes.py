@@ -432,3 +432,38 @@ def test_odometry_at_another_rate_than_period_s_is_an_error_with_its_reason(ros_
         vessel.node.destroy_node()
         rclpy.try_shutdown()
         _stop(procs)
+
+
+def _odom_reliability(installed, env, extra=()):
+    """The reliability the installed guidance subscribes `/odom` with, seen from the graph."""
+    import rclpy
+
+    proc = _start(installed, "guidance", env, extra=list(extra))
+    rclpy.init(args=[])
+    try:
+        node = rclpy.create_node("qos_probe")
+        deadline, infos = time.monotonic() + 30, []
+        while time.monotonic() < deadline and not infos:
+            infos = [i for i in node.get_subscriptions_info_by_topic("/odom")
+                     if i.node_name == "guidance"]
+            time.sleep(0.1)
+        node.destroy_node()
+    finally:
+        rclpy.try_shutdown()
+        _stop([proc])
+    assert proc.returncode == 0, proc.stdout.read()
+    assert infos, "guidance never subscribed to /odom"
+    return infos[0].qos_profile.reliability
+
+
+def test_qos_of_the_odometry_subscription_is_overridable(ros_env, installed, tmp_path):
+    # Best effort by default (any publisher matches); QoSOverridingOptions lets a params
+    # file ask for reliable delivery.
+    from rclpy.qos import ReliabilityPolicy
+
+    assert _odom_reliability(installed, ros_env) == ReliabilityPolicy.BEST_EFFORT
+    f = tmp_path / "qos.yaml"
+    f.write_text("/**/guidance:\n  ros__parameters:\n"
+                 "    qos_overrides./odom.subscription.reliability: reliable\n")
+    assert _odom_reliability(installed, ros_env, ["--params-file", str(f)]) == \
+        ReliabilityPolicy.RELIABLE
