@@ -14,6 +14,8 @@ from typing import Any
 
 from heol_usv_ros.contract import topics
 from heol_usv_ros.contract.fleet import VESSEL_SPACING, fleet_namespaces, vessel_offset
+from heol_usv_ros.control.autopilot import AutopilotParams
+from heol_usv_ros.control.defaults import los_autopilot
 
 #: The executable of each controller the graph can run in the `guidance` slot, and the
 #: node name it runs under (its section of the params file).
@@ -38,9 +40,13 @@ class NodeSpec:
         return f"{self.namespace}/{self.name}" if self.namespace else self.name
 
 
-#: The LOS baseline's heading loop: the scenario's PD plus an integral
-#: (`control.defaults.los_autopilot` of a scenario whose k_i is 0, as all shipped ones).
-LOS_AUTOPILOT = {"type": "pid", "k_i": 1.0}
+
+
+def los_heading_loop(autopilot: AutopilotParams | None = None) -> dict[str, Any]:
+    """The autopilot parameters the LOS baseline runs with (`control.defaults.los_autopilot`
+    of the scenario's autopilot; the default one's when the launcher knows no scenario)."""
+    ap = los_autopilot(autopilot or AutopilotParams())
+    return {"type": ap.type, "k_i": ap.k_i}
 
 
 def simulated_graph(vessels: int = 1, thrusters: bool = False, mode: str = "lockstep",
@@ -51,7 +57,7 @@ def simulated_graph(vessels: int = 1, thrusters: bool = False, mode: str = "lock
 
     `thrusters`: the vessel is driven through the allocator (twin-thruster scenarios).
     `autopilot`: parameters over the params file's for the autopilots (default: none, and
-    LOS_AUTOPILOT with the LOS baseline).
+    `los_heading_loop()` with the LOS baseline).
     `bag`: the recorder's output directory ('' = its default name). `ready_file`: the
     recorder creates it once it has discovered the command publishers (for a launcher
     that waits on it; the simulator itself waits for the recorder's subscriptions)."""
@@ -70,7 +76,7 @@ def simulated_graph(vessels: int = 1, thrusters: bool = False, mode: str = "lock
             "ready_file": ready_file}))
     exe, node = GUIDANCE_NODES[guidance]
     if autopilot is None:
-        autopilot = dict(LOS_AUTOPILOT) if guidance == "los-pid" else {}
+        autopilot = los_heading_loop() if guidance == "los-pid" else {}
     for i, ns in enumerate(names):
         nodes.append(NodeSpec("trajectory", "trajectory", ns, {"offset": vessel_offset(i)}))
         nodes.append(NodeSpec(exe, node, ns))

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from collections import deque
 
-from geometry_msgs.msg import PoseStamped, Vector3Stamped
+from geometry_msgs.msg import Point, PoseStamped, TransformStamped, Vector3Stamped
 from nav_msgs.msg import Odometry, Path
 from rclpy.node import Node
 from visualization_msgs.msg import Marker, MarkerArray
@@ -90,8 +90,6 @@ class ViewerNode(Node):
         world = msg.header.frame_id or "odom"
         pose = msg.pose.pose
         if self.pub_tf is not None:
-            from geometry_msgs.msg import TransformStamped
-
             tf = TransformStamped()
             tf.header.stamp, tf.header.frame_id = msg.header.stamp, world
             tf.child_frame_id = self.child
@@ -116,8 +114,6 @@ class ViewerNode(Node):
             self.pub_markers.publish(self._markers(msg))
 
     def _markers(self, msg: Odometry) -> MarkerArray:
-        from geometry_msgs.msg import Point
-
         pose = msg.pose.pose
         ns = self.prefix.rstrip("/") or "vessel"
         vessel = Marker(header=msg.header, ns=ns, id=0, type=Marker.ARROW,

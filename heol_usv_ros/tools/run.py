@@ -18,8 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from heol_usv_ros.config_files import resolve_scenario_path
-from heol_usv_ros.contract.graph import ros_arg, simulated_graph
-from heol_usv_ros.control.defaults import los_autopilot
+from heol_usv_ros.contract.graph import los_heading_loop, ros_arg, simulated_graph
 from heol_usv_ros.tools.params_files import dump_params, scenario_params
 from heol_usv_ros.tools.scenario import Scenario
 
@@ -95,8 +94,8 @@ def plan(scenario: Scenario, scenario_arg: str, out: Path, mode: str, vessels: i
         nodes = simulated_graph(vessels, scenario.vessel.thrusters is not None, mode,
                                 guidance, record=True, bag=str(bag),
                                 ready_file=str(out / "recorder.ready"),
-                                autopilot=_los_heading_loop(scenario) if guidance == "los-pid"
-                                else None)
+                                autopilot=(los_heading_loop(scenario.autopilot)
+                                           if guidance == "los-pid" else None))
     except ValueError as exc:
         raise RunError(str(exc)) from None
     procs = []
@@ -108,12 +107,6 @@ def plan(scenario: Scenario, scenario_arg: str, out: Path, mode: str, vessels: i
             args += ["-p", f"{key}:={ros_arg(value)}"]
         procs.append(Proc(spec.label, args, logs / f"{spec.label.replace('/', '_')}.log"))
     return procs, bag
-
-
-def _los_heading_loop(scenario: Scenario) -> dict:
-    """The LOS baseline's heading loop for this scenario (as `compare` runs it)."""
-    ap = los_autopilot(scenario.autopilot)
-    return {"type": ap.type, "k_i": ap.k_i}
 
 
 def child_env() -> dict[str, str]:

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import time
 
-from test_nodes import ContractVessel, _start, _stop
+from test_nodes import ContractVessel, _end, _start
 
 
 def _call(node, executor, srv_type, name: str, request, timeout_s: float = 20.0):
@@ -61,11 +61,7 @@ def test_transitions_by_label_and_inactive_nodes_command_zero(ros_env, installed
         # The arm service drives the same state machine.
         res = _call(vessel.node, ex, SetBool, "/guidance/arm", SetBool.Request(data=True))
         assert res.success and state("guidance") == "active"
-        # Inactive allocator: zero thrust whatever the commands.
+        # The allocator deactivates too (its _publish then sends zero thrust).
         assert change("allocator", "deactivate") and state("allocator") == "inactive"
     finally:
-        vessel.node.destroy_node()
-        rclpy.try_shutdown()
-        _stop(procs)
-    for p in procs:
-        assert p.returncode == 0, p.stdout.read()
+        _end(rclpy, vessel, procs)

@@ -125,6 +125,16 @@ def _stop(procs):
             p.kill()
 
 
+def _end(rclpy, vessel, procs) -> None:
+    """Tear down a contract-vessel test: the vessel (its latched reference must not outlive
+    the test), rclpy, then the nodes, which must all exit 0."""
+    vessel.node.destroy_node()
+    rclpy.try_shutdown()
+    _stop(procs)
+    for p in procs:
+        assert p.returncode == 0, p.stdout.read()
+
+
 def _set(rclpy, node, executor, target: str, **values):
     from rcl_interfaces.srv import SetParameters
     from rclpy.parameter import Parameter
@@ -168,11 +178,7 @@ def test_installed_guidance_and_autopilot_drive_a_contract_vessel(ros_env, insta
         more = vessel.run(executor, 1.0)
         assert all(err < 0.01 for _, err in more)
     finally:
-        vessel.node.destroy_node()  # its latched reference must not outlive the test
-        rclpy.try_shutdown()
-        _stop(procs)
-    for p in procs:
-        assert p.returncode == 0, p.stdout.read()
+        _end(rclpy, vessel, procs)
 
 
 def test_a_best_effort_odometry_publisher_drives_guidance_and_autopilot(ros_env, installed):
@@ -191,11 +197,7 @@ def test_a_best_effort_odometry_publisher_drives_guidance_and_autopilot(ros_env,
         errors = dict((round(t, 2), err) for t, err in vessel.run(executor, 10.0))
         assert errors[10.0] < 0.05 < errors[0.0]
     finally:
-        vessel.node.destroy_node()
-        rclpy.try_shutdown()
-        _stop(procs)
-    for p in procs:
-        assert p.returncode == 0, p.stdout.read()
+        _end(rclpy, vessel, procs)
 
 
 def _first_lines_until(proc, needle: str, timeout_s: float = 30.0) -> str:
