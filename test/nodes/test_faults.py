@@ -117,16 +117,21 @@ def test_killed_autopilot_means_zero_yaw_moment_and_a_restart_recovers(ros_env, 
     yaw_stamps = np.unique(s.yaw.stamps)
     gaps = np.diff(yaw_stamps)
     i = int(np.argmax(gaps))
-    last_ns, back_ns = yaw_stamps[i], yaw_stamps[i + 1]
+    last_ns = yaw_stamps[i]
     assert gaps[i] * 1e-9 > down_s, "the autopilot was not down"
-    # The simulator's applied yaw moment: the last command until cmd_timeout_s, then zero.
+    # The simulator's applied yaw moment: the last command until cmd_timeout_s, then zero
+    # until the restarted autopilot's first command. "Back" is read from what the simulator
+    # applied, not from the bag's next yaw stamp: the recorder may discover the restarted
+    # publisher later than the simulator does.
     timeout_ns = round(0.5e9)
     t_applied, tau_r = s.applied.stamps, s.applied.values[:, 1]
-    zeroed = (t_applied > last_ns + timeout_ns) & (t_applied < back_ns)
-    assert zeroed.sum() >= (back_ns - last_ns - timeout_ns) // period_ns - 1
-    assert np.all(tau_r[zeroed] == 0.0)
-    before = (t_applied > last_ns - 2e9) & (t_applied <= last_ns)
-    assert np.any(tau_r[before] != 0.0)
+    after_timeout = t_applied > last_ns + timeout_ns
+    back_ns = t_applied[after_timeout & (tau_r != 0.0)].min()
+    assert back_ns - last_ns > down_s * 1e9, "a yaw moment was applied while the autopilot was down"
+    zeroed = after_timeout & (t_applied < back_ns)
+    assert zeroed.sum() >= (back_ns - last_ns - timeout_ns) // period_ns - 1, "the simulator stalled"
+    held = (t_applied > last_ns) & (t_applied <= last_ns + timeout_ns - 2 * period_ns)
+    assert np.all(tau_r[held] != 0.0), "the last command was not held until cmd_timeout_s"
     sim_log = procs[-2].log.read_text()
     assert "yaw moment command older than cmd_timeout_s" in sim_log
     assert "yaw moment commands are back" in sim_log
