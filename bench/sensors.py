@@ -38,6 +38,8 @@ CASES = {
     "RTK, latency 0.2 s (known)": (RTK, {"latency_s": 0.2}, {}, {"odom_latency_s": 0.2}),
     "RTK, latency 0.1 s (not declared)": (RTK, {"latency_s": 0.1}, {}, {}),
     "RTK, stamp jitter ±5 ms": (RTK, {"stamp_jitter_s": 0.005}, {}, {}),
+    "clean, 10 Hz odometry (plant at 100 Hz)": (None, None, {"period_s": 0.1,
+                                                             "integration_step_s": 0.01}, {}),
     "RTK, 10 Hz odometry (plant at 100 Hz)": (RTK, None, {"period_s": 0.1,
                                                           "integration_step_s": 0.01}, {}),
 }

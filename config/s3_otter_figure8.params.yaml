@@ -25,15 +25,15 @@
     window_s: 0.0
     gap_policy: bridge
     estimator: velocity
-    fhat_std: 0.08
+    fhat_std: 0.04
     fhat_max: 0.8
     armed: true
 /**/autopilot:
   ros__parameters:
     use_sim_time: true
     type: pd
-    k_psi: 9.0
-    k_r: 6.0
+    k_psi: 5.0625
+    k_r: 4.5
     k_i: 0.0
     lambda_s: 10.0
     k_s: 5.0

@@ -23,7 +23,7 @@ controller:
   Kp: 1.0
   Kd: 2.0                        # double pole at -1 (as S1, S2)
   # Real sensors (issue 10): the velocity estimator, its window from the declared
-  # velocity noise (RTK-grade 0.03 m/s -> 0.26 s). SPEC's position kernel:
+  # velocity noise (RTK-grade 0.03 m/s -> 0.42 s, fhat_std 0.04 m/s^2). SPEC's position kernel:
   # estimator: position, window_s: 0.1.
   estimator: velocity
   velocity_std: 0.03
@@ -33,5 +33,6 @@ controller:
   actuator_lag_s: 0.1            # the propellers' time constant: F_hat sees what they deliver
 autopilot:
   type: pd
-  k_psi: 9.0                     # double pole at -3: faster than the outer loop, and
-  k_r: 6.0                       # inside the yaw authority (73.6 N.m) most of the time
+  k_psi: 5.0625                  # double pole at -2.25 rad/s: faster than the outer loop (-1),
+  k_r: 4.5                       # slow enough that RTK-grade noise on psi* keeps the
+                                 # propellers off their limits (-3: a quarter of the lap)

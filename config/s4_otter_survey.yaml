@@ -20,7 +20,7 @@ controller:
   Kp: 1.0
   Kd: 2.0
   # Real sensors (issue 10): the velocity estimator, its window from the declared
-  # velocity noise (RTK-grade 0.03 m/s -> 0.26 s). SPEC's position kernel:
+  # velocity noise (RTK-grade 0.03 m/s -> 0.42 s, fhat_std 0.04 m/s^2). SPEC's position kernel:
   # estimator: position, window_s: 0.1.
   estimator: velocity
   velocity_std: 0.03
@@ -30,5 +30,6 @@ controller:
   actuator_lag_s: 0.1
 autopilot:
   type: pd
-  k_psi: 9.0
-  k_r: 6.0
+  k_psi: 5.0625                  # double pole at -2.25 rad/s: faster than the outer loop (-1),
+  k_r: 4.5                       # slow enough that RTK-grade noise on psi* keeps the
+                                 # propellers off their limits (-3: a quarter of the lap)

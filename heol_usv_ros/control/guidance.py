@@ -15,6 +15,7 @@ from heol_usv_ros.control.command import GuidanceCommand
 from heol_usv_ros.control.flatness import HeadingSetpoint, q_vector, surge_of
 from heol_usv_ros.control.laws import Law
 from heol_usv_ros.control.position_filter import PositionFilter
+from heol_usv_ros.control.prediction import Predictor
 from heol_usv_ros.control.safety import reference_problem, state_problem
 from heol_usv_ros.declare import declared
 from heol_usv_ros.validation import ConfigError, require_numbers
@@ -93,8 +94,8 @@ class FlatnessGuidance:
         law.set_sensors(params.actuator_lag_s, params.velocity_std)
         self._heading = HeadingSetpoint(params.q_min)
         self._position = PositionFilter(params.position_std, params.velocity_std)
+        self._predictor = Predictor(params.odom_latency_s, params.actuator_lag_s)
         self.refused = 0  # samples refused as implausible
-        self._w_last = 0j  # the input commanded at the previous sample
         self._limits(params)
 
     def _limits(self, p: GuidanceParams) -> None:
@@ -104,7 +105,7 @@ class FlatnessGuidance:
     def reset(self) -> None:
         """Forget the past: the law's window and integrals, the ψ* hold."""
         self.law.reset()
-        self._w_last = 0j
+        self._predictor.reset()
         self._heading.reset()
 
     def reference_time(self, t: float) -> float:
@@ -125,6 +126,9 @@ class FlatnessGuidance:
         if (params.position_std, params.velocity_std) != (
                 self._position.position_std, self._position.velocity_std):
             self._position = PositionFilter(params.position_std, params.velocity_std)
+        if (params.odom_latency_s, params.actuator_lag_s) != (
+                self._predictor.latency_s, self._predictor.lag_s):
+            self._predictor = Predictor(params.odom_latency_s, params.actuator_lag_s)
         self._limits(params)
 
     def diagnostics(self) -> dict[str, str]:
@@ -150,11 +154,12 @@ class FlatnessGuidance:
         law = self.law
         L = p.odom_latency_s
         if L > 0.0:
-            # Predict the state to the time the command acts: the acceleration is the
-            # input in force plus the disturbance, the heading turns at r.
-            acc = self._w_last + law.F_hat
-            zeta_p = zeta + L * velocity + 0.5 * L * L * acc
-            velocity_p = velocity + L * acc
+            # Predict the state to the time the command acts: the inputs in flight (sent,
+            # not yet visible in the odometry) through the actuators' lag, plus F̂; the
+            # heading turns at r.
+            zeta_p, velocity_p = self._predictor.predict(t, zeta, velocity)
+            zeta_p += 0.5 * L * L * law.F_hat
+            velocity_p += L * law.F_hat
             psi = psi + L * r
             c, s = math.cos(psi), math.sin(psi)
         else:
@@ -180,7 +185,8 @@ class FlatnessGuidance:
         if not (math.isfinite(F_u) and math.isfinite(psi_ref) and math.isfinite(abs(F_hat))):
             return self._refuse(t, psi, "non-finite command suppressed")
         law.applied(t + L, w)
-        self._w_last = w
+        if L > 0.0:  # (without latency nothing reads the history)
+            self._predictor.applied(t + L, w)
         return GuidanceCommand(t, F_u, p.m_u * F_u, psi_ref, F_hat, w, e, saturated, event,
                                law.live)
 

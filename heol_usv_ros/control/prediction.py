@@ -11,9 +11,8 @@ from the model ṙ = Γ_r − γ r and the propellers' first-order lag:
     r(t + L) = r + ∫ (Γ_d − γ r),   ψ(t + L) = ψ + r L + ∫∫ (Γ_d − γ r)
 
 with Γ_d the delivered yaw acceleration [rad/s²]. The Munk moment c u v is left out, as
-the autopilot law leaves it out. (The guidance predicting ζ, ζ̇ the same way from its
-own commands was measured: better clean, worse with RTK noise than its one-step
-ζ + ζ̇L + ½(w + F̂)L², which it keeps.)
+the autopilot law leaves it out. The guidance predicts ζ, ζ̇ the same way from the flat
+inputs w it has sent (ζ̈ = w + F, no damping), F̂ added (`guidance.py`).
 """
 
 from __future__ import annotations

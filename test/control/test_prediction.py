@@ -111,3 +111,45 @@ def test_the_history_stays_bounded_on_a_long_run():
         for k in range(360_000 // 10):
             ap.step(k * 0.01, 0.0, 0.0, 0.1)
         assert len(ap._predictor._segments) <= 25
+
+
+@pytest.mark.parametrize("law", ["pd", "heol"])
+def test_guidance_predicts_the_position_over_the_latency_exactly(law):
+    # ζ̈ = w_d + F, w_d the flat input through the 0.1 s lag, acting from stamp + L, uneven
+    # stamps. The guidance's e is ζ*(t + L) − ζ(t + L) as predicted; against solve_ivp.
+    # pd: F = 0 (it has no F̂); heol (velocity estimator): F constant, F̂ exact once live.
+    from heol_usv_ros.control.controller import make_guidance
+
+    L, lag_s, rng = 0.137, 0.1, np.random.default_rng(7)
+    F = 0j if law == "pd" else 0.3 - 0.2j
+    stamps = np.cumsum(rng.uniform(0.005, 0.015, 300))
+    g = make_guidance(law, odom_latency_s=L, actuator_lag_s=lag_s, estimator="velocity",
+                      window_s=0.2, Kp=1.0, Kd=2.0)
+
+    def ref(t):
+        return complex(2.0 * t, math.sin(t)), complex(2.0, math.cos(t)), complex(0, -math.sin(t))
+
+    acts, commands = [], []
+
+    def rhs(t, s):
+        k = np.searchsorted(acts, t, side="right") - 1
+        w = commands[k] if k >= 0 else 0j
+        wx, wy = s[4:]
+        return [s[2], s[3], wx + F.real, wy + F.imag, (w.real - wx) / lag_s,
+                (w.imag - wy) / lag_s]
+
+    state, t0, predicted, truth_at = np.array([0.1, -0.2, 1.0, 0.3, 0.0, 0.0]), 0.0, {}, {}
+    for k, t in enumerate(stamps):
+        sol = solve_ivp(rhs, (t0, t), state, rtol=1e-12, atol=1e-13, dense_output=True)
+        for ta in [a for a in acts if t0 <= a <= t]:
+            truth_at[ta] = complex(*sol.sol(ta)[:2])
+        state, t0 = sol.y[:, -1], float(t)
+        x, y, vx, vy = state[:4]
+        p_ref, v_ref, a_ref = ref(t + L)
+        cmd = g.step(float(t), x, y, 0.0, vx, vy, p_ref, v_ref, a_ref, 0.0)
+        predicted[float(t + L)] = p_ref - cmd.error
+        acts.append(float(t + L))
+        commands.append(cmd.w)
+    worst = max(abs(predicted[ta] - truth_at[ta]) for ta in truth_at if ta > stamps[60])
+    assert len(truth_at) > 200
+    assert worst < 1e-9
