@@ -1,11 +1,12 @@
 """S3 with real sensors: HEOL (as shipped: the velocity estimator) against flatness + PID.
 
 Run: .venv/bin/python bench/sensors.py [--seeds 1 2 3] [--workers 2] [--heol KEY=VALUE ...]
-     [--cases WORD ...]
-Prints, per sensor case, the RMS position error on lap 2 (median and worst over the
-seeds) and the time a propeller command sits at its limit on lap 2, for both controllers:
-the README's "Tuning for your sensors" table. Each case is S3 as shipped plus only what
-the case says (the noise block, the odometry timing, the odometry period).
+     [--cases WORD ...] [--scenario NAME] [--autopilot KEY=VALUE ...]
+Prints, per sensor case, the RMS position error over the scenario's metrics window (S3:
+lap 2; median and worst over the seeds) and the time a propeller command sits at its
+limit there, for both controllers: the README's "Tuning for your sensors" table. Each case
+is the scenario as shipped plus only what the case says (the noise block, the odometry
+timing, the odometry period).
 """
 
 from __future__ import annotations
@@ -34,6 +35,8 @@ CASES = {
     "standalone GNSS (0.5 m), not declared": ({**RTK, "position_std": 0.5}, None, {}, {}),
     "standalone GNSS (0.5 m), declared": ({**RTK, "position_std": 0.5}, None, {},
                                           {"position_std": 0.5}),
+    "clean, latency 0.1 s (known)": (None, {"latency_s": 0.1}, {}, {"odom_latency_s": 0.1}),
+    "clean, latency 0.2 s (known)": (None, {"latency_s": 0.2}, {}, {"odom_latency_s": 0.2}),
     "RTK, latency 0.1 s (known)": (RTK, {"latency_s": 0.1}, {}, {"odom_latency_s": 0.1}),
     "RTK, latency 0.2 s (known)": (RTK, {"latency_s": 0.2}, {}, {"odom_latency_s": 0.2}),
     "RTK, latency 0.1 s (not declared)": (RTK, {"latency_s": 0.1}, {}, {}),
@@ -47,9 +50,9 @@ CONTROLLERS = {"heol": {}, "flatness-pid": {"law": "pid"}}
 
 
 def run_case(args):
-    case, controller, seed, heol = args
+    case, controller, seed, heol, scenario, autopilot = args
     noise, timing, plant, ctrl = CASES[case]
-    s = load_scenario("s3_otter_figure8")
+    s = load_scenario(scenario)
     env = s.environment
     if noise is not None:
         env = replace(env, noise=Noise(**noise, seed=seed))
@@ -61,6 +64,8 @@ def run_case(args):
     s = s.with_controller(**ctrl, **CONTROLLERS[controller])
     if controller == "heol" and heol:
         s = s.with_controller(**heol)
+    if autopilot:
+        s = replace(s, autopilot=replace(s.autopilot, **autopilot).validated())
     t0 = time.perf_counter()
     m = run_metrics(s, controller, run_offline(s))
     return case, controller, seed, m["rms_error_m"], m["time_at_limit_s"], \
@@ -75,22 +80,31 @@ def main() -> None:
                         help="controller values for HEOL on top of S3's (e.g. fhat_max=0.6)")
     parser.add_argument("--cases", nargs="*", help="only the cases whose name contains one "
                         "of these words")
+    parser.add_argument("--autopilot", nargs="*", default=[], metavar="KEY=VALUE",
+                        help="heading autopilot values for both controllers (e.g. k_psi=9 "
+                        "k_r=6)")
+    parser.add_argument("--scenario", default="s3_otter_figure8",
+                        help="base scenario (name under config/ or path)")
     args = parser.parse_args()
     heol = {k: yaml.safe_load(v) for k, v in (kv.split("=", 1) for kv in args.heol)}
+    autopilot = {k: yaml.safe_load(v) for k, v in (kv.split("=", 1) for kv in args.autopilot)}
     cases = [c for c in CASES if not args.cases or any(w in c for w in args.cases)]
-    jobs = [(c, k, s, heol) for c in cases for k in CONTROLLERS for s in args.seeds]
+    jobs = [(c, k, s, heol, args.scenario, autopilot) for c in cases for k in CONTROLLERS
+            for s in args.seeds]
     t0 = time.perf_counter()
     with ProcessPoolExecutor(args.workers) as pool:
         results = list(pool.map(run_case, jobs))
-    lap = load_scenario("s3_otter_figure8")
-    lap2 = lap.duration_s - lap.settle_after_s
-    print(f"S3 (lap 2: {lap2:.0f} s), seeds {args.seeds}: RMS on lap 2 [cm] median / worst; "
-          f"time a propeller is at its limit [s] median / worst")
+    base = load_scenario(args.scenario)
+    window = base.duration_s - base.settle_after_s
+    print(f"{base.name} (metrics over the last {window:.0f} s), seeds {args.seeds}: RMS [cm] "
+          f"median / worst; time a propeller is at its limit [s] median / worst")
     print("| sensors | HEOL RMS | flatness+PID RMS | ratio (worst) | HEOL at limit | "
           "PID at limit |")
     print("|---|---|---|---|---|---|")
     if heol:
         print(f"HEOL with {heol}")
+    if autopilot:
+        print(f"autopilot with {autopilot}")
     for case in cases:
         row = {}
         for k in CONTROLLERS:

@@ -22,7 +22,7 @@
     window_s: 0.1
     gap_policy: bridge
     estimator: position
-    fhat_std: 0.04
+    fhat_std: 0.08
     armed: true
 /**/autopilot:
   ros__parameters:

@@ -20,11 +20,13 @@ controller:
   Kp: 1.0
   Kd: 2.0
   # Real sensors (issue 10): the velocity estimator, its window from the declared
-  # velocity noise (RTK-grade 0.03 m/s -> 0.42 s, fhat_std 0.04 m/s^2). SPEC's position kernel:
+  # velocity noise (RTK-grade 0.03 m/s -> 0.42 s at fhat_std 0.04). SPEC's position kernel:
   # estimator: position, window_s: 0.1.
   estimator: velocity
   velocity_std: 0.03
   window_s: 0.0
+  fhat_std: 0.04                 # [m/s^2] the F_hat noise the Otter tolerates: psi* moves by
+                                 # fhat_std / |q| (|q| about 0.9 m/s^2 here): 0.045 rad
   fhat_max: 0.8                  # [m/s^2] 3x the largest F_hat of a clean lap: bounds the
                                  # runaway when the vessel cannot follow (10 Hz odometry, noise)
   actuator_lag_s: 0.1

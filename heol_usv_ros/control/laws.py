@@ -65,9 +65,10 @@ class IpdParams(PdParams):
         "uniform grid); velocity: least-squares slope of the measured velocity minus the "
         "integrated input (nu = 1, SPEC section 8), exact for any stamps, for real sensors")
     fhat_std: float = declared(
-        0.04, "F_hat noise [m/s^2] the automatic window (window_s = 0) aims at: T^3 = "
+        0.08, "F_hat noise [m/s^2] the automatic window (window_s = 0) aims at: T^3 = "
         "12 T_s velocity_std^2 / fhat_std^2, velocity_std the declared odometry velocity "
-        "noise (0.42 s for RTK-grade 0.03 m/s at 100 Hz)", 1e-4, 10.0)
+        "noise (0.26 s for RTK-grade 0.03 m/s at 100 Hz); psi* moves by about fhat_std / "
+        "abs(q) rad (Fossen's Otter, abs(q) about 0.9: 0.04)", 1e-4, 10.0)
     fhat_max: float = declared(
         math.inf, "bound on abs(F_hat) [m/s^2] (inf: none): the largest disturbance the "
         "vessel can meet; stops F_hat running away when the vessel cannot follow the "

@@ -139,7 +139,7 @@ def test_guidance_predicts_the_position_over_the_latency_exactly(law):
                 (w.imag - wy) / lag_s]
 
     state, t0, predicted, truth_at = np.array([0.1, -0.2, 1.0, 0.3, 0.0, 0.0]), 0.0, {}, {}
-    for k, t in enumerate(stamps):
+    for t in stamps:
         sol = solve_ivp(rhs, (t0, t), state, rtol=1e-12, atol=1e-13, dense_output=True)
         for ta in [a for a in acts if t0 <= a <= t]:
             truth_at[ta] = complex(*sol.sol(ta)[:2])

@@ -129,7 +129,8 @@ def test_killed_autopilot_means_zero_yaw_moment_and_a_restart_recovers(ros_env, 
     back_ns = t_applied[after_timeout & (tau_r != 0.0)].min()
     assert back_ns - last_ns > down_s * 1e9, "a yaw moment was applied while the autopilot was down"
     zeroed = after_timeout & (t_applied < back_ns)
-    assert zeroed.sum() >= (back_ns - last_ns - timeout_ns) // period_ns - 1, "the simulator stalled"
+    assert zeroed.sum() >= (back_ns - last_ns - timeout_ns) // period_ns - 1, \
+        "the simulator stalled"
     held = (t_applied > last_ns) & (t_applied <= last_ns + timeout_ns - 2 * period_ns)
     assert np.all(tau_r[held] != 0.0), "the last command was not held until cmd_timeout_s"
     sim_log = procs[-2].log.read_text()
