@@ -27,7 +27,8 @@ from sim_node.environment import Noise, OdometryTiming
 
 RTK = {"position_std": 0.02, "heading_std": math.radians(0.3), "velocity_std": 0.03,
        "yaw_rate_std": 0.01}
-# case: (noise, odometry timing, plant changes, controller changes (both controllers))
+# case: (noise, odometry timing, plant changes, controller changes (both controllers)[,
+# wind changes])
 CASES = {
     "clean": (None, None, {}, {}),
     "RTK, 100 Hz": (RTK, None, {}, {}),
@@ -45,15 +46,18 @@ CASES = {
                                                              "integration_step_s": 0.01}, {}),
     "RTK, 10 Hz odometry (plant at 100 Hz)": (RTK, None, {"period_s": 0.1,
                                                           "integration_step_s": 0.01}, {}),
+    "RTK, gusts 15 N (three times S3's)": (RTK, None, {}, {}, {"gust_std": 15.0}),
 }
 CONTROLLERS = {"heol": {}, "flatness-pid": {"law": "pid"}}
 
 
 def run_case(args):
     case, controller, seed, heol, scenario, autopilot = args
-    noise, timing, plant, ctrl = CASES[case]
+    noise, timing, plant, ctrl, *wind = CASES[case]
     s = load_scenario(scenario)
     env = s.environment
+    if wind:
+        env = replace(env, wind=replace(env.wind, **wind[0]))
     if noise is not None:
         env = replace(env, noise=Noise(**noise, seed=seed))
     if timing is not None:
