@@ -33,6 +33,12 @@ from heol_usv_ros.validation import ConfigError
 PARAMS = parameters.RECORDER
 
 
+#: Samples a recorded stream may queue while this node is busy: samples beyond it are
+#: replaced in the reader's history, unseen and unreported (a lockstep S4 run on two loaded
+#: cores lost 120 ground-truth samples at 1000). 10 000 is 16 s of lockstep at 600 Hz.
+READER_DEPTH = 10_000
+
+
 def _qos_time(duration) -> QosTime:
     ns = duration.nanoseconds
     return QosTime(sec=ns // 1_000_000_000, nsec=ns % 1_000_000_000)
@@ -122,7 +128,7 @@ class RecorderNode(Node):
             qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                              durability=DurabilityPolicy.TRANSIENT_LOCAL)
         else:
-            qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+            qos = QoSProfile(depth=READER_DEPTH, reliability=ReliabilityPolicy.RELIABLE)
         self._types[topic] = msgtype
         self.counts[topic] = 0
         self._subscribed.add(topic)
