@@ -40,8 +40,6 @@ class NodeSpec:
         return f"{self.namespace}/{self.name}" if self.namespace else self.name
 
 
-
-
 def los_heading_loop(autopilot: AutopilotParams | None = None) -> dict[str, Any]:
     """The autopilot parameters the LOS baseline runs with (`control.defaults.los_autopilot`
     of the scenario's autopilot; the default one's when the launcher knows no scenario)."""

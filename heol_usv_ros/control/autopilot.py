@@ -141,6 +141,5 @@ class HeadingAutopilot:
         self.saturated = abs(tau) > limit
         if self.saturated:
             tau = math.copysign(limit, tau)
-        if p.odom_latency_s > 0.0:  # (without latency nothing reads the history)
-            self._predictor.applied(t + p.odom_latency_s, tau / p.I_r)
+        self._predictor.applied(t + p.odom_latency_s, tau / p.I_r)
         return tau

@@ -185,8 +185,7 @@ class FlatnessGuidance:
         if not (math.isfinite(F_u) and math.isfinite(psi_ref) and math.isfinite(abs(F_hat))):
             return self._refuse(t, psi, "non-finite command suppressed")
         law.applied(t + L, w)
-        if L > 0.0:  # (without latency nothing reads the history)
-            self._predictor.applied(t + L, w)
+        self._predictor.applied(t + L, w)
         return GuidanceCommand(t, F_u, p.m_u * F_u, psi_ref, F_hat, w, e, saturated, event,
                                law.live)
 

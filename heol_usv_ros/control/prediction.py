@@ -43,7 +43,10 @@ class Predictor:
 
     def applied(self, t0: float, a: complex) -> None:
         """The acceleration a acts from t0 [s] on. The history is kept only as far back as
-        the latest `predict` (its sample's stamp): call `predict` once per sample."""
+        the latest `predict` (its sample's stamp): call `predict` once per sample. Without
+        latency nothing is kept (nothing reads it)."""
+        if self.latency_s <= 0.0:
+            return
         if self._segments and t0 < self._segments[-1][0]:
             t0 = self._segments[-1][0]
         self._segments.append((t0, a))
