@@ -20,6 +20,7 @@ from heol_usv_ros.contract import parameters, topics
 from heol_usv_ros.contract.messages import stamp_to_ns
 from heol_usv_ros.model.thrusters import TwinThrusters, allocate
 from heol_usv_ros.nodes.authority import CommandAuthority
+from heol_usv_ros.nodes.command_pair import CommandPair
 from heol_usv_ros.nodes.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, Status
 from heol_usv_ros.nodes.lifecycle import ArmedLifecycle
 from heol_usv_ros.nodes.runtime import (
@@ -43,11 +44,7 @@ class AllocatorNode(ArmedLifecycle):
             self.thrusters = self._thrusters(v)
         except ValueError as exc:
             raise ConfigError(f"{self.get_fully_qualified_name()}: {exc}") from None
-        self.timeout_s = v["cmd_timeout_s"]
-        self.surge: tuple[int, float] | None = None  # (stamp ns, τ_u)
-        self.yaw: tuple[int, float] | None = None  # (stamp ns, τ_r)
-        self._done = -1  # stamp of the last allocation
-        self._pending: tuple[int, str, float, float] | None = None  # waiting for its pair
+        self.pair = CommandPair(v["cmd_timeout_s"])
         self._last_wall: float | None = None
         self.zeroed = False
         self.limited = 0
@@ -86,31 +83,18 @@ class AllocatorNode(ArmedLifecycle):
         self.thrusters = thrusters
         for p in params:
             if p.name == "cmd_timeout_s":
-                self.timeout_s = p.value
+                self.pair.timeout_s = p.value
         return result(True)
 
     def _on_command(self, which: str, msg: WrenchStamped, value: float) -> None:
         if not self.authority.allowed(self._resolved[which]):
             value = 0.0  # a second commanding node: nobody drives this axis
-        ns = stamp_to_ns(msg.header.stamp)
-        setattr(self, which, (ns, value))
         self._last_wall = time.monotonic()
-        if ns <= self._done:
-            return  # a lockstep re-send of a stamp already allocated
-        other = self.yaw if which == "surge" else self.surge
-        timeout_ns = round(self.timeout_s * 1e9)
-        if other is not None and other[0] == ns:
-            tau = (value, other[1]) if which == "surge" else (other[1], value)
-        elif other is not None and ns - other[0] > timeout_ns:
-            tau = (value, 0.0) if which == "surge" else (0.0, value)  # the other node is down
-        else:
-            # The other command of this stamp is on its way. Before the first one it may
-            # never come (its node is not up): `_watch` allocates this one alone after
-            # cmd_timeout_s of wall time.
-            if other is None:
-                self._pending = (ns, which, value, time.monotonic())
-            return
-        self._publish(ns, *tau)
+        # A stamp already allocated is a lockstep re-send; a first command whose other one
+        # never comes (its node is not up) is allocated alone by `_watch`.
+        done = self.pair.offer(which, stamp_to_ns(msg.header.stamp), value)
+        if done is not None:
+            self._publish(*done)
 
     def _publish(self, ns: int, tau_u: float, tau_r: float) -> None:
         left, right = allocate(tau_u, tau_r, self.thrusters)
@@ -121,24 +105,22 @@ class AllocatorNode(ArmedLifecycle):
             th.thrust_min_n, th.thrust_max_n)
         self.pub_left.publish(Float64(data=left))
         self.pub_right.publish(Float64(data=right))
-        self._done = ns
         self.count += 1
         self.zeroed = False
 
     def _watch(self) -> None:
-        pending = self._pending
-        if pending is not None and pending[0] > self._done \
-                and time.monotonic() - pending[3] > self.timeout_s:
-            ns, which, value = pending[:3]
+        expired = self.pair.pending_expired()
+        if expired is not None:
+            which, done = expired
             self.get_logger().warn(f"no {'yaw moment' if which == 'surge' else 'surge force'} "
-                                   f"command within {self.timeout_s} s: allocating the "
+                                   f"command within {self.pair.timeout_s} s: allocating the "
                                    f"{which} command alone")
-            self._publish(ns, *((value, 0.0) if which == "surge" else (0.0, value)))
+            self._publish(*done)
         if self._last_wall is None or self.zeroed:
             return
-        if time.monotonic() - self._last_wall > self.timeout_s:
+        if time.monotonic() - self._last_wall > self.pair.timeout_s:
             self.zeroed = True
-            self.get_logger().error(f"no command for {self.timeout_s} s: zero thrust")
+            self.get_logger().error(f"no command for {self.pair.timeout_s} s: zero thrust")
             self.pub_left.publish(Float64(data=0.0))
             self.pub_right.publish(Float64(data=0.0))
 

@@ -16,6 +16,7 @@ from heol_usv_ros.contract import parameters, topics
 from heol_usv_ros.contract.frames import normalised
 from heol_usv_ros.contract.messages import stamp_to_ns
 from heol_usv_ros.nodes.authority import CommandAuthority
+from heol_usv_ros.nodes.command_pair import CommandPair
 from heol_usv_ros.nodes.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, Status
 from heol_usv_ros.nodes.runtime import (
     NODE_OPTIONS,
@@ -38,8 +39,7 @@ class NormalisedWrenchNode(Node):
     def __init__(self) -> None:
         super().__init__("normalised_wrench", **NODE_OPTIONS)
         v = self.values = declare_all(self, PARAMS)
-        self.latest = {"surge": None, "yaw": None}  # (stamp ns, value)
-        self._done = -1
+        self.pair = CommandPair(v["cmd_timeout_s"])
         self.count = 0
         self.pub = self.create_publisher(WrenchStamped, v["output_topic"], QOS_PUB)
         self.authority = CommandAuthority(self, [topics.SURGE_FORCE.name,
@@ -67,21 +67,15 @@ class NormalisedWrenchNode(Node):
     def _on_command(self, which: str, msg: WrenchStamped, value: float) -> None:
         if not self.authority.allowed(self._resolved[which]):
             value = 0.0
-        ns = stamp_to_ns(msg.header.stamp)
-        self.latest[which] = (ns, value)
-        other = self.latest["yaw" if which == "surge" else "surge"]
-        timeout_ns = round(self.values["cmd_timeout_s"] * 1e9)
-        if ns <= self._done or other is None or (other[0] != ns and ns - other[0] <= timeout_ns):
+        done = self.pair.offer(which, stamp_to_ns(msg.header.stamp), value)
+        if done is None:
             return  # the other command of this stamp is on its way
-        other_value = other[1] if other[0] == ns else 0.0  # the other node is down
-        tau_u, tau_r = (value, other_value) if which == "surge" else (other_value, value)
         v = self.values
         out = WrenchStamped()
         out.header = msg.header
         out.wrench.force.x, out.wrench.torque.z = normalised_wrench(
-            tau_u, tau_r, v["surge_force_max"], v["yaw_moment_max"], v["frd"])
+            *done[1:], v["surge_force_max"], v["yaw_moment_max"], v["frd"])
         self.pub.publish(out)
-        self._done = ns
         self.count += 1
 
 
