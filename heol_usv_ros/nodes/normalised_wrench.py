@@ -22,6 +22,7 @@ from heol_usv_ros.nodes.runtime import (
     NODE_OPTIONS,
     QOS_PUB,
     declare_all,
+    keep_current,
     run_node,
     stream_subscription,
 )
@@ -40,6 +41,8 @@ class NormalisedWrenchNode(Node):
         super().__init__("normalised_wrench", **NODE_OPTIONS)
         v = self.values = declare_all(self, PARAMS)
         self.pair = CommandPair(v["cmd_timeout_s"])
+        keep_current(self, self.values,
+                     lambda values: setattr(self.pair, "timeout_s", values["cmd_timeout_s"]))
         self.count = 0
         self.pub = self.create_publisher(WrenchStamped, v["output_topic"], QOS_PUB)
         self.authority = CommandAuthority(self, [topics.SURGE_FORCE.name,

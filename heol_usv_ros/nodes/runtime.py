@@ -102,6 +102,20 @@ def declare_all(node: Node, params: Iterable[Param]) -> dict[str, Any]:
     return dict(done)
 
 
+def keep_current(node: Node, values: dict[str, Any],
+                 on_change: Callable[[dict[str, Any]], None] | None = None) -> None:
+    """Keep `values` (from `declare_all`) current when parameters are set at runtime, for
+    nodes that read them as they go; `on_change(values)` then runs. Ranges and read-only
+    are enforced by the descriptors before this is called."""
+
+    def post(params) -> None:
+        values.update({p.name: p.value for p in params})
+        if on_change is not None:
+            on_change(values)
+
+    node.add_post_set_parameters_callback(post)
+
+
 def check_no_unknown_overrides(node: Node) -> None:
     """Raise ConfigError for a parameter given to the node (params file, -p) but never
     declared by it."""

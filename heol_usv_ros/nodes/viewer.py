@@ -28,6 +28,7 @@ from heol_usv_ros.nodes.runtime import (
     QOS_LATCHED,
     QOS_PUB,
     declare_all,
+    keep_current,
     run_node,
     stream_subscription,
 )
@@ -53,6 +54,7 @@ class ViewerNode(Node):
     def __init__(self) -> None:
         super().__init__("viewer", **NODE_OPTIONS)
         v = self.values = declare_all(self, PARAMS)
+        keep_current(self, self.values)  # the periods and fhat_scale are read as they go
         self.prefix = frame_prefix(self.get_namespace(), v["frame_prefix"])
         self.child = self.prefix + v["child_frame_id"]
         self.track = Path()

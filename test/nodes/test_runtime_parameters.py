@@ -1,0 +1,58 @@
+"""Parameters a node reads as it goes take effect when set at runtime (`ros2 param set`),
+and values outside their descriptor's range are refused."""
+
+from __future__ import annotations
+
+import pytest
+
+
+@pytest.fixture
+def rclpy_ctx(ros_env):
+    import rclpy
+
+    rclpy.init(args=[])
+    yield rclpy
+    rclpy.try_shutdown()
+
+
+def _set(node, **values):
+    from rclpy.parameter import Parameter
+
+    return node.set_parameters([Parameter(k, value=v) for k, v in values.items()])
+
+
+def test_normalised_wrench_scales_and_times_out_with_the_values_set_at_runtime(rclpy_ctx):
+    from geometry_msgs.msg import WrenchStamped
+
+    from heol_usv_ros.nodes.normalised_wrench import NormalisedWrenchNode
+
+    node = NormalisedWrenchNode()
+    try:
+        out = []
+        node.pub.publish = out.append
+        assert all(r.successful for r in _set(node, surge_force_max=100.0,
+                                              yaw_moment_max=25.0, cmd_timeout_s=2.0))
+        assert node.pair.timeout_s == 2.0
+        msg = WrenchStamped()
+        msg.header.stamp.sec = 1
+        node._on_command("surge", msg, 50.0)
+        node._on_command("yaw", msg, -5.0)
+        assert (out[-1].wrench.force.x, out[-1].wrench.torque.z) == (0.5, -0.2)
+        refused = _set(node, surge_force_max=-1.0)[0]
+        assert not refused.successful and node.values["surge_force_max"] == 100.0
+    finally:
+        node.destroy_node()
+
+
+def test_viewer_reads_its_periods_and_arrow_scale_as_set_at_runtime(rclpy_ctx):
+    from heol_usv_ros.nodes.viewer import ViewerNode
+
+    node = ViewerNode()
+    try:
+        assert all(r.successful for r in _set(node, track_period_s=1.5, markers_period_s=0.5,
+                                              fhat_scale=4.0))
+        assert (node.values["track_period_s"], node.values["markers_period_s"],
+                node.values["fhat_scale"]) == (1.5, 0.5, 4.0)
+        assert not _set(node, track_length=10)[0].successful  # read-only
+    finally:
+        node.destroy_node()
