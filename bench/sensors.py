@@ -1,12 +1,13 @@
 """S3 with real sensors: HEOL (as shipped: the velocity estimator) against flatness + PID.
 
-Run: .venv/bin/python bench/sensors.py [--seeds 1 2 3] [--workers 2] [--heol KEY=VALUE ...]
+Run: .venv/bin/python bench/sensors.py [--seeds 1 2 ... 10] [--workers 2] [--heol KEY=VALUE ...]
      [--cases WORD ...] [--scenario NAME] [--autopilot KEY=VALUE ...]
 Prints, per sensor case, the RMS position error over the scenario's metrics window (S3:
-lap 2; median and worst over the seeds) and the time a propeller command sits at its
-limit there, for both controllers: the README's "Tuning for your sensors" table. Each case
-is the scenario as shipped plus only what the case says (the noise block, the odometry
-timing, the odometry period).
+lap 2; median and worst over the seeds, ten by default: three flattered the earlier
+heading loop, whose worst of twenty was 1.98 cm against 1.25 for seeds 1-3) and the time
+a propeller command sits at its limit there, for both controllers: the README's "Tuning
+for your sensors" table. Each case is the scenario as shipped plus only what the case says
+(the noise block, the odometry timing, the odometry period).
 """
 
 from __future__ import annotations
@@ -78,7 +79,7 @@ def run_case(args):
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
+    parser.add_argument("--seeds", type=int, nargs="+", default=list(range(1, 11)))
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--heol", nargs="*", default=[], metavar="KEY=VALUE",
                         help="controller values for HEOL on top of S3's (e.g. fhat_max=0.6)")

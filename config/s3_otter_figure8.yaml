@@ -23,13 +23,13 @@ controller:
   Kp: 1.0
   Kd: 2.0                        # double pole at -1 (as S1, S2)
   # Real sensors (issue 10): the velocity estimator, its window from the declared
-  # velocity noise (RTK-grade 0.03 m/s -> 0.42 s at fhat_std 0.04). SPEC's position kernel:
+  # velocity noise (RTK-grade 0.03 m/s -> 0.36 s at fhat_std 0.05). SPEC's position kernel:
   # estimator: position, window_s: 0.1.
   estimator: velocity
   velocity_std: 0.03
   window_s: 0.0
-  fhat_std: 0.04                 # [m/s^2] the F_hat noise the Otter tolerates: psi* moves by
-                                 # fhat_std / |q| (|q| about 0.9 m/s^2 here): 0.045 rad
+  fhat_std: 0.05                 # [m/s^2] the F_hat noise the Otter tolerates: psi* moves by
+                                 # fhat_std / |q| (|q| about 0.9 m/s^2 here): 0.055 rad
   fhat_max: 0.8                  # [m/s^2] 3x the largest F_hat of a clean lap: bounds the
                                  # runaway when the vessel cannot follow (10 Hz odometry, noise)
   actuator_lag_s: 0.1            # the propellers' time constant: F_hat sees what they deliver
@@ -38,3 +38,8 @@ autopilot:
   k_psi: 5.0625                  # double pole at -2.25 rad/s: faster than the outer loop (-1),
   k_r: 4.5                       # slow enough that RTK-grade noise on psi* keeps the
                                  # propellers off their limits (-3: a quarter of the lap)
+  heading_error_max: 0.44        # [rad] 25 deg, 1.5x the largest |psi* - psi| of a clean S3
+                                 # lap: where little thrust is needed psi* is noisy, and a
+                                 # full-scale yaw moment took the surge away (yaw first) and
+                                 # let F_hat run away; turns at up to k_psi 0.44 / k_r = 0.5
+                                 # rad/s, 4x S3's fastest turn

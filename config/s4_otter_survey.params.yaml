@@ -25,7 +25,7 @@
     window_s: 0.0
     gap_policy: bridge
     estimator: velocity
-    fhat_std: 0.04
+    fhat_std: 0.05
     fhat_max: 0.8
     armed: true
 /**/autopilot:
@@ -42,6 +42,7 @@
     I_r: 42.65145019531249
     yaw_moment_max: 73.628
     integral_limit: 1.0
+    heading_error_max: 0.6
     odom_latency_s: 0.0
     actuator_lag_s: 0.1
     armed: true

@@ -25,7 +25,8 @@ class AutopilotParams:
     """k_psi [1/s²], k_r [1/s] PD gains; k_i [1/s³] integral gain (pid); lambda_s [1/s]
     sliding-surface slope, k_s [rad/s²] switching gain and phi_s [rad/s] boundary layer
     (smc); gamma [1/s] yaw damping of the vessel; I_r [kg·m²]; yaw_moment_max [N·m];
-    integral_limit [rad·s] anti-windup bound on ∫ψ̃ (pid)."""
+    integral_limit [rad·s] anti-windup bound on ∫ψ̃ (pid); heading_error_max [rad] bound on
+    the heading error ψ̃ the law acts on."""
 
     type: str = declared("pd", f"autopilot law: {', '.join(AUTOPILOTS)} (smc: sliding mode)")
     k_psi: float = declared(100.0, "heading gain k_psi [1/s^2] (> 0)", 0.0, 1e6)
@@ -42,6 +43,11 @@ class AutopilotParams:
                                      0.0, math.inf)
     integral_limit: float = declared(1.0, "anti-windup bound on the heading integral "
                                      "[rad s] (pid)", 0.0, 1e3)
+    heading_error_max: float = declared(
+        math.inf, "bound on the heading error the law acts on [rad] (inf: none): a jump "
+        "of psi* (noise where little thrust is needed, a far setpoint) then turns the "
+        "vessel at about k_psi heading_error_max / k_r rad/s instead of a full-scale yaw "
+        "moment that takes the surge away", 0.0, math.inf)
     odom_latency_s: float = declared(
         0.0, "known odometry latency [s]: heading and yaw rate are predicted to the time "
         "the yaw moment acts from the moments already sent (0: none)", 0.0, 5.0)
@@ -53,7 +59,8 @@ class AutopilotParams:
         if self.type not in AUTOPILOTS:
             raise ConfigError(f"type: {self.type!r} is not one of {', '.join(AUTOPILOTS)}")
         names = ("k_psi", "k_r", "k_i", "lambda_s", "k_s", "phi_s", "gamma", "I_r",
-                 "yaw_moment_max", "integral_limit", "odom_latency_s", "actuator_lag_s")
+                 "yaw_moment_max", "integral_limit", "odom_latency_s", "actuator_lag_s",
+                 "heading_error_max")
         require_numbers(self, names)
         for name in names:
             value = getattr(self, name)
@@ -73,6 +80,9 @@ class AutopilotParams:
             raise ConfigError(f"I_r: must be > 0, got {self.I_r}")
         if not self.yaw_moment_max > 0.0:
             raise ConfigError(f"yaw_moment_max: must be > 0, got {self.yaw_moment_max}")
+        if not self.heading_error_max > 0.0:
+            raise ConfigError(f"heading_error_max: must be > 0 rad (inf: no bound), got "
+                              f"{self.heading_error_max}")
         return self
 
 
@@ -91,6 +101,7 @@ class HeadingAutopilot:
         self._integral = 0.0
         self._t_prev: float | None = None
         self.saturated = False
+        self.clipped = False  # the last step's heading error was beyond heading_error_max
 
     def _new_predictor(self) -> HeadingPredictor:
         p = self.params
@@ -114,11 +125,17 @@ class HeadingAutopilot:
         p = self.params
         if not all(map(math.isfinite, (t, psi, r, psi_ref, psi_ref_rate, psi_ref_acc))):
             self.reset()
-            self.saturated = False
+            self.saturated = self.clipped = False
             return 0.0
         psi, r = self._predictor.predict(t, psi, r)
         # Wrap each first: two huge unwrapped angles would overflow their difference.
         psi_err = wrap_angle(wrap_angle(psi) - wrap_angle(psi_ref))
+        # ψ* is noisiest where |q| is small (little thrust needed): a full-scale yaw moment
+        # there takes the surge away (yaw first) and lets F̂ read the shortfall.
+        bound = p.heading_error_max
+        self.clipped = abs(psi_err) > bound
+        if self.clipped:
+            psi_err = math.copysign(bound, psi_err)
         r_err = r - psi_ref_rate
         if p.type == "smc":
             s = r_err + p.lambda_s * psi_err

@@ -49,13 +49,14 @@ class AutopilotNode(ArmedLifecycle):
         self.health = Health(self, values["armed"], values["odom_timeout_s"],
                              on_stale=self._publish_zero, on_disarm=self._publish_zero,
                              extra=lambda: {"saturated": str(self.core.saturated)},
-                             checks=self._inputs_missing)
+                             checks=self._problems)
         # Recent odometry by stamp, to pair each heading with the state it was computed from.
         self._odom: OrderedDict[int, tuple] = OrderedDict()
         self._psi_ref: float | None = None
         self._psi_ref_ns: int | None = None
         self._done: int | None = None
         self._last_msg: WrenchStamped | None = None
+        self._since = {"steps": 0, "saturated": 0, "clipped": 0}  # since the last report
         self.pub = self.create_publisher(WrenchStamped, topics.YAW_MOMENT.name, QOS_PUB)
         stream_subscription(self, Odometry, topics.ODOM.name, self._on_odom)
         stream_subscription(self, QuaternionStamped, topics.HEADING.name, self._on_heading)
@@ -77,8 +78,18 @@ class AutopilotNode(ArmedLifecycle):
                 self.follow_armed(bool(updates["armed"]))
         return result_
 
+    def _problems(self) -> list[str]:
+        """Problems upstream or downstream of the autopilot, and a heading loop working at
+        its limits since the last report, for /diagnostics."""
+        problems = self._inputs_missing()
+        n, self._since = self._since, {"steps": 0, "saturated": 0, "clipped": 0}
+        for key, what in (("saturated", "yaw moment at yaw_moment_max"),
+                          ("clipped", "heading error beyond heading_error_max")):
+            if n["steps"] and n[key] > 0.05 * n["steps"]:
+                problems.append(f"{what} in {100 * n[key] / n['steps']:.0f} % of the steps")
+        return problems
+
     def _inputs_missing(self) -> list[str]:
-        """Problems upstream or downstream of the autopilot, for /diagnostics."""
         problems = []
         if self._psi_ref_ns is None:
             problems.append("waiting for a heading setpoint on cmd/heading")
@@ -148,6 +159,10 @@ class AutopilotNode(ArmedLifecycle):
         stamp, psi, r, child = self._odom[ns]
         t = ns / 1e9
         tau_r = self.core.step(t, psi, r, self._psi_ref)
+        n = self._since
+        n["steps"] += 1
+        n["saturated"] += self.core.saturated
+        n["clipped"] += self.core.clipped
         out = WrenchStamped()
         out.header.stamp = stamp
         out.header.frame_id = child or "base_link"

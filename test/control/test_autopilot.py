@@ -49,3 +49,50 @@ def test_invalid_gains_are_refused():
         AutopilotParams(type="pid", k_i=1e6).validated()
     with pytest.raises(ConfigError, match="type"):
         AutopilotParams(type="magic").validated()
+
+
+def test_heading_error_bound_leaves_small_errors_alone_and_clips_large_ones():
+    kw = dict(k_psi=5.0625, k_r=4.5, gamma=0.7, I_r=2.0)
+    free = HeadingAutopilot(AutopilotParams(**kw))
+    bounded = HeadingAutopilot(AutopilotParams(**kw, heading_error_max=0.44))
+    # Inside the bound: the same moment to the last bit, not clipped.
+    assert bounded.step(0.0, 0.1, 0.2, 0.4) == free.step(0.0, 0.1, 0.2, 0.4)
+    assert not bounded.clipped
+    # Beyond it, on either side and across ±π: the law acts on ±0.44 rad.
+    for psi, psi_ref, sign in ((0.0, 2.0, 1.0), (0.0, -2.0, -1.0),
+                               (math.radians(170), math.radians(-100), 1.0)):
+        tau = bounded.step(0.0, psi, 0.2, psi_ref)
+        assert bounded.clipped
+        assert tau == pytest.approx(2.0 * (0.7 * 0.2 + 5.0625 * 0.44 * sign - 4.5 * 0.2),
+                                    rel=1e-14)
+
+
+def test_heading_error_bound_turns_at_the_rate_it_promises():
+    # Far from ψ*, ṙ = −k_ψ·bound − k_r r (damping compensated): r → k_ψ·bound / k_r.
+    # Integrated with the exact yaw model ṙ = Γ − γ r, not with the law's algebra.
+    k_psi, k_r, gamma, bound, h = 5.0625, 4.5, 0.7, 0.44, 1e-3
+    ap = HeadingAutopilot(AutopilotParams(k_psi=k_psi, k_r=k_r, gamma=gamma,
+                                          heading_error_max=bound))
+    psi, r, k = 0.0, 0.0, 0
+    while psi < 2.0:  # ψ* = 3 rad: still 1 rad beyond the bound
+        G = ap.step(k * h, psi, r, 3.0)
+        decay = math.exp(-gamma * h)
+        psi += r * (1 - decay) / gamma + (G / gamma) * (h - (1 - decay) / gamma)
+        r = r * decay + G / gamma * (1 - decay)
+        k += 1
+    assert r == pytest.approx(k_psi * bound / k_r, rel=1e-6)
+    assert ap.clipped
+    # Then it settles on ψ* as the unbounded law does.
+    for _ in range(20000):
+        G = ap.step(k * h, psi, r, 3.0)
+        r += h * (G - gamma * r)
+        psi += h * r
+        k += 1
+    assert psi == pytest.approx(3.0, abs=1e-6) and not ap.clipped
+
+
+def test_heading_error_bound_must_be_positive():
+    with pytest.raises(ConfigError, match="heading_error_max"):
+        AutopilotParams(heading_error_max=0.0).validated()
+    with pytest.raises(ConfigError, match="heading_error_max"):
+        AutopilotParams(heading_error_max=float("nan")).validated()

@@ -158,3 +158,22 @@ def test_s3_needs_the_actuator_lag_in_the_estimator():
         rms[lag] = tracking_metrics(run_offline(s_lag), s.settle_after_s, s.name,
                                     "heol")["rms_error_m"]
     assert rms[0.0] > 10 * rms[0.1], rms
+
+
+@pytest.mark.parametrize("seed", [7, 19])
+def test_s3_as_shipped_with_rtk_noise_meets_issue_10(seed):
+    # S3 plus only the RTK noise block: <= 1.5 cm on lap 2 and a propeller at a limit
+    # < 5 % of it. Seeds 7 and 19 were the two worst of twenty for the earlier heading loop
+    # (1.92 and 1.98 cm: psi* swinging where little thrust is needed, near t = 328 s).
+    from dataclasses import replace
+
+    from heol_usv_ros.tools.compare import run_metrics
+    from sim_node.environment import Noise
+
+    s = load_scenario("s3_otter_figure8")
+    noise = Noise(position_std=0.02, heading_std=np.radians(0.3), velocity_std=0.03,
+                  yaw_rate_std=0.01, seed=seed)
+    s = s.with_plant(environment=replace(s.environment, noise=noise))
+    m = run_metrics(s, "heol", run_offline(s))
+    assert m["rms_error_m"] <= 0.015, m
+    assert m["time_at_limit_s"] < 0.05 * (s.duration_s - s.settle_after_s), m
