@@ -3,6 +3,9 @@ and values outside their descriptor's range are refused."""
 
 from __future__ import annotations
 
+import math
+from dataclasses import replace
+
 import pytest
 
 
@@ -56,3 +59,46 @@ def test_viewer_reads_its_periods_and_arrow_scale_as_set_at_runtime(rclpy_ctx):
         assert not _set(node, track_length=10)[0].successful  # read-only
     finally:
         node.destroy_node()
+
+
+def test_autopilot_diagnostics_warn_while_the_heading_loop_works_at_its_limits(ros_env):
+    # Never OK while the heading error is clipped or the yaw moment saturated in more than
+    # 5 % of the steps since the last report.
+    import rclpy
+    from geometry_msgs.msg import QuaternionStamped
+    from nav_msgs.msg import Odometry
+
+    from heol_usv_ros.nodes.autopilot import AutopilotNode
+
+    rclpy.init(args=["--ros-args", "-p", "armed:=true", "-p", "heading_error_max:=0.2",
+                     "-p", "yaw_moment_max:=0.5"])
+    node = AutopilotNode()
+    try:
+        node.pub.publish = lambda msg: None
+
+        def sample(k: int, psi_ref: float) -> None:
+            odom, heading = Odometry(), QuaternionStamped()
+            odom.header.stamp.sec = heading.header.stamp.sec = k
+            odom.pose.pose.orientation.w = 1.0  # ψ = 0
+            heading.quaternion.z = math.sin(psi_ref / 2)
+            heading.quaternion.w = math.cos(psi_ref / 2)
+            node._on_odom(odom)
+            node._on_heading(heading)
+
+        def problems() -> list[str]:  # no vessel driver subscribes here: that WARN aside
+            return [p for p in node._problems() if not p.startswith("nobody subscribes")]
+
+        for k in range(10):
+            sample(k, 0.01)  # within the heading bound; k_psi 100 × 0.01 = 1 N·m > 0.5
+        assert problems() == ["yaw moment at yaw_moment_max in 100 % of the steps"]
+        for k in range(10, 20):
+            sample(k, 1.0)
+        assert "heading error beyond heading_error_max in 100 % of the steps" in problems()
+        node.core.set_params(replace(node.core.params, yaw_moment_max=1e3,
+                                     heading_error_max=2.0))
+        for k in range(20, 30):
+            sample(k, 0.5)
+        assert problems() == []
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
