@@ -99,3 +99,23 @@ def test_compare_cli_writes_markdown_json_and_figure(tmp_path, capsys):
     assert "### s1_hovercraft_line" in md and "| heol |" in md
     assert "RMS cross-track" in capsys.readouterr().out
     assert main(["compare", "s1_hovercraft_line", "--controllers", "mpc"]) == 2
+
+
+def test_metrics_report_the_largest_heading_error_and_fhat_after_settling():
+    # What heading_error_max and fhat_max are set from: |ψ* − ψ| wrapped across ±π, |F̂|,
+    # both over t >= settle_after_s only, missing samples (NaN) ignored.
+    import numpy as np
+
+    from heol_usv_ros.tools.metrics import RunLog, tracking_metrics
+
+    t = np.arange(6.0)
+    nan = float("nan")
+    log = RunLog(t=t, position=np.zeros(6, complex), reference=np.zeros(6, complex),
+                 psi=np.array([0.0, 0.0, 3.1, -3.1, 1.0, nan]),
+                 psi_ref=np.array([2.0, 0.0, -3.1, 3.1, 0.7, 0.0]),
+                 tau_u=np.zeros(6), tau_r=np.zeros(6),
+                 F_hat=np.array([5, 0, 0.3j, 0.1, -0.2 + 0j, nan], complex),
+                 disturbance=np.zeros(6, complex))
+    m = tracking_metrics(log, 1.0, "synthetic", "heol")
+    assert m["max_heading_error_rad"] == pytest.approx(0.3, rel=1e-12)  # not 6.2, not 2
+    assert m["max_abs_fhat"] == pytest.approx(0.3, rel=1e-12)  # not the 5 before settling
