@@ -26,7 +26,7 @@
     gap_policy: bridge
     estimator: velocity
     fhat_std: 0.05
-    fhat_max: 0.8
+    fhat_max: 0.4
     armed: true
 /**/autopilot:
   ros__parameters:

@@ -30,8 +30,9 @@ controller:
   window_s: 0.0
   fhat_std: 0.05                 # [m/s^2] the F_hat noise the Otter tolerates: psi* moves by
                                  # fhat_std / |q| (|q| about 0.9 m/s^2 here): 0.055 rad
-  fhat_max: 0.8                  # [m/s^2] 3x the largest F_hat of a clean lap: bounds the
-                                 # runaway when the vessel cannot follow (10 Hz odometry, noise)
+  fhat_max: 0.4                  # [m/s^2] 1.5x the largest F_hat of a clean lap (0.25; S4:
+                                 # 0.48 -> 0.8): bounds the runaway when the vessel cannot
+                                 # follow (undeclared latency, gusts beyond the site's)
   actuator_lag_s: 0.1            # the propellers' time constant: F_hat sees what they deliver
 autopilot:
   type: pd
