@@ -20,7 +20,7 @@ from nav_msgs.msg import Odometry
 from heol_usv_ros.contract import parameters, topics
 from heol_usv_ros.contract.messages import stamp_to_ns, yaw_of_quaternion
 from heol_usv_ros.control.autopilot import AutopilotParams, HeadingAutopilot
-from heol_usv_ros.nodes.health import Health, has_listener
+from heol_usv_ros.nodes.health import Health, SinceReport, has_listener
 from heol_usv_ros.nodes.lifecycle import ArmedLifecycle
 from heol_usv_ros.nodes.runtime import (
     NODE_OPTIONS,
@@ -56,7 +56,7 @@ class AutopilotNode(ArmedLifecycle):
         self._psi_ref_ns: int | None = None
         self._done: int | None = None
         self._last_msg: WrenchStamped | None = None
-        self._since = {"steps": 0, "saturated": 0, "clipped": 0}  # since the last report
+        self._since = SinceReport("saturated", "clipped")
         self.pub = self.create_publisher(WrenchStamped, topics.YAW_MOMENT.name, QOS_PUB)
         stream_subscription(self, Odometry, topics.ODOM.name, self._on_odom)
         stream_subscription(self, QuaternionStamped, topics.HEADING.name, self._on_heading)
@@ -82,11 +82,12 @@ class AutopilotNode(ArmedLifecycle):
         """Problems upstream or downstream of the autopilot, and a heading loop working at
         its limits since the last report, for /diagnostics."""
         problems = self._inputs_missing()
-        n, self._since = self._since, {"steps": 0, "saturated": 0, "clipped": 0}
+        n = self._since.take()
         for key, what in (("saturated", "yaw moment at yaw_moment_max"),
                           ("clipped", "heading error beyond heading_error_max")):
-            if n["steps"] and n[key] > 0.05 * n["steps"]:
-                problems.append(f"{what} in {100 * n[key] / n['steps']:.0f} % of the steps")
+            share = SinceReport.share_over(n, key)
+            if share is not None:
+                problems.append(f"{what} in {share:.0f} % of the steps")
         return problems
 
     def _inputs_missing(self) -> list[str]:
@@ -159,10 +160,7 @@ class AutopilotNode(ArmedLifecycle):
         stamp, psi, r, child = self._odom[ns]
         t = ns / 1e9
         tau_r = self.core.step(t, psi, r, self._psi_ref)
-        n = self._since
-        n["steps"] += 1
-        n["saturated"] += self.core.saturated
-        n["clipped"] += self.core.clipped
+        self._since.add(saturated=self.core.saturated, clipped=self.core.clipped)
         out = WrenchStamped()
         out.header.stamp = stamp
         out.header.frame_id = child or "base_link"

@@ -31,7 +31,7 @@ from heol_usv_ros.control.laws import LAWS
 from heol_usv_ros.control.los import LosGuidance, LosParams
 from heol_usv_ros.control.reference import SampledReference
 from heol_usv_ros.declare import Param
-from heol_usv_ros.nodes.health import Health, StampStats, has_listener
+from heol_usv_ros.nodes.health import Health, SinceReport, StampStats, has_listener
 from heol_usv_ros.nodes.lifecycle import ArmedLifecycle
 from heol_usv_ros.nodes.runtime import (
     NODE_OPTIONS,
@@ -112,7 +112,7 @@ class GuidanceNode(ArmedLifecycle):
                              extra=self._diagnostic_values, checks=self._problems,
                              errors=self._errors)
         self.timing = StampStats()
-        self._since = {"steps": 0, "saturated": 0, "not_live": 0, "restarts": 0, "bounded": 0}
+        self._since = SinceReport("saturated", "not_live", "restarts", "bounded")
         self._restarts_seen = 0
         self._bounded_seen = 0
         self._last_cmd = None
@@ -176,7 +176,7 @@ class GuidanceNode(ArmedLifecycle):
     def _blind(self) -> list[str]:
         """Problems of the last diagnostics period that leave the controller blind or
         limited: F̂ not an estimate, the window restarting, the surge force saturated."""
-        n = self._since
+        n = self._since.take()
         out = []
         law = getattr(self.core.guidance, "law", None)
         last = self._last_cmd
@@ -188,12 +188,13 @@ class GuidanceNode(ArmedLifecycle):
             if n["restarts"] > 1:
                 out.append(f"estimator window keeps restarting ({n['restarts']} times since "
                            "the last report)")
-        if n["steps"] and n["bounded"] > 0.05 * n["steps"]:
-            out.append(f"F_hat held at fhat_max in {100 * n['bounded'] / n['steps']:.0f} % of "
-                       "the samples: the vessel is not following the commands")
-        if n["steps"] and n["saturated"] > 0.05 * n["steps"]:
-            out.append(f"surge command saturated in {100 * n['saturated'] / n['steps']:.0f} % "
-                       "of the samples")
+        share = SinceReport.share_over(n, "bounded")
+        if share is not None:
+            out.append(f"F_hat held at fhat_max in {share:.0f} % of the samples: the vessel "
+                       "is not following the commands")
+        share = SinceReport.share_over(n, "saturated")
+        if share is not None:
+            out.append(f"surge command saturated in {share:.0f} % of the samples")
         age = self.timing.age_s
         declared = getattr(self.core.guidance.params, "odom_latency_s", 0.0)
         # An age of seconds or more means stamps on another clock (a replay, a driver without
@@ -201,7 +202,6 @@ class GuidanceNode(ArmedLifecycle):
         if age is not None and age < 5.0 and age - declared > max(0.02, 0.5 * declared):
             out.append(f"odometry arrives {age:.3f} s after its stamp but odom_latency_s is "
                        f"{declared} s: declare it (compensated) or fix the driver's stamps")
-        self._since = {"steps": 0, "saturated": 0, "not_live": 0, "restarts": 0, "bounded": 0}
         return out
 
     def _problems(self) -> list[str]:
@@ -331,16 +331,13 @@ class GuidanceNode(ArmedLifecycle):
         self.pub_fhat.publish(fhat)
         self.pub_error.publish(err)
         self._last_cmd = cmd
-        n = self._since
-        n["steps"] += 1
-        n["saturated"] += cmd.saturated
-        n["not_live"] += not cmd.estimate_live
-        bounded = getattr(getattr(core, "law", None), "bounded", 0)
-        n["bounded"] += max(0, bounded - self._bounded_seen)  # a new law counts from 0
-        self._bounded_seen = bounded
-        restarts = getattr(getattr(core, "law", None), "restarts", 0)
-        n["restarts"] += restarts - self._restarts_seen
-        self._restarts_seen = restarts
+        law = getattr(core, "law", None)
+        bounded = getattr(law, "bounded", 0)
+        restarts = getattr(law, "restarts", 0)
+        self._since.add(saturated=cmd.saturated, not_live=not cmd.estimate_live,
+                        bounded=max(0, bounded - self._bounded_seen),  # a new law counts from 0
+                        restarts=restarts - self._restarts_seen)
+        self._bounded_seen, self._restarts_seen = bounded, restarts
         self.health.took(time.perf_counter() - t0)
 
 

@@ -57,6 +57,32 @@ class StampStats:
 RECORDER_NODES = ("recorder", "rosbag2_recorder")
 
 
+class SinceReport:
+    """Counts per control step since the last /diagnostics report: `add(**counts)` once per
+    step, `take()` at each report (the counts so far, then zero)."""
+
+    def __init__(self, *names: str):
+        self._names = ("steps", *names)
+        self.take()
+
+    def add(self, **counts: int) -> None:
+        n = self.counts
+        n["steps"] += 1
+        for name, value in counts.items():
+            n[name] += value
+
+    def take(self) -> dict[str, int]:
+        n, self.counts = getattr(self, "counts", None), dict.fromkeys(self._names, 0)
+        return n
+
+    @staticmethod
+    def share_over(n: dict[str, int], name: str, threshold: float = 0.05) -> float | None:
+        """The percentage of the steps `name` counts, when above `threshold` of them."""
+        if n["steps"] and n[name] > threshold * n["steps"]:
+            return 100.0 * n[name] / n["steps"]
+        return None
+
+
 def has_listener(node: Node, topic: str) -> bool:
     """Whether a node other than a recorder subscribes to `topic` (fully qualified)."""
     return any(i.node_name not in RECORDER_NODES
