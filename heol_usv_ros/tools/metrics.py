@@ -39,7 +39,7 @@ def tracking_metrics(log: RunLog, settle_after_s: float, scenario: str, controll
 
     `max_heading_error_rad` (largest |ψ* − ψ|) and `max_abs_fhat` [m/s²] over the same
     window are what the autopilot's `heading_error_max` and the guidance's `fhat_max` are
-    set from (1.5× and 3× their values on a clean run, README)."""
+    set from (1.5× their values on a clean run, README)."""
     err = np.abs(log.error)
     eps = 1e-9  # [s] stamps that went through integer nanoseconds
     settled = log.t >= settle_after_s - eps
@@ -61,8 +61,7 @@ def tracking_metrics(log: RunLog, settle_after_s: float, scenario: str, controll
         "disturbance_mean_last10s": [float(dist.real), float(dist.imag)],
         "max_abs_tau_u": _nanmax_abs(log.tau_u),
         "max_abs_tau_r": _nanmax_abs(log.tau_r),
-        "max_heading_error_rad": _nanmax_abs(np.angle(np.exp(1j * (log.psi_ref[settled]
-                                                                     - log.psi[settled])))),
+        "max_heading_error_rad": _nanmax_abs(wrapped(log.psi_ref[settled] - log.psi[settled])),
         "max_abs_fhat": _nanmax_abs(np.abs(log.F_hat[settled])),
     }
 
@@ -81,6 +80,11 @@ def json_safe(obj):
 def _nanmean(z: np.ndarray) -> complex:
     ok = np.isfinite(z)
     return complex(z[ok].mean()) if ok.any() else complex(np.nan, np.nan)
+
+
+def wrapped(angles: np.ndarray) -> np.ndarray:
+    """Angles [rad] mapped to (−π, π] elementwise (the differences of two headings)."""
+    return np.angle(np.exp(1j * np.asarray(angles, dtype=float)))
 
 
 def _nanmax_abs(x: np.ndarray) -> float:

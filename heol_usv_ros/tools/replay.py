@@ -25,6 +25,7 @@ from heol_usv_ros.control.autopilot import (
 )
 from heol_usv_ros.control.controller import controller_from_dict, controller_keys
 from heol_usv_ros.tools.bags import BagError, read_samples
+from heol_usv_ros.tools.metrics import wrapped
 from heol_usv_ros.validation import ConfigError
 
 
@@ -107,7 +108,7 @@ def replay(bag: Path, params_file: Path, namespace: str = "") -> ReplayResult:
         ok = np.isfinite(rec)
         d = np.abs(mine - rec)
         if key == "psi_ref":
-            d = np.abs(np.angle(np.exp(1j * (mine - rec))))
+            d = np.abs(wrapped(mine - rec))
         count = int(ok.sum())
         compared = max(compared, count)
         if count:
