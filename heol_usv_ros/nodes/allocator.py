@@ -4,8 +4,9 @@ Subscribes `cmd/surge_force` and `cmd/yaw_moment`; publishes `thrusters/left/thr
 `thrusters/right/thrust` (std_msgs/Float64, newtons) once per odometry stamp, when both
 commands of that stamp are in (yaw first, then surge, when the limits bind; see
 `model.thrusters.allocate`). A command whose stamp is more than `cmd_timeout_s` behind the other
-counts as zero (its node is down), and with no command at all for `cmd_timeout_s` (wall
-clock) the allocator publishes zero thrust once.
+counts as zero (its node is down), and with no command of a new stamp for `cmd_timeout_s`
+(wall clock: nothing arrives, or only the same stamps again) the allocator publishes zero
+thrust once and reports why on /diagnostics.
 """
 
 from __future__ import annotations
@@ -45,7 +46,9 @@ class AllocatorNode(ArmedLifecycle):
         except ValueError as exc:
             raise ConfigError(f"{self.get_fully_qualified_name()}: {exc}") from None
         self.pair = CommandPair(v["cmd_timeout_s"])
-        self._last_wall: float | None = None
+        self._last_wall: float | None = None  # wall time of the last command of a new stamp
+        self._newest_ns = -1  # the newest command stamp seen [ns]
+        self.repeats = 0  # commands since then that did not advance the stamp
         self.zeroed = False
         self.limited = 0
         self.count = 0
@@ -89,10 +92,17 @@ class AllocatorNode(ArmedLifecycle):
     def _on_command(self, which: str, msg: WrenchStamped, value: float) -> None:
         if not self.authority.allowed(self._resolved[which]):
             value = 0.0  # a second commanding node: nobody drives this axis
-        self._last_wall = time.monotonic()
+        ns = stamp_to_ns(msg.header.stamp)
+        # Only a new stamp shows the commanding nodes alive: the same stamps again (a frozen
+        # clock upstream) let the timeout run out.
+        if ns > self._newest_ns:
+            self._newest_ns, self.repeats = ns, 0
+            self._last_wall = time.monotonic()
+        else:
+            self.repeats += 1
         # A stamp already allocated is a lockstep re-send; a first command whose other one
         # never comes (its node is not up) is allocated alone by `_watch`.
-        done = self.pair.offer(which, stamp_to_ns(msg.header.stamp), value)
+        done = self.pair.offer(which, ns, value)
         if done is not None:
             self._publish(*done)
 
@@ -120,19 +130,26 @@ class AllocatorNode(ArmedLifecycle):
             return
         if time.monotonic() - self._last_wall > self.pair.timeout_s:
             self.zeroed = True
-            self.get_logger().error(f"no command for {self.pair.timeout_s} s: zero thrust")
+            self.get_logger().error(f"{self._why_zero()}: zero thrust")
             self.pub_left.publish(Float64(data=0.0))
             self.pub_right.publish(Float64(data=0.0))
 
+    def _why_zero(self) -> str:
+        if self.repeats:
+            return (f"commands keep coming ({self.repeats}) but their stamps stopped at "
+                    f"{self._newest_ns * 1e-9:.3f} s for over {self.pair.timeout_s} s")
+        return f"no command for {self.pair.timeout_s} s"
+
     def _status(self) -> Status:
-        values = {"allocations": str(self.count), "at_a_thrust_limit": str(self.limited)}
+        values = {"allocations": str(self.count), "at_a_thrust_limit": str(self.limited),
+                  "repeated_command_stamps": str(self.repeats)}
         contested = self.authority.problems()
         if contested:
             return ERROR, "; ".join(contested), values
         if self.lifecycle_state != "active":
             return WARN, f"{self.lifecycle_state}: zero thrust", values
         if self.zeroed:
-            return ERROR, "no commands: zero thrust", values
+            return ERROR, f"{self._why_zero()}: zero thrust", values
         if self._last_wall is None:
             return WARN, "waiting for cmd/surge_force and cmd/yaw_moment", values
         return OK, "allocating", values

@@ -121,26 +121,41 @@ class AutopilotNode(ArmedLifecycle):
             self.health.rejected += 1
             self.get_logger().error("non-finite odometry rejected", throttle_duration_sec=1.0)
             return
+        last = next(reversed(self._odom), None)
+        if ns == last and self.health.armed:
+            self._on_repeated_stamp(ns)
+            return
         if not self.health.odometry():
             out = WrenchStamped()  # disarmed: zero yaw moment for this sample
             out.header.stamp = msg.header.stamp
             out.header.frame_id = msg.child_frame_id or "base_link"
             self.pub.publish(out)
             return
-        last = next(reversed(self._odom), None)
         if self.health.fresh_start or (last is not None and ns < last):
             self.health.fresh_start = False
             self.core.reset()
             self._odom.clear()
-        if ns == self._done and self._last_msg is not None:
-            self.pub.publish(self._last_msg)  # lockstep retry of the same sample
-            return
         self._odom[ns] = (msg.header.stamp, psi, r, msg.child_frame_id)
         while len(self._odom) > 50:
             self._odom.popitem(last=False)
         # The heading of this stamp may have overtaken its odometry on the way here.
         if self._psi_ref is not None and (not self.sync or self._psi_ref_ns == ns):
             self._command(ns)
+
+    def _on_repeated_stamp(self, ns: int) -> None:
+        """The stamp of the last odometry again: on simulated time a lockstep retry
+        (answered again if already answered; else its heading is still to come), otherwise
+        a frozen driver clock: refused, and not fed to the watchdog, so that after
+        `odom_timeout_s` nothing but a zero yaw moment leaves the node."""
+        if not self.health.stale and bool(self.get_parameter("use_sim_time").value):
+            if ns == self._done and self._last_msg is not None:
+                self.pub.publish(self._last_msg)
+            return
+        self.health.repeated(ns)
+        if self.health.stale:
+            self._publish_zero()
+        self.get_logger().warn(f"odometry stamp {ns * 1e-9:.3f} s repeated (frozen driver "
+                               "clock?): sample refused", throttle_duration_sec=1.0)
 
     def _on_heading(self, msg: QuaternionStamped) -> None:
         q = msg.quaternion

@@ -1,7 +1,9 @@
 """Node health shared by the controller nodes: odometry watchdog, arming, /diagnostics.
 
-- Watchdog: no odometry for `odom_timeout_s` (wall clock) -> the node's `on_stale` runs
-  once (it publishes zero commands) and the node stops commanding until odometry returns.
+- Watchdog: no odometry with a new stamp for `odom_timeout_s` (wall clock) -> the node's
+  `on_stale` runs once (it publishes zero commands) and the node stops commanding until
+  odometry returns. A repeated stamp (`repeated`) does not count as odometry: a driver whose
+  clock froze goes stale as a silent one does.
 - Arming: parameter `armed` and service `~/arm` (std_srvs/SetBool); disarmed nodes command
   zero.
 - /diagnostics (diagnostic_msgs/DiagnosticArray, 1 Hz): OK, WARN (disarmed, waiting for
@@ -107,6 +109,8 @@ class Health:
         self.fresh_start = False  # set when odometry returns: the caller restarts its window
         self.stale_events = 0
         self.rejected = 0
+        self.repeats = 0
+        self._frozen_ns: int | None = None  # stamp repeated since the last new one
         self._last_odom: float | None = None
         self._count = 0
         self._busy_s = 0.0
@@ -119,11 +123,18 @@ class Health:
     def odometry(self) -> bool:
         """Note an odometry arrival; False while disarmed (command zero instead)."""
         self._last_odom = time.monotonic()
+        self._frozen_ns = None
         if self.stale:
             self.stale = False
             self.fresh_start = True
             self.node.get_logger().info("odometry is back: commanding again, fresh window")
         return self.armed
+
+    def repeated(self, ns: int) -> None:
+        """Note an odometry sample refused for repeating the last stamp ns [ns]."""
+        self.repeats += 1
+        self.rejected += 1
+        self._frozen_ns = ns
 
     def took(self, seconds: float) -> None:
         self._count += 1
@@ -155,7 +166,9 @@ class Health:
         if age > self.timeout_s:
             self.stale = True
             self.stale_events += 1
-            self.node.get_logger().error(f"no odometry for {age:.2f} s (timeout "
+            what = ("no odometry" if self._frozen_ns is None else
+                    f"odometry stamp frozen at {self._frozen_ns * 1e-9:.3f} s")
+            self.node.get_logger().error(f"{what} for {age:.2f} s (timeout "
                                          f"{self.timeout_s} s): zero commands, waiting")
             self.on_stale()
 
@@ -169,6 +182,9 @@ class Health:
         errors = self.errors() if self.errors is not None else []
         if self.stale:
             level, message = ERROR, "stale odometry: not commanding"
+            if self._frozen_ns is not None:
+                message += (f" (its stamp is frozen at {self._frozen_ns * 1e-9:.3f} s: the "
+                            "driver's clock stopped)")
         elif self._last_odom is None:
             level, message = WARN, "waiting for odometry"
         elif not self.armed:
@@ -181,7 +197,8 @@ class Health:
             level, message = OK, "commanding"
         values = {"rate_hz": f"{rate:.1f}", "latency_ms": f"{latency_ms:.3f}",
                   "armed": str(self.armed), "stale_events": str(self.stale_events),
-                  "rejected_inputs": str(self.rejected)}
+                  "rejected_inputs": str(self.rejected),
+                  "repeated_stamps": str(self.repeats)}
         if self.extra is not None:
             values.update(self.extra())
         return level, message, values

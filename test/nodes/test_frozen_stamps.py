@@ -1,0 +1,193 @@
+"""Frozen or repeated odometry stamps (issue 22, item 1): a repeated stamp is answered again
+only as the lockstep retry it is (simulated time, before the odometry timeout); past the
+timeout nothing but zero leaves the guidance, the autopilot or the allocator, and their
+/diagnostics say why. In-process: the nodes' callbacks are fed directly, their
+publishers captured, and the executor spun so that the wall-clock watchdogs run."""
+
+from __future__ import annotations
+
+import math
+import time
+
+import pytest
+from conftest import REPO
+
+from heol_usv_ros.nodes.diagnostics import ERROR, OK
+
+PARAMS_S1 = str(REPO / "config" / "s1_hovercraft_line.params.yaml")
+
+
+@pytest.fixture
+def rclpy_args(ros_env):
+    import rclpy
+
+    def init(*params: str):
+        args = ["--ros-args", "--params-file", PARAMS_S1]
+        for p in params:
+            args += ["-p", p]
+        rclpy.init(args=args)
+
+    yield init
+    rclpy.try_shutdown()
+
+
+def _reference():
+    """x* = 2t, y* = 0 for 40 s (the S1 line), one point every 0.1 s."""
+    from builtin_interfaces.msg import Duration
+    from geometry_msgs.msg import Transform, Twist
+    from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
+
+    ref = MultiDOFJointTrajectory()
+    ref.header.frame_id = "odom"
+    ref.joint_names = ["base_link"]
+    for k in range(401):
+        tf, vel = Transform(), Twist()
+        tf.translation.x = 0.2 * k
+        tf.rotation.w = 1.0
+        vel.linear.x = 2.0
+        ns = k * 100_000_000
+        ref.points.append(MultiDOFJointTrajectoryPoint(
+            transforms=[tf], velocities=[vel], accelerations=[Twist()],
+            time_from_start=Duration(sec=ns // 10**9, nanosec=ns % 10**9)))
+    return ref
+
+
+def _odom(ns: int, x: float, y: float):
+    from nav_msgs.msg import Odometry
+
+    m = Odometry()
+    m.header.stamp.sec, m.header.stamp.nanosec = ns // 10**9, ns % 10**9
+    m.header.frame_id, m.child_frame_id = "odom", "base_link"
+    m.pose.pose.position.x, m.pose.pose.position.y = x, y
+    m.pose.pose.orientation.w = 1.0
+    m.twist.twist.linear.x = 2.0
+    return m
+
+
+def _spin_for(node, seconds: float, each=None) -> None:
+    from rclpy.executors import SingleThreadedExecutor
+
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    try:
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            if each is not None:
+                each()
+            executor.spin_once(timeout_sec=0.01)
+    finally:
+        executor.remove_node(node)
+
+
+def _guidance_3m_off_then_frozen(use_sim_time: bool, stamp0_ns: int):
+    """Guidance on S1, the vessel 3 m off the line: 20 samples, then the same odometry
+    again every 10 ms for 1.5 s. Returns (the node, surge forces published while frozen,
+    the node's health before the timeout ran out)."""
+    from heol_usv_ros.nodes.guidance import HEOL, GuidanceNode
+
+    node = GuidanceNode(HEOL)
+    surge = []
+    node.pub_surge.publish = lambda m: surge.append(m.wrench.force.x)
+    node.pub_heading.publish = lambda m: None
+    node._on_reference(_reference())
+    for k in range(20):
+        node._on_odom(_odom(stamp0_ns + k * 10_000_000, 0.02 * k, 3.0))
+    assert surge and abs(surge[-1]) > 1.0  # commanding: 3 m off track
+    surge.clear()
+    frozen = _odom(stamp0_ns + 19 * 10_000_000, 0.38, 3.0)
+    _spin_for(node, 1.5, lambda: node._on_odom(frozen))
+    return node, surge
+
+
+@pytest.mark.parametrize("stamp0_ns", [10**9, 0])
+def test_frozen_stamps_on_the_wall_clock_never_get_the_last_command_again(rclpy_args,
+                                                                          stamp0_ns):
+    # Reproduction: 122.9 N (stamp 0: -133.4 N) kept coming at 100 Hz after the ERROR.
+    rclpy_args("use_sim_time:=false")
+    node, surge = _guidance_3m_off_then_frozen(False, stamp0_ns)
+    try:
+        assert node.health.stale, "a frozen clock must go stale as silence does"
+        assert surge and all(f == 0.0 for f in surge), surge[:5]
+        level, message, values = node.health._status()
+        assert level == ERROR and "frozen at" in message, message
+        assert int(values["repeated_stamps"]) > 50
+    finally:
+        node.destroy_node()
+
+
+def test_a_lockstep_retry_is_answered_until_the_odometry_timeout_then_only_zero(rclpy_args):
+    rclpy_args("use_sim_time:=true")
+    node, surge = _guidance_3m_off_then_frozen(True, 10**9)
+    try:
+        timeout = node.health.timeout_s
+        assert node.health.stale
+        # Before the timeout: the same command as the retry answer; after it: zeros only.
+        nonzero = [f for f in surge if f != 0.0]
+        assert nonzero and len(set(nonzero)) == 1
+        first_zero = surge.index(0.0)
+        assert all(f == 0.0 for f in surge[first_zero:])
+        assert first_zero < 1.5 * timeout / 0.01  # retries answered for at most the timeout
+    finally:
+        node.destroy_node()
+
+
+def test_autopilot_gives_only_zero_yaw_moment_once_the_stamps_freeze(rclpy_args):
+    from geometry_msgs.msg import QuaternionStamped
+
+    from heol_usv_ros.nodes.autopilot import AutopilotNode
+
+    rclpy_args("use_sim_time:=false")
+    node = AutopilotNode()
+    try:
+        out = []
+        node.pub.publish = lambda m: out.append(m.wrench.torque.z)
+        psi_ref = 0.5
+        for k in range(20):
+            heading = QuaternionStamped()
+            heading.header.stamp.sec = k
+            heading.quaternion.z, heading.quaternion.w = math.sin(psi_ref / 2), math.cos(
+                psi_ref / 2)
+            node._on_odom(_odom(k * 10**9, 0.0, 0.0))
+            node._on_heading(heading)
+        assert len(out) == 20 and abs(out[-1]) > 1.0
+        out.clear()
+        frozen = _odom(19 * 10**9, 0.0, 0.0)
+        _spin_for(node, 1.5, lambda: node._on_odom(frozen))
+        assert node.health.stale and out and all(v == 0.0 for v in out), out[:5]
+        assert "frozen at 19.000 s" in node.health._status()[1]
+    finally:
+        node.destroy_node()
+
+
+def test_allocator_zeroes_and_says_why_when_command_stamps_stop_advancing(rclpy_args):
+    from geometry_msgs.msg import WrenchStamped
+
+    from heol_usv_ros.nodes.allocator import AllocatorNode
+
+    rclpy_args()
+    node = AllocatorNode()
+    try:
+        thrust = []
+        node.pub_left.publish = lambda m: thrust.append(m.data)
+        node.pub_right.publish = lambda m: None
+        node.authority.allowed = lambda topic: True  # one publisher: no graph here
+
+        def command(ns: int) -> None:
+            msg = WrenchStamped()
+            msg.header.stamp.sec, msg.header.stamp.nanosec = ns // 10**9, ns % 10**9
+            node._on_command("surge", msg, 100.0)
+            node._on_command("yaw", msg, 5.0)
+
+        for k in range(10):
+            command(10**9 + k * 10_000_000)
+        assert len(thrust) == 10 and thrust[-1] > 10.0
+        thrust.clear()
+        # The guidance and autopilot keep re-sending the last stamp (a frozen clock).
+        _spin_for(node, 1.5, lambda: command(10**9 + 9 * 10_000_000))
+        assert thrust == [0.0]
+        level, message, values = node._status()
+        assert level == ERROR and "stamps stopped at 1.090 s" in message, message
+        command(2 * 10**9)  # a new stamp: allocating again
+        assert thrust[-1] > 10.0 and node._status()[0] == OK
+    finally:
+        node.destroy_node()
