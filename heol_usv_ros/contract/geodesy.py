@@ -23,6 +23,15 @@ class Datum(NamedTuple):
     alt_m: float
 
 
+def fix_out_of_range(lat_deg: float, lon_deg: float) -> str | None:
+    """Why a WGS-84 latitude / longitude [deg] is not a position on Earth, or None."""
+    if not -90.0 <= lat_deg <= 90.0:
+        return f"latitude {lat_deg:g} deg is outside [-90, 90]"
+    if not -180.0 <= lon_deg <= 180.0:
+        return f"longitude {lon_deg:g} deg is outside [-180, 180]"
+    return None
+
+
 def enu_of_fix(lat_deg: float, lon_deg: float, alt_m: float, datum: Datum
                ) -> tuple[float, float, float]:
     """(east, north, up) [m] of a fix in the ENU frame at `datum`."""

@@ -25,7 +25,13 @@ from rclpy.node import Node
 from sensor_msgs.msg import Imu, NavSatFix, NavSatStatus
 
 from heol_usv_ros.contract import parameters, topics
-from heol_usv_ros.contract.geodesy import Datum, body_velocity, enu_of_fix, rotated_covariance
+from heol_usv_ros.contract.geodesy import (
+    Datum,
+    body_velocity,
+    enu_of_fix,
+    fix_out_of_range,
+    rotated_covariance,
+)
 from heol_usv_ros.contract.messages import stamp_to_ns, yaw_of_quaternion
 from heol_usv_ros.nodes.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, Status
 from heol_usv_ros.nodes.runtime import (
@@ -82,11 +88,18 @@ class GnssOdometryNode(Node):
             return self.problem[0], self.problem[1], values
         return OK, "publishing odometry", values
 
-    def _skip(self, level: int, reason: str) -> None:
+    # One call site per severity: rclpy refuses a throttled call site whose severity
+    # changes between calls ("Logger severity cannot be changed between calls"), which
+    # killed the node on a NO_FIX followed by a NaN fix.
+    def _skip_warn(self, reason: str) -> None:
         self.skipped += 1
-        self.problem = (level, reason)
-        log = self.get_logger().error if level == ERROR else self.get_logger().warn
-        log(reason, throttle_duration_sec=1.0)
+        self.problem = (WARN, reason)
+        self.get_logger().warn(reason, throttle_duration_sec=1.0)
+
+    def _skip_error(self, reason: str) -> None:
+        self.skipped += 1
+        self.problem = (ERROR, reason)
+        self.get_logger().error(reason, throttle_duration_sec=1.0)
 
     def _on_imu(self, msg: Imu) -> None:
         q, w = msg.orientation, msg.angular_velocity
@@ -112,14 +125,18 @@ class GnssOdometryNode(Node):
     def _on_fix(self, msg: NavSatFix) -> None:
         ns = stamp_to_ns(msg.header.stamp)
         if msg.status.status < NavSatStatus.STATUS_FIX:
-            self._skip(WARN, "GNSS receiver reports no fix: no odometry")
+            self._skip_warn("GNSS receiver reports no fix: no odometry")
             return
         if not all(map(math.isfinite, (msg.latitude, msg.longitude, msg.altitude))):
-            self._skip(ERROR, "non-finite fix rejected")
+            self._skip_error("non-finite fix rejected")
+            return
+        bad = fix_out_of_range(msg.latitude, msg.longitude)
+        if bad:
+            self._skip_error(f"fix rejected: {bad}")
             return
         imu = self._nearest_imu(ns)
         if imu is None:
-            self._skip(ERROR, f"no IMU sample within {self.values['imu_timeout_s']} s of the "
+            self._skip_error(f"no IMU sample within {self.values['imu_timeout_s']} s of the "
                        f"fix stamped {ns * 1e-9:.3f} s: no odometry")
             return
         if self.datum is None:
@@ -141,7 +158,7 @@ class GnssOdometryNode(Node):
         else:
             s = slope(fixes)
             if s is None:
-                self._skip(WARN, "velocity: waiting for three fixes")
+                self._skip_warn("velocity: waiting for three fixes")
                 return
             v_e, v_n = s.real, s.imag
             cov_v = np.full((2, 2), np.nan)  # unknown

@@ -10,6 +10,7 @@ from heol_usv_ros.contract.geodesy import (
     body_velocity,
     enu_of_fix,
     fix_of_enu,
+    fix_out_of_range,
     rotated_covariance,
 )
 
@@ -43,3 +44,16 @@ def test_rotated_covariance_keeps_its_eigenvalues():
     # A variance along world x seen from a vessel heading north lies along body −y.
     assert np.allclose(rotated_covariance(np.diag([1.0, 0.0]), -math.pi / 2), np.diag([0, 1.0]),
                        atol=1e-15)
+
+
+@pytest.mark.parametrize("lat, lon, why", [(123.0, 0.0, "latitude 123"),
+                                           (-90.5, 0.0, "latitude -90.5"),
+                                           (0.0, 180.01, "longitude 180.01"),
+                                           (0.0, -181.0, "longitude -181")])
+def test_a_fix_off_the_earth_is_named(lat, lon, why):
+    assert why in fix_out_of_range(lat, lon)
+
+
+@pytest.mark.parametrize("lat, lon", [(90.0, 180.0), (-90.0, -180.0), DATUM[:2]])
+def test_limit_latitudes_and_longitudes_are_fixes(lat, lon):
+    assert fix_out_of_range(lat, lon) is None
