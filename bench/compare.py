@@ -15,7 +15,9 @@ import time
 from scipy.integrate import solve_ivp
 
 from heol_usv_ros.control.autopilot import HeadingAutopilot
-from heol_usv_ros.model.thrusters import allocate, wrench
+from heol_usv_ros.control.samples import OdometrySample
+from heol_usv_ros.control.vessel_controller import VesselController
+from heol_usv_ros.model.thrusters import wrench
 from heol_usv_ros.tools.compare import CONTROLLERS, SCENARIOS, compare
 from heol_usv_ros.tools.scenario import load_scenario
 from sim_node.dynamics import VesselSimulator
@@ -25,18 +27,15 @@ def scipy_loop(name: str) -> tuple[float, float]:
     """(wall [s], simulated [s]) of the scenario with solve_ivp between control steps."""
     s = load_scenario(name)
     sim = VesselSimulator(s.vessel, s.initial_state, s.environment, s.limits)
-    g, ap = s.controller.make(), HeadingAutopilot(s.autopilot)
+    th = s.vessel.thrusters
+    controller = VesselController(s.controller.make(), HeadingAutopilot(s.autopilot), th)
     h = s.period_s
     steps = int(round(s.duration_s / h))
     t0 = time.perf_counter()
     for k in range(steps):
+        out = controller.step(OdometrySample(k * h, *sim.state), s.reference.sample)
+        tau = wrench(*out.thrust, th) if th else (out.guidance.tau_u, out.tau_r)
         t = k * h
-        x, y, psi, u, v, r = sim.state
-        p, vel, acc = s.reference.sample(t)
-        cmd = g.step(t, x, y, psi, u, v, p, vel, acc)
-        tau_r = ap.step(t, psi, r, cmd.psi_ref)
-        th = s.vessel.thrusters
-        tau = wrench(*allocate(cmd.tau_u, tau_r, th), th) if th else (cmd.tau_u, tau_r)
         sol = solve_ivp(lambda tt, st: sim.derivatives(tt, st, *tau), (t, t + h),
                         sim.state, rtol=1e-9, atol=1e-12)
         sim.state = tuple(sol.y[:, -1])

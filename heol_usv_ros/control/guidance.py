@@ -9,10 +9,11 @@ x + iy in the world frame `odom`; both axes share the gains (K_p^x = K_p^y, as i
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 from heol_usv_ros.control.command import GuidanceCommand
 from heol_usv_ros.control.flatness import HeadingSetpoint, q_vector, surge_of
+from heol_usv_ros.control.interface import EstimateCounts
 from heol_usv_ros.control.laws import Law
 from heol_usv_ros.control.position_filter import PositionFilter
 from heol_usv_ros.control.prediction import Predictor
@@ -112,6 +113,24 @@ class FlatnessGuidance:
         """When the command computed from the sample stamped t acts [s]: where to
         evaluate the reference."""
         return t + self.params.odom_latency_s
+
+    @property
+    def odom_latency_s(self) -> float:
+        return self.params.odom_latency_s
+
+    def set_reference(self, reference, t_start: float, t_end: float) -> None:
+        """Trajectory tracking evaluates the reference each step: nothing to keep."""
+
+    def estimate_counts(self) -> EstimateCounts:
+        law = self.law
+        return EstimateCounts(law.estimates, law.restarts, law.bounded)
+
+    def describe(self) -> str:
+        g, law = self.params, self.law
+        gains = ", ".join(f"{f.name} {getattr(law.params, f.name)}" for f in fields(law.params))
+        window = f"; estimator window {law.window_s:g} s" if law.estimates else ""
+        return (f"law {law.name}: {gains}{window}; beta {g.beta} 1/s at {g.period_s} s, "
+                f"odometry latency {g.odom_latency_s} s")
 
     def set_params(self, params: GuidanceParams, law: Law | None = None) -> None:
         """Apply new tunables (and a new law, if given: its window starts empty)."""

@@ -151,6 +151,7 @@ class Law(Protocol):
 
     name: str
     params: Any
+    estimates: bool  # the law has an estimate F̂ of F (and an estimator window)
     F_hat: complex
     live: bool
     restarts: int
@@ -189,6 +190,7 @@ class Pd:
     """Flatness + PD: no estimate of F."""
 
     name = "pd"
+    estimates = False
     F_hat = 0j
     live = False
     restarts = 0
@@ -246,6 +248,7 @@ class Ipd:
     `velocity_std`: the declared velocity noise [m/s] (the automatic window follows)."""
 
     name = "heol"
+    estimates = True
 
     def __init__(self, params: IpdParams, period_s: float, lag_s: float = 0.0,
                  velocity_std: float = 0.0):

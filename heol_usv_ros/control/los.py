@@ -9,7 +9,9 @@ then the lookahead-based steering law
 
 and the surge force τ_u = m_u (β_u u_d + k_p ũ + k_i ∫ũ), ũ = u_d − u, with the desired
 speed u_d the path's speed at that point. The heading loop is the autopilot's (PID for
-this baseline). Same `step` signature as `HeolGuidance`, so the same loops run it.
+this baseline). It implements the guidance interface (`control.interface.Guidance`); as
+path following, `step` uses the reference's track (from `set_reference`), not the reference
+position, velocity and acceleration it is handed, which serve the error it reports.
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ import numpy as np
 
 from heol_usv_ros.control.command import GuidanceCommand
 from heol_usv_ros.control.flatness import HeadingSetpoint
+from heol_usv_ros.control.interface import EstimateCounts
 from heol_usv_ros.control.safety import state_problem
 from heol_usv_ros.declare import declared
 from heol_usv_ros.validation import ConfigError
@@ -119,6 +122,17 @@ class LosGuidance:
 
     def reference_time(self, t: float) -> float:
         return t
+
+    #: LOS compensates no latency.
+    odom_latency_s = 0.0
+
+    def estimate_counts(self) -> EstimateCounts:
+        return EstimateCounts(False, 0, 0)  # no disturbance estimate
+
+    def describe(self) -> str:
+        p = self.params
+        return (f"line of sight, lookahead {p.lookahead_m} m, surge speed PI kp {p.kp_u} "
+                f"1/s, ki {p.ki_u} 1/s^2")
 
     def step(self, t: float, x: float, y: float, psi: float, u: float, v: float,
              ref_position: complex, ref_velocity: complex, ref_acceleration: complex,

@@ -27,6 +27,7 @@ from heol_usv_ros.contract import parameters, topics
 from heol_usv_ros.contract.messages import odometry_state, set_yaw_quaternion, stamp_to_ns
 from heol_usv_ros.control.controller import make_guidance, update_guidance
 from heol_usv_ros.control.guidance import GuidanceParams
+from heol_usv_ros.control.interface import Guidance
 from heol_usv_ros.control.laws import LAWS
 from heol_usv_ros.control.los import LosGuidance, LosParams
 from heol_usv_ros.control.reference import SampledReference
@@ -53,18 +54,10 @@ class FlatnessCore:
         #: The node parameters this core takes (the shared ones and its law's).
         self.keys = (set(GuidanceParams.__dataclass_fields__)
                      | set(LAWS[law][1].__dataclass_fields__))
-        self.guidance = make_guidance(law, **{k: values[k] for k in self.keys})
+        self.guidance: Guidance = make_guidance(law, **{k: values[k] for k in self.keys})
 
     def update(self, changes: dict[str, Any]) -> None:
         update_guidance(self.guidance, changes)
-
-    def describe(self) -> str:
-        g, law = self.guidance.params, self.guidance.law
-        gains = ", ".join(f"{f.name} {getattr(law.params, f.name)}" for f in fields(law.params))
-        window = getattr(law, "window_s", None)
-        effective = "" if window is None else f"; estimator window {window:g} s"
-        return (f"law {law.name}: {gains}{effective}; beta {g.beta} 1/s at {g.period_s} s, "
-                f"odometry latency {g.odom_latency_s} s")
 
 
 class LosCore:
@@ -73,16 +66,11 @@ class LosCore:
     keys = set(LosParams.__dataclass_fields__)
 
     def __init__(self, values: dict[str, Any]):
-        self.guidance = LosGuidance(LosParams(**{f.name: values[f.name]
-                                                 for f in fields(LosParams)}))
+        self.guidance: Guidance = LosGuidance(LosParams(**{f.name: values[f.name]
+                                                           for f in fields(LosParams)}))
 
     def update(self, changes: dict[str, Any]) -> None:
         self.guidance.set_params(replace(self.guidance.params, **changes))
-
-    def describe(self) -> str:
-        p = self.guidance.params
-        return (f"line of sight, lookahead {p.lookahead_m} m, surge speed PI kp {p.kp_u} 1/s, "
-                f"ki {p.ki_u} 1/s^2")
 
 
 @dataclass(frozen=True)
@@ -133,8 +121,8 @@ class GuidanceNode(ArmedLifecycle):
         # Liveness only: best effort, and raw (no deserialization at 100 Hz).
         self.create_subscription(WrenchStamped, topics.YAW_MOMENT.name, self._on_yaw_moment,
                                  qos_profile_sensor_data, raw=True)
-        self.get_logger().info(f"{self.core.describe()}; waiting for {topics.TRAJECTORY.name} "
-                               f"and {topics.ODOM.name}")
+        self.get_logger().info(f"{self.core.guidance.describe()}; waiting for "
+                               f"{topics.TRAJECTORY.name} and {topics.ODOM.name}")
         self.start_lifecycle(values["armed"], self.health.set_armed)
 
     def _on_set_parameters(self, params):
@@ -178,9 +166,8 @@ class GuidanceNode(ArmedLifecycle):
         limited: F̂ not an estimate, the window restarting, the surge force saturated."""
         n = self._since.take()
         out = []
-        law = getattr(self.core.guidance, "law", None)
         last = self._last_cmd
-        if last is not None and hasattr(law, "estimator"):  # a law with an estimate of F
+        if last is not None and self.core.guidance.estimate_counts().estimates:
             if not last.estimate_live:
                 out.append(f"F_hat not live (not an estimate in {n['not_live']} of "
                            f"{n['steps']} samples since the last report): window filling "
@@ -196,7 +183,7 @@ class GuidanceNode(ArmedLifecycle):
         if share is not None:
             out.append(f"surge command saturated in {share:.0f} % of the samples")
         age = self.timing.age_s
-        declared = getattr(self.core.guidance.params, "odom_latency_s", 0.0)
+        declared = self.core.guidance.odom_latency_s
         # An age of seconds or more means stamps on another clock (a replay, a driver without
         # time sync): reported in the values, not taken for a latency.
         if age is not None and age < 5.0 and age - declared > max(0.02, 0.5 * declared):
@@ -281,9 +268,7 @@ class GuidanceNode(ArmedLifecycle):
             self.get_logger().error(f"rejected reference: {exc}")
             return
         self.reference = ref
-        set_reference = getattr(self.core.guidance, "set_reference", None)
-        if set_reference is not None:  # path following samples the track itself
-            set_reference(ref, ref.times[0], ref.t_end)
+        self.core.guidance.set_reference(ref, ref.times[0], ref.t_end)
         self.core.guidance.reset()
         self._warned_end = False
         self.get_logger().info(f"reference: {len(ref.times)} points from t={ref.times[0]:.3f} "
@@ -325,7 +310,7 @@ class GuidanceNode(ArmedLifecycle):
                                     throttle_duration_sec=1.0)
         elif cmd.event:
             self.get_logger().warn(
-                f"estimator window restarted ({self.core.guidance.law.restarts} so far): "
+                f"estimator window restarted ({core.estimate_counts().restarts} so far): "
                 f"{cmd.event}", throttle_duration_sec=1.0)
 
         surge = WrenchStamped()
@@ -351,9 +336,7 @@ class GuidanceNode(ArmedLifecycle):
         self.pub_fhat.publish(fhat)
         self.pub_error.publish(err)
         self._last_cmd = cmd
-        law = getattr(core, "law", None)
-        bounded = getattr(law, "bounded", 0)
-        restarts = getattr(law, "restarts", 0)
+        _, restarts, bounded = core.estimate_counts()
         self._since.add(saturated=cmd.saturated, not_live=not cmd.estimate_live,
                         bounded=max(0, bounded - self._bounded_seen),  # a new law counts from 0
                         restarts=restarts - self._restarts_seen)

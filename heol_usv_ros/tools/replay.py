@@ -24,6 +24,8 @@ from heol_usv_ros.control.autopilot import (
     autopilot_params_from_dict,
 )
 from heol_usv_ros.control.controller import controller_from_dict, controller_keys
+from heol_usv_ros.control.samples import OdometrySample
+from heol_usv_ros.control.vessel_controller import VesselController
 from heol_usv_ros.tools.bags import BagError, read_samples
 from heol_usv_ros.tools.metrics import wrapped
 from heol_usv_ros.validation import ConfigError
@@ -83,19 +85,16 @@ def replay(bag: Path, params_file: Path, namespace: str = "") -> ReplayResult:
     data = read_samples(bag, namespace)
     if data.reference is None:
         raise BagError(f"{bag}: reference/trajectory has no message")
-    guidance, autopilot = controller.make(), HeadingAutopilot(ap)
+    vessel = VesselController(controller.make(), HeadingAutopilot(ap))
     ref = data.reference.sample
     seen: set[int] = set()
     rows = []
-    for ns, (x, y, psi, u, v, r) in zip(data.odom.stamps.tolist(), data.odom.values.tolist()):
+    for ns, state in zip(data.odom.stamps.tolist(), data.odom.values.tolist()):
         if ns in seen:
             continue
         seen.add(ns)
-        t = ns / 1e9
-        p_ref, v_ref, a_ref = ref(guidance.reference_time(t))
-        cmd = guidance.step(t, x, y, psi, u, v, p_ref, v_ref, a_ref, r)
-        tau_r = autopilot.step(t, psi, r, cmd.psi_ref)
-        rows.append((ns, cmd.tau_u, cmd.psi_ref, tau_r))
+        out = vessel.step(OdometrySample(ns / 1e9, *state), ref)
+        rows.append((ns, out.guidance.tau_u, out.guidance.psi_ref, out.tau_r))
     recorded = {"tau_u": (data.surge, 0), "psi_ref": (data.heading, 0), "tau_r": (data.yaw, 1)}
     max_abs, max_rel, t_worst = {}, {}, {}
     compared = 0

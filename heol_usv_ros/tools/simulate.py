@@ -16,7 +16,8 @@ import numpy as np
 
 from heol_usv_ros.control.autopilot import HeadingAutopilot
 from heol_usv_ros.control.reference import END_MARGIN_S, SAMPLE_PERIOD_S, sample_reference
-from heol_usv_ros.model.thrusters import allocate
+from heol_usv_ros.control.samples import OdometrySample
+from heol_usv_ros.control.vessel_controller import VesselController
 from heol_usv_ros.tools.metrics import RunLog
 from heol_usv_ros.tools.scenario import Scenario
 from sim_node.dynamics import VesselSimulator
@@ -39,11 +40,11 @@ def run_offline(scenario: Scenario, guidance=None, autopilot=None) -> RunLog:
     """
     sim = VesselSimulator(scenario.vessel, scenario.initial_state, scenario.environment,
                           scenario.limits)
-    guidance = guidance or scenario.controller.make()
-    autopilot = autopilot or HeadingAutopilot(scenario.autopilot)
+    th = scenario.vessel.thrusters
+    controller = VesselController(guidance or scenario.controller.make(),
+                                  autopilot or HeadingAutopilot(scenario.autopilot), th)
     ref = published_reference(scenario).sample
     h_max = scenario.plant.integration_step_s
-    th = scenario.vessel.thrusters
     rows: list[list] = []
     measured: dict[int, tuple] = {}
     held = [0.0, 0.0, 0.0, 0j, 0.0, 0.0]  # ψ*, τ_u, τ_r, F̂, T_L, T_R of the last command
@@ -67,15 +68,14 @@ def run_offline(scenario: Scenario, guidance=None, autopilot=None) -> RunLog:
         sample = measured.pop(k, None)
         if sample is None:  # lost: the vessel holds its commands
             continue
-        (x, y, psi, u, v, r), at_stamp = sample
-        t = stamp
-        t_ref = guidance.reference_time(t)
-        p_ref, v_ref, a_ref = at_stamp if t_ref == t else ref(t_ref)
-        cmd = guidance.step(t, x, y, psi, u, v, p_ref, v_ref, a_ref, r)
-        tau_r = autopilot.step(t, psi, r, cmd.psi_ref)
+        state, at_stamp = sample
+        # The reference at the stamp was evaluated for the log already.
+        out = controller.step(OdometrySample(stamp, *state),
+                              lambda t, s=stamp, a=at_stamp: a if t == s else ref(t))
+        cmd, tau_r = out.guidance, out.tau_r
         # A thruster vessel gets the allocator's thrusts (the graph's allocator node).
-        thrust = allocate(cmd.tau_u, tau_r, th) if th is not None else (0.0, 0.0)
-        commands = thrust if th is not None else (cmd.tau_u, tau_r)
+        thrust = out.thrust if out.thrust is not None else (0.0, 0.0)
+        commands = out.thrust if out.thrust is not None else (cmd.tau_u, tau_r)
         held = [cmd.psi_ref, cmd.tau_u, tau_r, cmd.F_hat, *thrust]
         row = rows[k]
         row[5:9], row[10:12] = held[:4], held[4:]
