@@ -6,9 +6,10 @@ each step. Wind is a world-frame force rotated into the body frame; the current 
 world-frame velocity, and damping acts on the velocity relative to the water.
 
 A vessel with twin thrusters is driven by the thrusts (T_L, T_R) [N] (a wrench command is
-allocated first, yaw before surge): each propeller speed follows its command with a
-first-order lag, which is integrated exactly over the step (the propellers do not depend
-on the hull's state), and the RK4 stages see the thrust at their own time.
+allocated first: yaw before surge, or as a plain driver does, `plain_driver_speeds`):
+each propeller speed follows its command with a first-order lag, which is integrated
+exactly over the step (the propellers do not depend on the hull's state), and the RK4
+stages see the thrust at their own time.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ import numpy as np
 
 from heol_usv_ros.model.thrusters import (
     ActuatorLimits,
+    TwinThrusters,
     allocate,
     propeller_speed,
     thrust_of_speed,
@@ -30,6 +32,23 @@ from .environment import Environment
 from .timeline import substeps
 
 State = tuple[float, float, float, float, float, float]
+
+
+def plain_driver_speeds(tau_u: float, tau_r: float, th: TwinThrusters
+                        ) -> tuple[float, float]:
+    """Propeller speeds (n_L, n_R) [rad/s] a plain vessel driver gives for the wrench
+    (τ_u [N], τ_r [N·m]), as otter.py's `controlAllocation` does: the exact inverse of
+    T = k_pos n|n| for both directions (so astern gives k_neg/k_pos of the thrust asked),
+    no yaw priority, the speeds then clipped to the propellers' limits."""
+    if not (math.isfinite(tau_u) and math.isfinite(tau_r)):
+        return 0.0, 0.0
+    n_max = math.sqrt(th.thrust_max_n / th.k_pos)
+    n_min = -math.sqrt(-th.thrust_min_n / th.k_neg)
+    out = []
+    for thrust in (0.5 * tau_u - 0.5 * tau_r / th.arm_m, 0.5 * tau_u + 0.5 * tau_r / th.arm_m):
+        n = math.copysign(math.sqrt(abs(thrust) / th.k_pos), thrust)
+        out.append(min(n_max, max(n_min, n)))
+    return out[0], out[1]
 
 
 class VesselSimulator:
@@ -78,11 +97,22 @@ class VesselSimulator:
 
         On a thruster vessel the wrench is allocated to the propellers first."""
         th = self.params.thrusters
+        if th is not None and self.params.driver == "plain":
+            return self.step_speeds(plain_driver_speeds(tau_u, tau_r, th), h)
         if th is not None:
             return self.step_thrusters(*allocate(tau_u, tau_r, th), h)
         tau_u, tau_r = self.limits.clip(tau_u, tau_r)
         self.applied_wrench = (tau_u, tau_r)
         return self._rk4(((tau_u, tau_r),) * 3, h)
+
+    def driver_thrusts(self, tau_u: float, tau_r: float) -> tuple[float, float]:
+        """(T_L, T_R) [N] the vessel's own driver makes of a wrench command (thruster
+        vessels: yaw first, or plain)."""
+        th = self.params.thrusters
+        if self.params.driver == "plain":
+            n = plain_driver_speeds(tau_u, tau_r, th)
+            return thrust_of_speed(n[0], th), thrust_of_speed(n[1], th)
+        return allocate(tau_u, tau_r, th)
 
     def advance(self, t_to: float, commands: tuple[float, float], max_step_s: float,
                 thrusters: bool = False) -> State:
@@ -108,7 +138,11 @@ class VesselSimulator:
             raise ValueError("this vessel has no thrusters: use step(tau_u, tau_r, h)")
         if not (math.isfinite(left) and math.isfinite(right)):
             left = right = 0.0
-        n_cmd = (propeller_speed(left, th), propeller_speed(right, th))
+        return self.step_speeds((propeller_speed(left, th), propeller_speed(right, th)), h)
+
+    def step_speeds(self, n_cmd: tuple[float, float], h: float) -> State:
+        """Advance h [s] with the propeller speed commands (n_L, n_R) [rad/s] held."""
+        th = self.params.thrusters
         self.thrust_command = (thrust_of_speed(n_cmd[0], th), thrust_of_speed(n_cmd[1], th))
         self.applied_wrench = wrench(*self.thrust_command, th)
         n0 = self.propeller_speeds

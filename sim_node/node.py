@@ -45,6 +45,7 @@ from heol_usv_ros.nodes.runtime import (
 from heol_usv_ros.validation import ConfigError
 
 from .dynamics import VesselSimulator
+from .otter_full import make_simulator
 from .parameters import PARAMS
 from .plant import load_plant
 from .timeline import SAMPLE, events
@@ -202,7 +203,7 @@ class SimNode(Node):
             env = scenario.environment
             env = replace(env, noise=replace(env.noise, seed=env.noise.seed + i)) \
                 if env.noise.active else env
-            sim = VesselSimulator(scenario.vessel, (start.real, start.imag, psi, u, vv, r), env,
+            sim = make_simulator(scenario.vessel, (start.real, start.imag, psi, u, vv, r), env,
                                   scenario.limits)
             self.vessels.append(_Vessel(self, ns.strip("/"), sim, thrusters,
                                         keep_first=v["mode"] == "lockstep"))

@@ -22,6 +22,12 @@ class VesselParams:
     parameters has m_u = m_v = I_r = 1. gamma_rr [1/rad] adds the nonlinear yaw damping
     −γ_rr |r| r to ṙ (0 in the paper's model). thrusters: the twin propellers, when the
     vessel is driven through them (None: the wrench is applied directly).
+
+    For the simulated plant only: `dynamics` "3dof" integrates these equations,
+    "otter_6dof" Fossen's full Otter (`sim_node.otter_full`; these coefficients are then
+    its diagonal reduction); `driver` says how a thruster vessel turns a wrench command
+    into propeller speeds: "yaw_first" (`thrusters.allocate`, as the allocator node) or
+    "plain" (otter.py's allocation: no yaw priority, one thrust curve both ways).
     """
 
     a: float
@@ -35,6 +41,15 @@ class VesselParams:
     I_r: float = 1.0
     gamma_rr: float = 0.0
     thrusters: TwinThrusters | None = None
+    dynamics: str = "3dof"
+    driver: str = "yaw_first"
+    payload_kg: float = 0.0  # the Otter's payload [kg] (the full Otter's CG and mass)
+
+    @property
+    def through_allocator(self) -> bool:
+        """Whether the vessel is commanded in thrusts made by the allocator (yaw first);
+        otherwise it takes the wrench (no thrusters, or its own plain driver)."""
+        return self.thrusters is not None and self.driver == "yaw_first"
 
     @property
     def is_hovercraft(self) -> bool:
@@ -90,9 +105,12 @@ def otter_fossen(payload_kg: float = 25.0) -> VesselParams:
     m_v, I_r = m - Y_vdot, I_z - N_rdot
     vessel = from_physical(m, I_z, X_udot, Y_vdot, N_rdot, d_u=d_u, d_v=m_v / 1.0,
                            d_r=I_r / 1.0)
-    return replace(vessel, gamma_rr=10.0 * vessel.gamma, thrusters=thrusters)
+    return replace(vessel, gamma_rr=10.0 * vessel.gamma, thrusters=thrusters,
+                   payload_kg=payload_kg)
 
 
+MODELS = ("reduced", "physical", "otter_fossen", "otter_fossen_6dof")
+DRIVERS = ("yaw_first", "plain")
 _REDUCED = {"model", "a", "b", "c", "beta_u", "beta_v", "gamma"}
 _PHYSICAL = {"model", "m", "I_z", "X_udot", "Y_vdot", "N_rdot", "d_u", "d_v", "d_r"}
 
@@ -100,13 +118,15 @@ _PHYSICAL = {"model", "m", "I_z", "X_udot", "Y_vdot", "N_rdot", "d_u", "d_v", "d
 def vessel_from_dict(data: Mapping[str, Any], prefix: str = "vessel.") -> VesselParams:
     """Parse `{model: reduced, a, b, c, beta_u, beta_v, gamma}`,
     `{model: physical, m, I_z, X_udot, Y_vdot, N_rdot, d_u, d_v, d_r}` or
-    `{model: otter_fossen, payload_kg}`."""
-    model = choice(data, "model", ("reduced", "physical", "otter_fossen"), prefix,
-                   default="reduced")
-    if model == "otter_fossen":
-        reject_unknown(data, {"model", "payload_kg"}, prefix)
+    `{model: otter_fossen | otter_fossen_6dof, payload_kg, driver: yaw_first | plain}`."""
+    model = choice(data, "model", MODELS, prefix, default="reduced")
+    if model in ("otter_fossen", "otter_fossen_6dof"):
+        reject_unknown(data, {"model", "payload_kg", "driver"}, prefix)
         payload = number(data, "payload_kg", prefix, default=25.0, lo=0.0, hi=45.0)
-        return otter_fossen(payload)
+        driver = choice(data, "driver", DRIVERS, prefix, default="yaw_first")
+        dynamics = "otter_6dof" if model == "otter_fossen_6dof" else "3dof"
+        return replace(otter_fossen(payload), dynamics=dynamics, driver=driver,
+                       payload_kg=payload)
     if model == "reduced":
         reject_unknown(data, _REDUCED, prefix)
         a = number(data, "a", prefix, lo=0.0, lo_open=True)

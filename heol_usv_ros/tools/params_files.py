@@ -58,7 +58,7 @@ def scenario_params(scenario: Scenario, scenario_ref: str, mode: str = "lockstep
         "recorder": {},
     }
     th = scenario.vessel.thrusters
-    if th is not None:  # driven through the allocator, as on the boat
+    if scenario.vessel.through_allocator:  # as on the boat
         sim["command_input"] = "thrusters"
         sections["allocator"] = {"arm_m": th.arm_m, "thrust_max_n": th.thrust_max_n,
                                  "thrust_min_n": th.thrust_min_n}

@@ -91,7 +91,7 @@ def plan(scenario: Scenario, scenario_arg: str, out: Path, mode: str, vessels: i
     logs = out / "logs"
     bag = out / "bag"
     try:
-        nodes = simulated_graph(vessels, scenario.vessel.thrusters is not None, mode,
+        nodes = simulated_graph(vessels, scenario.vessel.through_allocator, mode,
                                 guidance, record=True, bag=str(bag),
                                 ready_file=str(out / "recorder.ready"),
                                 autopilot=(los_heading_loop(scenario.autopilot)

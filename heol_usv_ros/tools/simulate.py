@@ -20,7 +20,7 @@ from heol_usv_ros.control.samples import OdometrySample
 from heol_usv_ros.control.vessel_controller import VesselController
 from heol_usv_ros.tools.metrics import RunLog
 from heol_usv_ros.tools.scenario import Scenario
-from sim_node.dynamics import VesselSimulator
+from sim_node.otter_full import make_simulator
 from sim_node.timeline import SAMPLE, events
 
 
@@ -38,11 +38,14 @@ def run_offline(scenario: Scenario, guidance=None, autopilot=None) -> RunLog:
     `guidance` replaces the scenario's own (another law, LOS, another estimator);
     `autopilot` likewise.
     """
-    sim = VesselSimulator(scenario.vessel, scenario.initial_state, scenario.environment,
+    sim = make_simulator(scenario.vessel, scenario.initial_state, scenario.environment,
                           scenario.limits)
     th = scenario.vessel.thrusters
+    # The allocator's yaw-first allocation, unless the vessel's own driver takes the
+    # wrench (`vessel.driver: plain`, as a plain Otter driver).
+    allocator = th if scenario.vessel.through_allocator else None
     controller = VesselController(guidance or scenario.controller.make(),
-                                  autopilot or HeadingAutopilot(scenario.autopilot), th)
+                                  autopilot or HeadingAutopilot(scenario.autopilot), allocator)
     ref = published_reference(scenario).sample
     h_max = scenario.plant.integration_step_s
     rows: list[list] = []
@@ -50,7 +53,7 @@ def run_offline(scenario: Scenario, guidance=None, autopilot=None) -> RunLog:
     held = [0.0, 0.0, 0.0, 0j, 0.0, 0.0]  # ψ*, τ_u, τ_r, F̂, T_L, T_R of the last command
     commands = (0.0, 0.0)  # nothing acts before the first arrival
     advance, measure = sim.advance, sim.measure
-    on_thrusters = th is not None
+    on_thrusters = allocator is not None
     for t_ev, kind, k, stamp in events(scenario.environment.odometry, scenario.period_s,
                                        scenario.duration_s):
         advance(t_ev, commands, h_max, on_thrusters)
@@ -73,9 +76,13 @@ def run_offline(scenario: Scenario, guidance=None, autopilot=None) -> RunLog:
         out = controller.step(OdometrySample(stamp, *state),
                               lambda t, s=stamp, a=at_stamp: a if t == s else ref(t))
         cmd, tau_r = out.guidance, out.tau_r
-        # A thruster vessel gets the allocator's thrusts (the graph's allocator node).
-        thrust = out.thrust if out.thrust is not None else (0.0, 0.0)
-        commands = out.thrust if out.thrust is not None else (cmd.tau_u, tau_r)
+        # A thruster vessel gets the allocator's thrusts (the graph's allocator node), or
+        # its driver makes them of the wrench.
+        if out.thrust is not None:
+            thrust = commands = out.thrust
+        else:
+            commands = (cmd.tau_u, tau_r)
+            thrust = sim.driver_thrusts(*commands) if th is not None else (0.0, 0.0)
         held = [cmd.psi_ref, cmd.tau_u, tau_r, cmd.F_hat, *thrust]
         row = rows[k]
         row[5:9], row[10:12] = held[:4], held[4:]
