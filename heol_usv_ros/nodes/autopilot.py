@@ -121,10 +121,10 @@ class AutopilotNode(ArmedLifecycle):
             self.health.rejected += 1
             self.get_logger().error("non-finite odometry rejected", throttle_duration_sec=1.0)
             return
-        last = next(reversed(self._odom), None)
-        if ns == last and self.health.armed:
-            self._on_repeated_stamp(ns)
+        if ns == self._done and self._last_msg is not None and self.health.armed:
+            self._on_repeated_stamp(ns)  # a sample already answered
             return
+        last = next(reversed(self._odom), None)
         if not self.health.odometry():
             out = WrenchStamped()  # disarmed: zero yaw moment for this sample
             out.header.stamp = msg.header.stamp
@@ -143,13 +143,13 @@ class AutopilotNode(ArmedLifecycle):
             self._command(ns)
 
     def _on_repeated_stamp(self, ns: int) -> None:
-        """The stamp of the last odometry again: on simulated time a lockstep retry
-        (answered again if already answered; else its heading is still to come), otherwise
-        a frozen driver clock: refused, and not fed to the watchdog, so that after
-        `odom_timeout_s` nothing but a zero yaw moment leaves the node."""
+        """The stamp of the last yaw moment again: on simulated time and before the
+        odometry timeout a lockstep retry (answered again), otherwise a frozen driver
+        clock: refused, and not fed to the watchdog, so that after `odom_timeout_s` nothing
+        but a zero yaw moment leaves the node. (A stamp not answered yet is a sample like
+        any other: its heading may still be on its way.)"""
         if not self.health.stale and bool(self.get_parameter("use_sim_time").value):
-            if ns == self._done and self._last_msg is not None:
-                self.pub.publish(self._last_msg)
+            self.pub.publish(self._last_msg)
             return
         self.health.repeated(ns)
         if self.health.stale:
