@@ -8,7 +8,7 @@ import sys
 import time
 from pathlib import Path
 
-from heol_usv_ros.control.laws import LAW_NAMES
+from heol_usv_ros.control.names import CONTROLLERS, controller_name
 from heol_usv_ros.errors import BagError
 from heol_usv_ros.validation import ConfigError
 
@@ -46,20 +46,22 @@ def write_results(log, scenario_name: str, law: str, settle_after_s: float, out:
 def _load(args: argparse.Namespace):
     from heol_usv_ros.tools.scenario import load_scenario
 
-    scenario = load_scenario(args.scenario)
-    if getattr(args, "controller", None):
-        scenario = scenario.with_law(args.controller)
-    return scenario
+    return load_scenario(args.scenario)
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
+    from heol_usv_ros.tools.compare import controller_setup
     from heol_usv_ros.tools.simulate import run_offline
 
-    scenario = _load(args)
-    law = scenario.controller.law
-    out = Path(args.out or f"out/{scenario.name}-{law}")
-    metrics = write_results(run_offline(scenario), scenario.name, law, scenario.settle_after_s,
-                            out, not args.no_figures)
+    base = _load(args)
+    if args.controller:
+        name = controller_name(args.controller, "--controller")
+    else:  # the scenario's own law, by its controller name
+        name = next(c for c, law in CONTROLLERS.items() if law == base.controller.law)
+    scenario, guidance = controller_setup(base, name)
+    out = Path(args.out or f"out/{scenario.name}-{name}")
+    metrics = write_results(run_offline(scenario, guidance), scenario.name, name,
+                            scenario.settle_after_s, out, not args.no_figures)
     print(_table(metrics))
     print(f"  wrote {out}/metrics.json" + ("" if args.no_figures else " and figures"))
     return 0
@@ -248,13 +250,11 @@ def cmd_params(args: argparse.Namespace) -> int:
 
 
 def cmd_compare(args: argparse.Namespace) -> int:
-    from heol_usv_ros.tools.compare import CONTROLLERS, SCENARIOS, compare, markdown, write
+    from heol_usv_ros.tools.compare import CONTROLLERS as COMPARED
+    from heol_usv_ros.tools.compare import SCENARIOS, compare, markdown, write
 
-    controllers = args.controllers.split(",") if args.controllers else list(CONTROLLERS)
-    unknown = [c for c in controllers if c not in CONTROLLERS]
-    if unknown:
-        raise ConfigError(f"--controllers: {', '.join(unknown)} not one of "
-                          f"{', '.join(CONTROLLERS)}")
+    controllers = ([controller_name(c, "--controllers") for c in args.controllers.split(",")]
+                   if args.controllers else list(COMPARED))
     rows = compare(args.scenarios or list(SCENARIOS), controllers)
     print(markdown(rows))
     for path in write(rows, Path(args.out), figures=not args.no_figures):
@@ -287,8 +287,8 @@ def build_parser() -> argparse.ArgumentParser:
     sim = sub.add_parser("simulate", help="run a scenario offline (no ROS) and write metrics")
     sim.add_argument("scenario", help="YAML file, or a name under config/ (s1_hovercraft_line, "
                                       "s2_otter_circle, s3_otter_figure8, s4_otter_survey)")
-    sim.add_argument("--controller", choices=LAW_NAMES,
-                     help="guidance law (default: the scenario's, heol)")
+    sim.add_argument("--controller", metavar="NAME",
+                     help=f"{' | '.join(CONTROLLERS)} (default: the scenario's own)")
     sim.add_argument("--out", help="output folder (default out/SCENARIO-CONTROLLER)")
     sim.add_argument("--no-figures", action="store_true", help="write metrics.json only")
     sim.set_defaults(func=cmd_simulate)

@@ -21,6 +21,7 @@ import numpy as np
 
 from heol_usv_ros.control.defaults import los_autopilot, los_defaults
 from heol_usv_ros.control.los import LosGuidance
+from heol_usv_ros.control.names import controller_name, law_of
 from heol_usv_ros.tools.metrics import (
     RunLog,
     cross_track_errors,
@@ -31,6 +32,7 @@ from heol_usv_ros.tools.metrics import (
 from heol_usv_ros.tools.scenario import Scenario, load_scenario
 from heol_usv_ros.tools.simulate import published_reference, run_offline
 
+#: What `heol-usv compare` runs unless told otherwise.
 CONTROLLERS = ("heol", "flatness-pid", "los-pid")
 SCENARIOS = ("s1_hovercraft_line", "s2_otter_circle", "s3_otter_figure8", "s4_otter_survey")
 
@@ -43,15 +45,15 @@ def los_guidance(scenario: Scenario) -> LosGuidance:
 
 
 def controller_setup(scenario: Scenario, controller: str):
-    """(scenario as run, guidance object or None for the scenario's own)."""
-    if controller == "heol":
-        return scenario, None
-    if controller == "flatness-pid":
-        return scenario.with_law("pid"), None
-    if controller == "los-pid":
+    """(scenario as run, guidance object or None for the scenario's own) of a controller
+    of the vocabulary (`control.names`)."""
+    name = controller_name(controller)
+    if name == "los-pid":
         return replace(scenario, autopilot=los_autopilot(scenario.autopilot)), \
             los_guidance(scenario)
-    raise ValueError(f"controller {controller!r} is not one of {', '.join(CONTROLLERS)}")
+    if name == "heol":
+        return scenario, None
+    return scenario.with_law(law_of(name)), None
 
 
 def run_metrics(scenario: Scenario, controller: str, log: RunLog) -> dict:

@@ -30,9 +30,9 @@ from typing import Any
 import numpy as np
 
 from heol_usv_ros.config_files import read_yaml, resolve_scenario_path
+from heol_usv_ros.control.names import CONTROLLERS, controller_name
 from heol_usv_ros.validation import ConfigError, section
 
-CONTROLLERS = ("heol", "flatness-pid", "los-pid")
 METRICS = ("rms_error_m", "max_error_m", "rms_cross_track_m", "effort_tau_u", "effort_tau_r",
            "time_at_limit_s")
 #: The stochastic parts of a scenario a case's seed sets.
@@ -99,11 +99,11 @@ def campaign_from_dict(data: Mapping[str, Any], default_name: str = "campaign") 
                                                                for s in scenarios)):
         raise ConfigError("scenarios: expected a non-empty list of scenario names or files")
     controllers = data.get("controllers", ["heol"])
-    bad = [c for c in controllers if c not in CONTROLLERS] if isinstance(controllers, list) \
-        else [controllers]
-    if bad or not controllers:
-        raise ConfigError(f"controllers: {bad[0] if bad else '[]'!r} is not one of "
-                          f"{', '.join(CONTROLLERS)}")
+    if not (isinstance(controllers, list) and controllers
+            and all(isinstance(c, str) for c in controllers)):
+        raise ConfigError(f"controllers: expected a non-empty list of {', '.join(CONTROLLERS)}"
+                          f", got {controllers!r}")
+    controllers = [controller_name(c, "controllers") for c in controllers]
     axes = section(data.get("axes"), "axes")
     seeds = data.get("seeds", [0])
     if not (isinstance(seeds, list) and seeds and all(isinstance(s, int) and s >= 0
