@@ -51,8 +51,6 @@ def controller_setup(scenario: Scenario, controller: str):
     if name == "los-pid":
         return replace(scenario, autopilot=los_autopilot(scenario.autopilot)), \
             los_guidance(scenario)
-    if name == "heol":
-        return scenario, None
     return scenario.with_law(law_of(name)), None
 
 
