@@ -3,7 +3,8 @@
 Raw CDR as received (no re-serialization), with the Jazzy type hashes and the QoS the
 publishers offer. Log time is the receive time on the node's clock (simulated time with
 `use_sim_time`). Ctrl-C or SIGTERM closes the bag completely; with `split_duration_s` the
-bag is cut into complete bags `<output>/<name>_<i>/`, so a SIGKILL loses the open split only.
+bag is cut into complete bags `<output>/<name>_<i>/`. The file is flushed every second, so
+a SIGKILL loses at most the last second; `heol-usv analyze` and `replay` rebuild such a bag.
 """
 
 from __future__ import annotations
@@ -31,6 +32,7 @@ from heol_usv_ros.nodes.runtime import NODE_OPTIONS, declare_all, run_node
 from heol_usv_ros.validation import ConfigError
 
 PARAMS = parameters.RECORDER
+FLUSH_PERIOD_S = 1.0  # [s] at most this much of a run is lost to a SIGKILL
 
 
 #: Samples a recorded stream may queue while this node is busy: samples beyond it are
@@ -98,6 +100,7 @@ class RecorderNode(Node):
         if self._ready_topics:
             self._ready_timer = self.create_timer(0.05, self._check_ready, clock=steady)
         self._open()
+        self.create_timer(FLUSH_PERIOD_S, self._flush, clock=steady)
         self.diagnostics = DiagnosticsPublisher(self, self._status)
         self.get_logger().info(f"recording {len(self._subscribed)} topic(s) into {self.output}"
                                + (f"; waiting to discover {self._pending}" if self._pending
@@ -192,6 +195,18 @@ class RecorderNode(Node):
                 self._open()
         self._writer.write(self._connection(topic), now, data)
         self.counts[topic] += 1
+
+    def _flush(self) -> None:
+        """Write what is buffered to the file: rosbags' MCAP writer keeps up to 1 MiB of
+        messages in its open chunk (seconds of a run); closed and flushed each second, a
+        SIGKILL loses at most that second, and `heol-usv analyze` rebuilds the rest
+        (`tools.bags.reindex`). Uses the writer's storage (rosbags 0.11's McapWriter)."""
+        storage = None if self._writer is None else self._writer.storage
+        if storage is None:
+            return
+        if storage.chunk.msgs:  # messages in the open chunk
+            storage.close_chunk()
+        storage.bio.flush()
 
     def close(self) -> None:
         """Close the bag (metadata.yaml written); safe to call twice."""

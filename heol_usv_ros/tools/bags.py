@@ -15,6 +15,8 @@ import sys
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from struct import error as struct_error
+from typing import Any
 
 import numpy as np
 from rosbags.highlevel import AnyReader
@@ -179,13 +181,86 @@ def _reason(exc: Exception) -> str:
     return text[0] if text else type(exc).__name__
 
 
+def reindex(bag: Path, mcap_file: Path) -> int:
+    """Rebuild a bag whose recorder died before closing it (SIGKILL, power cut): the
+    messages of the MCAP up to its last complete chunk are written as a complete bag in
+    place (metadata.yaml and a closed MCAP), as `ros2 bag reindex` would; the truncated
+    file is kept beside it as `<name>.truncated`. Returns the number of messages kept."""
+    from mcap.exceptions import McapError
+    from mcap.records import Channel, Message, Schema
+    from mcap.stream_reader import StreamReader
+    from rosbags.rosbag2 import StoragePlugin, Writer
+
+    import shutil
+
+    typestore = get_typestore(Stores.ROS2_JAZZY)
+    # The writer names its MCAP after its folder: the metadata then names the file as the
+    # bag has it.
+    scratch = bag / ".reindex"
+    if scratch.exists():
+        shutil.rmtree(scratch)
+    scratch.mkdir()
+    tmp = scratch / mcap_file.stem
+    schemas: dict[int, str] = {}
+    channels: dict[int, tuple[str, str]] = {}
+    writer = Writer(tmp, version=Writer.VERSION_LATEST, storage_plugin=StoragePlugin.MCAP)
+    writer.open()
+    conns: dict[int, Any] = {}
+    count = 0
+    try:
+        with mcap_file.open("rb") as f:
+            try:
+                for record in StreamReader(f).records:
+                    if isinstance(record, Schema):
+                        schemas[record.id] = record.name
+                    elif isinstance(record, Channel):
+                        channels[record.id] = (record.topic, schemas.get(record.schema_id, ""))
+                    elif isinstance(record, Message) and record.channel_id in channels:
+                        conn = conns.get(record.channel_id)
+                        if conn is None:
+                            topic, msgtype = channels[record.channel_id]
+                            conn = conns[record.channel_id] = writer.add_connection(
+                                topic, msgtype, typestore=typestore)
+                        writer.write(conn, record.log_time, record.data)
+                        count += 1
+            except (McapError, EOFError, ValueError, struct_error):
+                pass  # the end of what the killed recorder wrote
+    finally:
+        writer.close()
+    mcap_file.rename(mcap_file.with_name(mcap_file.name + ".truncated"))
+    (tmp / mcap_file.name).rename(mcap_file)
+    (tmp / "metadata.yaml").rename(bag / "metadata.yaml")
+    shutil.rmtree(scratch)
+    return count
+
+
+def _rebuilt_if_killed(bag: Path) -> None:
+    """A bag folder with an MCAP and no metadata.yaml: `reindex` it, and say so."""
+    files = sorted(bag.glob("*.mcap"))
+    if len(files) != 1:
+        return
+    try:
+        n = reindex(bag, files[0])
+    except OSError as exc:
+        raise BagError(f"{bag}: no metadata.yaml, and it cannot be rebuilt here "
+                       f"({exc.strerror})") from None
+    print(f"heol-usv: {bag}: no metadata.yaml (the recorder did not close the bag): rebuilt "
+          f"from {files[0].name}, {n} messages kept; the file as found is "
+          f"{files[0].name}.truncated", file=sys.stderr)
+
+
 def bag_parts(bag: Path) -> list[Path]:
     """The bag itself, or the complete split bags inside it (the recorder's
-    `split_duration_s`), in order."""
+    `split_duration_s`), in order. A bag its recorder never closed is rebuilt first."""
     bag = Path(bag)
     if not bag.exists():
         raise BagError(f"{bag}: no such bag")
     if bag.is_dir() and not (bag / "metadata.yaml").exists():
+        _rebuilt_if_killed(bag)
+    if bag.is_dir() and not (bag / "metadata.yaml").exists():
+        for split in bag.iterdir():  # the split open when the recorder died
+            if split.is_dir() and not (split / "metadata.yaml").exists():
+                _rebuilt_if_killed(split)
         parts = sorted((p for p in bag.iterdir() if (p / "metadata.yaml").exists()),
                        key=lambda p: int(p.name.rsplit("_", 1)[-1])
                        if p.name.rsplit("_", 1)[-1].isdigit() else -1)

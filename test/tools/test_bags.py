@@ -344,6 +344,33 @@ def test_sigterm_to_the_recorder_keeps_every_message_it_received(ros_env, instal
         assert len(list(bag.iterdir())) >= 2  # several complete bags
 
 
+def test_sigkill_loses_at_most_the_last_second_and_analyze_rebuilds_the_bag(
+        ros_env, installed, tmp_path):
+    # A power cut or the OOM killer: no metadata.yaml, an MCAP without its summary. The
+    # recorder flushes each second; the tools rebuild the bag (as ros2 bag reindex).
+    bag = tmp_path / "rec"
+    src = subprocess.Popen([sys.executable, "-c", _odom_publisher_script(400, 200.0, 0.0)],
+                           env=ros_env, stdout=subprocess.PIPE, text=True)
+    rec = subprocess.Popen([str(installed("recorder")), "--ros-args", "-p", "topics:=['odom']",
+                            "-p", f"output:={bag}"],
+                           env=ros_env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        assert src.stdout.readline().startswith("sent")
+        time.sleep(1.5)  # the first 400 were received over a second before the kill
+        rec.send_signal(signal.SIGKILL)
+        rec.wait(timeout=10)
+    finally:
+        src.kill()
+        src.wait()
+    assert not (bag / "metadata.yaml").exists()
+    from heol_usv_ros.tools.bags import bag_parts
+
+    assert bag_parts(bag) == [bag] and (bag / "metadata.yaml").exists()
+    declared, in_files = _bag_counts(bag)
+    assert declared == in_files >= 400
+    assert list(bag.glob("*.mcap.truncated"))  # the file as found is kept
+
+
 def test_sigkill_loses_at_most_the_open_split(ros_env, installed, tmp_path):
     bag = tmp_path / "rec"
     src = subprocess.Popen([sys.executable, "-c", _odom_publisher_script(400, 200.0, 0.0)],
