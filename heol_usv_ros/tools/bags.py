@@ -186,12 +186,12 @@ def reindex(bag: Path, mcap_file: Path) -> int:
     messages of the MCAP up to its last complete chunk are written as a complete bag in
     place (metadata.yaml and a closed MCAP), as `ros2 bag reindex` would; the truncated
     file is kept beside it as `<name>.truncated`. Returns the number of messages kept."""
+    import shutil
+
     from mcap.exceptions import McapError
     from mcap.records import Channel, Message, Schema
     from mcap.stream_reader import StreamReader
     from rosbags.rosbag2 import StoragePlugin, Writer
-
-    import shutil
 
     typestore = get_typestore(Stores.ROS2_JAZZY)
     # The writer names its MCAP after its folder: the metadata then names the file as the
