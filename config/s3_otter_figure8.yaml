@@ -30,17 +30,14 @@ controller:
   window_s: 0.0
   fhat_std: 0.05                 # [m/s^2] the F_hat noise the Otter tolerates: psi* moves by
                                  # fhat_std / |q| (|q| about 0.9 m/s^2 here): 0.055 rad
-  fhat_max: 0.4                  # [m/s^2] 1.5x the largest F_hat of a clean lap (0.25; S4:
-                                 # 0.48 -> 0.8): bounds the runaway when the vessel cannot
-                                 # follow (undeclared latency, gusts beyond the site's)
+  # No bound tuned on a run: F_hat stays within the thrust's authority (surge_force_max /
+  # m_u = 2.8 m/s^2), the heading error within the yaw moment's (yaw_moment_max / (I_r
+  # k_psi) = 0.34 rad, the autopilot's heading_error_max), and the estimator is told only
+  # what q gives along a heading within that reach (heading_reach_rad): a turn still to come
+  # is not read as disturbance (control/defaults.py derives all three from the limits).
   actuator_lag_s: 0.1            # the propellers' time constant: F_hat sees what they deliver
 autopilot:
   type: pd
   k_psi: 5.0625                  # double pole at -2.25 rad/s: faster than the outer loop (-1),
   k_r: 4.5                       # slow enough that RTK-grade noise on psi* keeps the
                                  # propellers off their limits (-3: a quarter of the lap)
-  heading_error_max: 0.44        # [rad] 25 deg, 1.5x the largest |psi* - psi| of a clean S3
-                                 # lap: where little thrust is needed psi* is noisy, and a
-                                 # full-scale yaw moment took the surge away (yaw first) and
-                                 # let F_hat run away; turns at up to k_psi 0.44 / k_r = 0.5
-                                 # rad/s, 4x S3's fastest turn

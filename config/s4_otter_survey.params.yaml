@@ -16,6 +16,7 @@
     surge_force_max: 239.4
     surge_force_min: -133.4
     velocity_feedforward: reference
+    heading_reach_rad: 0.3409919804024437
     actuator_lag_s: 0.1
     odom_latency_s: 0.0
     velocity_std: 0.03
@@ -26,7 +27,6 @@
     gap_policy: bridge
     estimator: velocity
     fhat_std: 0.05
-    fhat_max: 0.8
     armed: true
 /**/autopilot:
   ros__parameters:
@@ -42,7 +42,7 @@
     I_r: 42.65145019531249
     yaw_moment_max: 73.628
     integral_limit: 1.0
-    heading_error_max: 0.6
+    heading_error_max: 0.3409919804024437
     odom_latency_s: 0.0
     actuator_lag_s: 0.1
     armed: true
@@ -86,6 +86,7 @@
     surge_force_max: 239.4
     surge_force_min: -133.4
     velocity_feedforward: reference
+    heading_reach_rad: 0.3409919804024437
     actuator_lag_s: 0.1
     odom_latency_s: 0.0
     velocity_std: 0.03

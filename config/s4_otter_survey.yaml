@@ -27,15 +27,14 @@ controller:
   window_s: 0.0
   fhat_std: 0.05                 # [m/s^2] the F_hat noise the Otter tolerates: psi* moves by
                                  # fhat_std / |q| (|q| about 0.9 m/s^2 here): 0.055 rad
-  fhat_max: 0.8                  # [m/s^2] 1.5x the largest F_hat of a clean run (0.48): bounds
-                                 # the runaway when the vessel cannot follow
+  # No bound tuned on a run: F_hat stays within the thrust's authority (surge_force_max /
+  # m_u = 2.8 m/s^2), the heading error within the yaw moment's (yaw_moment_max / (I_r
+  # k_psi) = 0.34 rad, the autopilot's heading_error_max), and the estimator is told only
+  # what q gives along a heading within that reach (heading_reach_rad): a turn still to come
+  # is not read as disturbance (control/defaults.py derives all three from the limits).
   actuator_lag_s: 0.1
 autopilot:
   type: pd
   k_psi: 5.0625                  # double pole at -2.25 rad/s: faster than the outer loop (-1),
   k_r: 4.5                       # slow enough that RTK-grade noise on psi* keeps the
                                  # propellers off their limits (-3: a quarter of the lap)
-  heading_error_max: 0.6         # [rad] 34 deg, 1.5x the largest |psi* - psi| of a clean run
-                                 # (0.39 rad on S4's turns; S3: 0.44): a noisy psi* no longer
-                                 # commands a full-scale yaw moment; turns at up to
-                                 # k_psi 0.6 / k_r = 0.68 rad/s, 2.4x S4's fastest turn

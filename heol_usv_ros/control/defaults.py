@@ -1,7 +1,11 @@
 """Controller defaults that follow from the vessel: the one place they are derived.
 
 β = β_u (the paper's choice on a non-hovercraft vessel), the masses m_u and I_r, the yaw
-damping γ, the actuator limits and, for a thruster vessel, the propeller lag.
+damping γ, the actuator limits and, for a thruster vessel, the propeller lag; and the
+bounds that protect HEOL from noise and runaway, from the declared limits alone (no number
+read off a run): F̂ within the thrust's authority (`laws.Ipd.authority`), the heading
+error within the yaw moment's (`heading_bound`), the estimator told only what a heading
+within that bound gives (`GuidanceParams.heading_reach_rad`).
 """
 
 from __future__ import annotations
@@ -41,6 +45,25 @@ def autopilot_defaults(vessel: VesselParams, limits: ActuatorLimits,
                            yaw_moment_max=limits.yaw_moment_max,
                            odom_latency_s=odom_latency_s,
                            actuator_lag_s=th.time_constant_s if th else 0.0)
+
+
+def heading_bound(autopilot: AutopilotParams) -> float:
+    """The heading error [rad] at which the heading loop's P term alone asks the whole
+    yaw moment, yaw_moment_max / (I_r k_ψ): beyond it the loop cannot answer in proportion
+    (inf for a vessel without a yaw limit)."""
+    return autopilot.yaw_moment_max / (autopilot.I_r * autopilot.k_psi)
+
+
+def with_declared_bounds(controller: ControllerConfig, autopilot: AutopilotParams,
+                         given_controller: set[str], given_autopilot: set[str]
+                         ) -> tuple[ControllerConfig, AutopilotParams]:
+    """The autopilot's heading_error_max and the guidance's heading_reach_rad from the
+    declared yaw limit (`heading_bound`), where the configuration does not set them."""
+    if "heading_error_max" not in given_autopilot:
+        autopilot = replace(autopilot, heading_error_max=heading_bound(autopilot)).validated()
+    if "heading_reach_rad" not in given_controller:
+        controller = controller.updated(heading_reach_rad=autopilot.heading_error_max)
+    return controller, autopilot
 
 
 def los_defaults(vessel: VesselParams, guidance: GuidanceParams) -> LosParams:

@@ -12,7 +12,13 @@ import math
 from dataclasses import dataclass, fields
 
 from heol_usv_ros.control.command import GuidanceCommand
-from heol_usv_ros.control.flatness import HeadingSetpoint, q_vector, surge_of
+from heol_usv_ros.control.flatness import (
+    HeadingSetpoint,
+    flat_input_of,
+    q_vector,
+    surge_of,
+    wrap_angle,
+)
 from heol_usv_ros.control.interface import EstimateCounts
 from heol_usv_ros.control.laws import Law
 from heol_usv_ros.control.position_filter import PositionFilter
@@ -42,6 +48,12 @@ class GuidanceParams:
                                       -math.inf, 0.0)
     velocity_feedforward: str = declared(
         "reference", "velocity in q = w + beta v: reference (the paper's) or measured")
+    heading_reach_rad: float = declared(
+        math.inf, "the heading error the autopilot answers in full [rad]: set it to the "
+        "autopilot's heading_error_max. Where psi* is further from the heading than this, "
+        "the estimator is told only what q gives along a heading at the edge of the reach "
+        "(a turn still to come is not a disturbance; F_hat cannot run away chasing psi*); "
+        "inf: w as computed (SPEC)", 0.0, math.inf)
     actuator_lag_s: float = declared(
         0.0, "first-order lag of the thrusters [s] (0: none); the estimator is fed the w "
         "they deliver (Fossen's Otter: 0.1)", 0.0, 10.0)
@@ -66,7 +78,10 @@ class GuidanceParams:
             )
         require_numbers(self, ("beta", "period_s", "q_min", "m_u", "surge_force_max",
                                "surge_force_min", "actuator_lag_s", "odom_latency_s",
-                               "velocity_std", "position_std"))
+                               "velocity_std", "position_std", "heading_reach_rad"))
+        if not self.heading_reach_rad > 0.0:
+            raise ConfigError(f"heading_reach_rad: must be > 0 rad (inf: no reach), got "
+                              f"{self.heading_reach_rad}")
         for name in ("beta", "q_min", "actuator_lag_s", "odom_latency_s", "velocity_std",
                      "position_std"):
             if getattr(self, name) < 0.0 or math.isinf(getattr(self, name)):
@@ -102,6 +117,8 @@ class FlatnessGuidance:
     def _limits(self, p: GuidanceParams) -> None:
         self._F_max = p.surge_force_max / p.m_u
         self._F_min = p.surge_force_min / p.m_u
+        # F̂ is bounded by the thrust's authority (the declared limit, not a tuned number).
+        self.law.authority = self._F_max
 
     def reset(self) -> None:
         """Forget the past: the law's window and integrals, the ψ* hold."""
@@ -203,6 +220,14 @@ class FlatnessGuidance:
 
         if not (math.isfinite(F_u) and math.isfinite(psi_ref) and math.isfinite(abs(F_hat))):
             return self._refuse(t, psi, "non-finite command suppressed")
+        reach = p.heading_reach_rad
+        if reach < math.inf:
+            off = wrap_angle(psi_ref - psi)
+            if abs(off) > reach:
+                # ψ* beyond the heading loop's reach: the estimator is told what q gives
+                # along a heading at the edge of it (what the vessel can have done soon).
+                edge = psi + math.copysign(reach, off)
+                w = flat_input_of(surge_of(q, edge), edge, v_ff, p.beta)
         law.applied(t + L, w)
         self._predictor.applied(t + L, w)
         return GuidanceCommand(t, F_u, p.m_u * F_u, psi_ref, F_hat, w, e, saturated, event,

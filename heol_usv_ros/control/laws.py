@@ -258,7 +258,10 @@ class Ipd:
         self.velocity_std = velocity_std
         self.reset()
 
-    bounded = 0  # samples whose F̂ was brought back to fhat_max
+    bounded = 0  # samples whose F̂ was brought back to its bound
+    #: [m/s²] the largest acceleration the thrust gives (the guidance sets it from
+    #: surge_force_max / m_u): an estimate beyond it could not be cancelled anyway.
+    authority = math.inf
 
     def reset(self) -> None:
         p = self.params
@@ -302,8 +305,9 @@ class Ipd:
         restart = est.update(t, zeta_dot if self._velocity else zeta)
         F_hat = est.F_hat
         p = self.params
-        if abs(F_hat) > p.fhat_max:
-            F_hat *= p.fhat_max / abs(F_hat)
+        bound = min(p.fhat_max, self.authority)
+        if abs(F_hat) > bound:
+            F_hat *= bound / abs(F_hat)
             self.bounded += 1
         self.F_hat, self.live = F_hat, est.live  # plain attributes: read at every step
         w = a_ref + p.Kp * e + p.Kd * e_dot - F_hat

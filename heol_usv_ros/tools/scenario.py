@@ -10,7 +10,11 @@ from typing import Any
 from heol_usv_ros.config_files import read_yaml, resolve_scenario_path
 from heol_usv_ros.control.autopilot import AutopilotParams, autopilot_params_from_dict
 from heol_usv_ros.control.controller import ControllerConfig, controller_from_dict
-from heol_usv_ros.control.defaults import autopilot_defaults, guidance_defaults
+from heol_usv_ros.control.defaults import (
+    autopilot_defaults,
+    guidance_defaults,
+    with_declared_bounds,
+)
 from heol_usv_ros.control.reference import Reference, reference_from_dict
 from heol_usv_ros.model.thrusters import ActuatorLimits
 from heol_usv_ros.model.vessel import VesselParams
@@ -93,9 +97,10 @@ def scenario_from_dict(data: Mapping[str, Any], default_name: str = "scenario") 
     controller = controller_from_dict(
         ctrl, guidance_defaults(plant.vessel, plant.limits, plant.period_s))
     # One declared latency serves both loops (the autopilot section may say otherwise).
+    ap = section(data.get("autopilot"), "autopilot")
     autopilot = autopilot_params_from_dict(
-        section(data.get("autopilot"), "autopilot"),
-        autopilot_defaults(plant.vessel, plant.limits, controller.guidance.odom_latency_s))
+        ap, autopilot_defaults(plant.vessel, plant.limits, controller.guidance.odom_latency_s))
+    controller, autopilot = with_declared_bounds(controller, autopilot, set(ctrl), set(ap))
     return Scenario(name=plant.name, description=str(data.get("description", "")),
                     settle_after_s=settle, plant=plant, reference=reference,
                     reference_spec=ref_spec, controller=controller, autopilot=autopilot)

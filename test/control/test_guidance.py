@@ -158,3 +158,71 @@ def test_fhat_max_bounds_the_estimate_keeping_its_direction():
     assert g.law.bounded > 500
     with pytest.raises(ConfigError, match="fhat_max"):
         make_guidance("heol", fhat_max=0.0)
+
+
+def test_within_the_heading_reach_the_estimator_is_told_w_as_computed():
+    # heading_reach_rad never reached: every command bit for bit the same as without it.
+    kw = dict(m_u=85.5, beta=0.9, estimator="velocity", window_s=0.3)
+    a, b = make_guidance("heol", **kw), make_guidance("heol", heading_reach_rad=0.5, **kw)
+    zeta, vel, psi = 0j, 1.0 + 0j, 0.0
+    largest = 0.0
+    for k in range(300):
+        t = 0.01 * k
+        ref = (complex(t, 0.2), 1.0 + 0j, 0j)
+        ca = a.step(t, *_state_from(zeta, vel, psi), *ref)
+        cb = b.step(t, *_state_from(zeta, vel, psi), *ref)
+        assert ca == cb
+        largest = max(largest, abs(ca.psi_ref - psi))
+        psi = 0.7 * ca.psi_ref  # lags behind ψ*, within the reach
+        assert abs(ca.psi_ref - psi) < 0.5
+        acc = ca.F_u * complex(math.cos(psi), math.sin(psi)) - 0.9 * vel
+        zeta, vel = zeta + 0.01 * vel + 0.5e-4 * acc, vel + 0.01 * acc
+    assert largest > 0.05  # the heading did lag
+
+
+def test_beyond_the_heading_reach_the_estimator_is_told_what_the_reachable_heading_gives():
+    # The heading held 1 rad behind ψ* (a turn still to come), reach 0.3 rad: the input
+    # the law is told (cmd.w) is q projected on ψ + 0.3 minus β v, and on a plant that
+    # delivers exactly that plus d, F̂ is d to rounding: the turn is not a disturbance.
+    from heol_usv_ros.control.flatness import flat_input_of
+
+    d, beta, h, reach = complex(0.05, -0.02), 0.9, 0.01, 0.3
+    g = make_guidance("heol", beta=beta, estimator="velocity", window_s=0.5,
+                      velocity_feedforward="measured", heading_reach_rad=reach)
+    zeta, vel, psi_ref = 0j, 1.0 + 0j, 0.0
+    for k in range(300):
+        t = k * h
+        psi = psi_ref - 1.0
+        cmd = g.step(t, *_state_from(zeta, vel, psi), complex(t, 2.0), 1.0 + 0j, 0j)
+        psi_ref = cmd.psi_ref
+        q = complex(cmd.F_u * math.cos(psi), cmd.F_u * math.sin(psi))  # projected on ψ
+        if abs(cmd.psi_ref - psi) > reach + 1e-9 and k > 0:
+            edge = psi + reach
+            full_q = cmd.w + beta * vel  # what the law was told, plus β v
+            told = flat_input_of(surge_of(full_q, edge), edge, vel, beta)
+            assert cmd.w == pytest.approx(told, abs=1e-12)
+            assert abs(q) > 0.0
+        acc = cmd.w + d  # the plant delivers what the estimator was told, plus d
+        zeta, vel = zeta + h * vel + 0.5 * h * h * acc, vel + h * acc
+    assert cmd.F_hat == pytest.approx(d, abs=1e-9)
+
+
+def test_fhat_stays_within_the_thrust_authority():
+    # No fhat_max given: the bound is surge_force_max / m_u, the most the thrust can cancel.
+    F, h = 3.0 - 4.0j, 0.01
+    g = make_guidance("heol", m_u=2.0, surge_force_max=4.0)
+    zeta, vel, psi = 0 + 10j, 0j, 0.0
+    for k in range(1000):
+        t = k * h
+        cmd = g.step(t, *_state_from(zeta, vel, psi), complex(2 * t, 0), 2 + 0j, 0j)
+        psi = cmd.psi_ref
+        acc = cmd.F_u * complex(math.cos(psi), math.sin(psi)) - 10.0 * vel + F
+        zeta += h * vel + 0.5 * h * h * acc
+        vel += h * acc
+    assert abs(cmd.F_hat) == pytest.approx(2.0, rel=1e-12) and g.law.bounded > 500
+    assert make_guidance("heol").law.authority == math.inf  # no limit declared: none
+
+
+def test_a_reach_must_be_positive():
+    with pytest.raises(ConfigError, match="heading_reach_rad"):
+        make_guidance("heol", heading_reach_rad=0.0)

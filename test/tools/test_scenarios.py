@@ -151,13 +151,15 @@ def test_otter_scenarios_track_within_5_cm_and_never_command_beyond_the_thruster
 def test_s3_needs_the_actuator_lag_in_the_estimator():
     # Without it, F̂ and w chase each other through the 0.1 s propeller lag (SPEC's
     # position estimator; the velocity one integrates the lag exactly, the same need).
+    # The heading reach keeps the chase from running away: 8.9x (4.1 cm), 24x without it.
     s = load_scenario("s3_otter_figure8").with_controller(estimator="position", window_s=0.1)
     rms = {}
     for lag in (0.0, 0.1):
         s_lag = s.with_controller(actuator_lag_s=lag)
         rms[lag] = tracking_metrics(run_offline(s_lag), s.settle_after_s, s.name,
                                     "heol")["rms_error_m"]
-    assert rms[0.0] > 10 * rms[0.1], rms
+    assert rms[0.0] > 5 * rms[0.1], rms
+    assert rms[0.1] == pytest.approx(0.004600813264933892, rel=1e-9)  # SPEC's, unchanged
 
 
 @pytest.mark.parametrize("seed", [7, 19])
