@@ -2,7 +2,7 @@
 
 Core parameter dataclasses declare their fields with `declared(...)`; `params_of` turns
 them into `Param` rows, which the nodes hand to rclpy (`nodes/runtime.declare_all`) and the
-README tables are generated from (`tools/docs.py`), so neither needs the other.
+tables of doc/parameters.md are generated from (`tools/docs.py`), so neither needs the other.
 """
 
 from __future__ import annotations

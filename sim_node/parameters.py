@@ -1,4 +1,4 @@
-"""The `sim` node's parameter declarations (ROS-free: the README tables come from here)."""
+"""The `sim` node's parameter declarations (ROS-free: the tables of doc/parameters.md come from here)."""
 
 from __future__ import annotations
 

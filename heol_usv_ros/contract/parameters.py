@@ -2,7 +2,7 @@
 
 The core's tunables come from its parameter dataclasses (`declare.params_of`); what only a
 node has (arming, watchdog, frames, the recorder's topics) is declared here. The nodes hand
-these to rclpy; `tools/docs.py` generates the README tables from them.
+these to rclpy; `tools/docs.py` generates the tables of doc/parameters.md from them.
 """
 
 from __future__ import annotations

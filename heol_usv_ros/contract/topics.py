@@ -80,7 +80,7 @@ def recorded(namespaces: list[str], thrusters: bool = False) -> list[str]:
 
 
 def markdown_table() -> str:
-    """The README's topic table, generated from this module."""
+    """The topic table of doc/parameters.md, generated from this module."""
     lines = ["| topic | type | latched | content |", "|---|---|---|---|"]
     for t in ALL:
         lines.append(f"| `{t.name}` | {t.type.replace('/msg/', '/')} | "

@@ -111,7 +111,7 @@ class AlgebraicEstimator:
 
     Why not ``restart``: with 10 % of odometry lost at random, S2's window restarts about
     a thousand times and F̂ = 0 for a tenth of a second each time; the RMS error grows
-    from 5 cm to 31 m. ``hold`` gives 0.15 m and ``bridge`` 0.06 m (see the README).
+    from 5 cm to 31 m. ``hold`` gives 0.15 m and ``bridge`` 0.06 m (see doc/safety.md).
     """
 
     def __init__(self, window_s: float, period_s: float, gap_factor: float = 1.5,

@@ -1,6 +1,7 @@
-"""The README's generated tables (topics, node parameters): `python -m heol_usv_ros.tools.docs`.
+"""The generated tables of doc/parameters.md (topics, node parameters):
+`python -m heol_usv_ros.tools.docs`.
 
-A test checks that README.md holds exactly this output, so the tables cannot drift. Made
+A test checks that doc/parameters.md holds exactly this output, so the tables cannot drift. Made
 from the declarations alone (`contract/parameters.py`, `sim_node/parameters.py`): no node
 is imported.
 """

@@ -38,8 +38,8 @@ def tracking_metrics(log: RunLog, settle_after_s: float, scenario: str, controll
     """The fields of metrics.json: errors [m] over t >= settle_after_s, means over the last 10 s.
 
     `max_heading_error_rad` (largest |ψ* − ψ|) and `max_abs_fhat` [m/s²] over the same
-    window are what the autopilot's `heading_error_max` and the guidance's `fhat_max` are
-    set from (1.5× their values on a clean run, README)."""
+    window show how close a run came to the bounds that follow from the declared limits
+    (`heading_error_max`, the thrust authority; doc/tuning.md)."""
     err = np.abs(log.error)
     eps = 1e-9  # [s] stamps that went through integer nanoseconds
     settled = log.t >= settle_after_s - eps

@@ -31,10 +31,10 @@ def test_launch_file_is_valid_python_with_a_launch_description():
     assert "generate_launch_description" in names
 
 
-def test_readme_tables_are_the_generated_ones():
+def test_doc_tables_are_the_generated_ones():
     from heol_usv_ros.contract.topics import markdown_table
     from heol_usv_ros.tools.docs import parameter_tables
 
-    readme = (REPO / "README.md").read_text()
-    assert markdown_table() in readme and parameter_tables() in readme, \
-        "regenerate the README tables: python -m heol_usv_ros.tools.docs"
+    doc = (REPO / "doc" / "parameters.md").read_text()
+    assert markdown_table() in doc and parameter_tables() in doc, \
+        "regenerate the tables of doc/parameters.md: python -m heol_usv_ros.tools.docs"
