@@ -1,4 +1,4 @@
-"""The `sim` node's parameter declarations (ROS-free: the tables of doc/parameters.md come from here)."""
+"""The `sim` node's parameter declarations (ROS-free: doc/parameters.md is made from them)."""
 
 from __future__ import annotations
 
