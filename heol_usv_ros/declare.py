@@ -41,4 +41,25 @@ def params_of(cls: type, **defaults: Any) -> tuple[Param, ...]:
     return tuple(out)
 
 
+def range_problem(name: str, value: Any, lo: float | None, hi: float | None) -> str | None:
+    """Why a number is outside its declared range [lo, hi] (one line), or None: the one
+    reason the scenario loader and the nodes both give."""
+    if (lo is None and hi is None) or isinstance(value, bool) \
+            or not isinstance(value, (int, float)):
+        return None
+    low = -math.inf if lo is None else lo
+    high = math.inf if hi is None else hi
+    if math.isnan(value) or not low <= value <= high:
+        return f"{name}: {value!r} is outside its declared range [{low:g}, {high:g}]"
+    return None
+
+
+def declared_range_problem(cls: type, name: str, value: Any) -> str | None:
+    """`range_problem` for field `name` of a parameter dataclass (None if undeclared)."""
+    meta = cls.__dataclass_fields__[name].metadata if name in cls.__dataclass_fields__ else {}
+    if "description" not in meta:
+        return None
+    return range_problem(name, value, meta["lo"], meta["hi"])
+
+
 INF = math.inf

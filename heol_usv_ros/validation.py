@@ -82,9 +82,15 @@ def dataclass_from_dict(base: Any, data: Mapping[str, Any], prefix: str,
     `choices[key]`), checked by its `validated()`; ConfigError names the key."""
     from dataclasses import fields, replace
 
+    from heol_usv_ros.declare import declared_range_problem
+
     reject_unknown(data, {f.name for f in fields(base)}, prefix)
     values = {key: choice(data, key, choices[key], prefix) if key in choices
               else number(data, key, prefix) for key in data}
+    for key, value in values.items():  # the ranges the nodes declare, the same reason
+        problem = declared_range_problem(type(base), key, value)
+        if problem is not None:
+            raise ConfigError(prefix + problem)
     try:
         return replace(base, **values).validated()
     except ConfigError as exc:

@@ -25,7 +25,7 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 
-from heol_usv_ros.declare import Param
+from heol_usv_ros.declare import Param, range_problem
 from heol_usv_ros.validation import ConfigError
 
 #: Odometry and command subscriptions: best effort, which matches reliable publishers
@@ -85,6 +85,10 @@ def declare_one(node: Node, p: Param) -> Any:
     A parameter given as an override was declared from it without a descriptor: it is
     declared again with ours, and the override applies again (rcl keeps the overrides)."""
     if node.has_parameter(p.name):
+        given = node.get_parameter(p.name).value
+        problem = range_problem(p.name, given, p.lo, p.hi)
+        if problem is not None:  # the reason the scenario loader gives, not rclpy's
+            raise ConfigError(f"{node.get_fully_qualified_name()}: {problem}")
         node.undeclare_parameter(p.name)
     value = node.declare_parameter(p.name, p.default, _descriptor(p)).value
     _declared(node)[p.name] = value
