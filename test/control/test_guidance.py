@@ -79,7 +79,8 @@ def test_riachy_disturbance_matches_plain_ipd_in_steady_state():
 
 
 @pytest.mark.parametrize("data,msg", [
-    ({"Kp": -1.0}, "Hurwitz"),
+    ({"Kp": 0.0}, "Hurwitz"),
+    ({"Kp": -1.0}, "Kp: -1.0 is outside its declared range"),
     ({"Kd": 0.0}, "Hurwitz"),
     ({"window_s": 0.01}, "even"),
     ({"window_s": 0.015}, "whole number"),
