@@ -34,9 +34,12 @@ def resolve_scenario_path(name_or_path: str) -> Path:
 def read_yaml(path: Path, what: str = "scenario") -> Any:
     """The parsed file; ConfigError (one line: file, line, problem) if unreadable or malformed."""
     try:
-        text = path.read_text()
+        text = path.read_text(encoding="utf-8")
     except OSError as exc:
         raise ConfigError(f"{path}: cannot read {what} ({exc.strerror})") from None
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"{path}: not a UTF-8 text file (byte {exc.start}): not a "
+                          f"{what}") from None
     try:
         return yaml.safe_load(text)
     except yaml.YAMLError as exc:
@@ -44,6 +47,28 @@ def read_yaml(path: Path, what: str = "scenario") -> Any:
         where = f" line {mark.line + 1}" if mark is not None else ""
         problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
         raise ConfigError(f"{path}:{where} malformed YAML ({problem})") from None
+
+
+def writable_output(path: Path, what: str = "--out") -> Path:
+    """`path` (a folder, made if needed) once a file can be written in it; ConfigError
+    (one line) otherwise, so that nothing is computed for an output that cannot be kept."""
+    path = Path(path)
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        probe = path / ".heol-usv-write-test"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as exc:
+        raise ConfigError(f"{what} {path}: cannot write there ({exc.strerror})") from None
+    return path
+
+
+def writable_file(path: Path, what: str = "--out") -> Path:
+    """`path`'s folder checked with `writable_output`; the file itself not made."""
+    writable_output(Path(path).parent or Path("."), what)
+    if Path(path).is_dir():
+        raise ConfigError(f"{what} {path}: is a folder, expected a file")
+    return Path(path)
 
 
 class ParamsFileLoader(yaml.SafeLoader):

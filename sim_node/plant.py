@@ -24,6 +24,9 @@ PLANT_KEYS = {"duration_s", "control_period_s", "integration_step_s", "vessel", 
 CONTROLLER_KEYS = {"name", "description", "settle_after_s", "reference", "controller",
                    "autopilot"}
 STATE_KEYS = ("x", "y", "psi", "u", "v", "r")
+MAX_DURATION_S = 1e6  # [s] 11.6 days of simulated time
+MAX_SAMPLES = 5e6  # odometry samples of one run (14 h at 100 Hz; about 2 GB of log)
+MAX_STEPS = 1e8  # RK4 steps of one run
 
 
 @dataclass(frozen=True)
@@ -45,8 +48,15 @@ class Plant:
 def plant_from_dict(data: Mapping[str, Any], default_name: str = "scenario") -> Plant:
     reject_unknown(data, PLANT_KEYS | CONTROLLER_KEYS, "")
     period = number(data, "control_period_s", default=0.01, lo=0.0, lo_open=True, hi=1.0)
-    duration = number(data, "duration_s", lo=0.0, lo_open=True)
+    duration = number(data, "duration_s", lo=0.0, lo_open=True, hi=MAX_DURATION_S)
     h_int = number(data, "integration_step_s", default=period, lo=0.0, lo_open=True, hi=period)
+    # Sizes bounded before anything is allocated: one log row per sample, RK4 steps.
+    if duration / period > MAX_SAMPLES:
+        raise ConfigError(f"duration_s: {duration:g} s at control_period_s {period:g} s is "
+                          f"{duration / period:.3g} samples, more than {MAX_SAMPLES:.0e}")
+    if duration / h_int > MAX_STEPS:
+        raise ConfigError(f"integration_step_s: {h_int:g} s over {duration:g} s is "
+                          f"{duration / h_int:.3g} RK4 steps, more than {MAX_STEPS:.0e}")
     vessel = vessel_from_dict(section(data.get("vessel"), "vessel"))
     lim = section(data.get("limits"), "limits")
     reject_unknown(lim, set(ActuatorLimits.__dataclass_fields__), "limits.")
@@ -64,7 +74,8 @@ def plant_from_dict(data: Mapping[str, Any], default_name: str = "scenario") -> 
     )
     init = section(data.get("initial_state"), "initial_state")
     reject_unknown(init, set(STATE_KEYS), "initial_state.")
-    state = tuple(number(init, k, "initial_state.", default=0.0) for k in STATE_KEYS)
+    state = tuple(number(init, k, "initial_state.", default=0.0, lo=-1e7, hi=1e7)
+                  for k in STATE_KEYS)
     env = environment_from_dict(data.get("disturbances"))
     if env.odometry.stamp_jitter_s > 0.5 * period:
         raise ConfigError(f"disturbances.odometry.stamp_jitter_s: {env.odometry.stamp_jitter_s}"

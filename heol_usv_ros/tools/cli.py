@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 import time
 from pathlib import Path
 
+from heol_usv_ros.config_files import writable_file, writable_output
 from heol_usv_ros.control.names import CONTROLLERS, controller_name
 from heol_usv_ros.errors import BagError
 from heol_usv_ros.validation import ConfigError
@@ -59,7 +61,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     else:  # the scenario's own law, by its controller name
         name = next(c for c, law in CONTROLLERS.items() if law == base.controller.law)
     scenario, guidance = controller_setup(base, name)
-    out = Path(args.out or f"out/{scenario.name}-{name}")
+    out = writable_output(Path(args.out or f"out/{scenario.name}-{name}"))
     metrics = write_results(run_offline(scenario, guidance), scenario.name, name,
                             scenario.settle_after_s, out, not args.no_figures)
     print(_table(metrics))
@@ -84,6 +86,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         out = out.with_name(out.name + time.strftime("-%Y%m%d-%H%M%S"))  # keep earlier runs
     if args.vessels < 1:
         raise ConfigError(f"--vessels: must be >= 1, got {args.vessels}")
+    writable_output(out)
     print(f"running {scenario.name} ({args.mode}, {args.vessels} vessel(s)) -> {out}",
           flush=True)
     try:
@@ -136,14 +139,20 @@ def cmd_analyze(args: argparse.Namespace) -> int:
     bag = Path(args.bag)
     name, law, settle, _ = _run_context(bag)
     if args.settle_after is not None:
+        if not (math.isfinite(args.settle_after) and args.settle_after >= 0.0):
+            raise ConfigError(f"--settle-after: a time in seconds >= 0, got "
+                              f"{args.settle_after}")
         settle = args.settle_after
     limits = _read_limits(Path(args.check)) if args.check else None
     namespaces = [args.namespace.strip("/")] if args.namespace is not None \
         else vessel_namespaces(bag)
-    out = Path(args.out) if args.out else None
+    out = writable_output(Path(args.out)) if args.out else None
     results, failures = {}, []
     for ns in namespaces:
         log = read_run(bag, ns, progress=None if not args.json else False)
+        if settle and log.t.size and settle > log.t[-1]:
+            raise ConfigError(f"--settle-after: {settle:g} s is after the end of the run "
+                              f"({log.t[-1]:.3f} s)")
         if out is not None:
             m = write_results(log, name, law, settle or 0.0, out / ns if ns else out,
                               not args.no_figures)
@@ -238,6 +247,8 @@ def cmd_replay(args: argparse.Namespace) -> int:
 def cmd_params(args: argparse.Namespace) -> int:
     from heol_usv_ros.tools.params_files import dump_params, scenario_params
 
+    if args.out:
+        writable_file(Path(args.out))
     scenario = _load(args)
     text = dump_params(scenario_params(scenario, args.scenario, args.mode),
                        f"ROS 2 parameters of {scenario.name} for every node, any namespace; "
@@ -255,6 +266,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
 
     controllers = ([controller_name(c, "--controllers") for c in args.controllers.split(",")]
                    if args.controllers else list(COMPARED))
+    writable_output(Path(args.out))
     rows = compare(args.scenarios or list(SCENARIOS), controllers)
     print(markdown(rows))
     for path in write(rows, Path(args.out), figures=not args.no_figures):
@@ -272,7 +284,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     campaign = load_campaign(path)
     if args.workers < 1:
         raise ConfigError(f"--workers: must be >= 1, got {args.workers}")
-    out = Path(args.out or f"out/sweep-{campaign.name}")
+    out = writable_output(Path(args.out or f"out/sweep-{campaign.name}"))
     t0 = time.perf_counter()
     rows = sweep(campaign, out, args.workers, args.dask, progress=not args.no_progress)
     failed = sum(r.get("status") != "ok" for r in rows)

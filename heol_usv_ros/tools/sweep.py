@@ -20,6 +20,7 @@ import itertools
 import json
 import math
 import signal
+import sys
 import time
 from collections.abc import Mapping
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -228,6 +229,20 @@ def run_case(case: Case, metrics: tuple[str, ...], timeout_s: float) -> dict[str
     return row
 
 
+def _check_axes(campaign: Campaign, all_cases: list[Case]) -> None:
+    """ConfigError before any run when an axis or `set` key is not a scenario key (every
+    case would fail, and the summary would have nothing to show)."""
+    from heol_usv_ros.tools.scenario import scenario_from_dict
+
+    if not all_cases:
+        return
+    try:
+        scenario_from_dict(all_cases[0].data, all_cases[0].scenario)
+    except ConfigError as exc:
+        if "unknown key" in str(exc):
+            raise ConfigError(f"campaign {campaign.name}: {exc}") from None
+
+
 def _done(results: Path) -> dict[str, dict]:
     rows = {}
     if results.exists():
@@ -236,7 +251,8 @@ def _done(results: Path) -> dict[str, dict]:
                 row = json.loads(line)
             except json.JSONDecodeError:
                 continue  # a line cut by an interruption: that case runs again
-            rows[row["id"]] = row
+            if isinstance(row, dict) and isinstance(row.get("id"), str):
+                rows[row["id"]] = row  # anything else is not a row of ours: ignored
     return rows
 
 
@@ -250,6 +266,7 @@ def sweep(campaign: Campaign, out: Path, workers: int = 2, dask: str | None = No
     # Rewrite what was complete: a line cut by an interruption must not swallow the next.
     results.write_text("".join(json.dumps(r) + "\n" for r in done.values()))
     todo = [c for c in todo_all if c.id not in done]
+    _check_axes(campaign, todo_all)
     bar = None
     if progress:
         from tqdm import tqdm
@@ -270,16 +287,37 @@ def sweep(campaign: Campaign, out: Path, workers: int = 2, dask: str | None = No
             for c in todo:
                 record(run_case(c, campaign.metrics, campaign.timeout_s))
         elif todo:
-            with ProcessPoolExecutor(workers) as pool:
-                futures = [pool.submit(run_case, c, campaign.metrics, campaign.timeout_s)
-                           for c in todo]
-                for fut in as_completed(futures):
-                    record(fut.result())
+            _run_pool(workers, todo, campaign, record, results, len(todo_all), done)
     if bar is not None:
         bar.close()
     rows = [done[c.id] for c in todo_all]
     write_outputs(campaign, rows, out)
     return rows
+
+
+def _run_pool(workers: int, todo: list[Case], campaign: Campaign, record, results: Path,
+              total: int, done: dict) -> None:
+    """The cases on a local process pool. Ctrl-C: the queued cases are dropped and the
+    running ones stopped at once (their workers terminated), what finished is on disk."""
+    pool = ProcessPoolExecutor(workers)
+    futures = []
+    try:
+        futures = [pool.submit(run_case, c, campaign.metrics, campaign.timeout_s)
+                   for c in todo]
+        for fut in as_completed(futures):
+            record(fut.result())
+    except KeyboardInterrupt:
+        for fut in futures:
+            fut.cancel()
+        # The workers got the SIGINT too, and a pool's worker goes on to the next case:
+        # stop them (the executor has no public call for it).
+        for proc in list(getattr(pool, "_processes", {}).values()):
+            proc.terminate()
+        pool.shutdown(wait=False, cancel_futures=True)
+        print(f"heol-usv: sweep interrupted: {len(done)} of {total} cases are in {results}; "
+              "run the same command again to do the rest", file=sys.stderr)
+        raise
+    pool.shutdown()
 
 
 def _run_dask(address: str, todo: list[Case], campaign: Campaign, record) -> None:
