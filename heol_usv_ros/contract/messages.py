@@ -52,3 +52,35 @@ def odometry_state(msg: Any) -> tuple[float, float, float, float, float, float]:
     return (pose.position.x, pose.position.y,
             yaw_of_quaternion(q.x, q.y, q.z, q.w),
             tw.linear.x, tw.linear.y, tw.angular.z)
+
+
+#: A unit quaternion is taken within this of norm 1 (float32 drivers round to 1e-7).
+QUATERNION_NORM_TOLERANCE = 0.01
+
+
+def odometry_problem(msg: Any, frame_id: str) -> str | None:
+    """Why an odometry message cannot be used (one line), or None: a frame other than the
+    configured world frame, an orientation that is not a unit quaternion (a zero or
+    scaled one reads as some heading)."""
+    got = msg.header.frame_id
+    if got != frame_id:
+        return f"odometry in frame '{got}', not the configured '{frame_id}'"
+    q = msg.pose.pose.orientation
+    norm = math.sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w)
+    if not abs(norm - 1.0) <= QUATERNION_NORM_TOLERANCE:
+        return f"orientation quaternion of norm {norm:.4g}, not a rotation"
+    return None
+
+
+def stamp_problem(stamp_s: float, now_s: float, max_age_s: float, max_lead_s: float
+                  ) -> str | None:
+    """Why a stamp [s] is too old or too far ahead of the clock now_s [s] (one line), or
+    None; no check before the clock runs (now_s = 0: simulated time before /clock)."""
+    if now_s <= 0.0:
+        return None
+    age = now_s - stamp_s
+    if age > max_age_s:
+        return f"odometry stamp {age:.3f} s old (max_odom_age_s {max_age_s:g})"
+    if -age > max_lead_s:
+        return f"odometry stamp {-age:.3f} s ahead of the clock (max_odom_lead_s {max_lead_s:g})"
+    return None

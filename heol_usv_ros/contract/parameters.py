@@ -19,6 +19,11 @@ from heol_usv_ros.model.thrusters import TwinThrusters
 HEALTH = (
     Param("armed", False, "command the vessel (false: publish zero commands); also the "
           "~/arm service"),
+    Param("max_odom_age_s", 1.0, "odometry stamped longer ago than this on the node's "
+          "clock is refused [s] (a driver without time sync, a replay on the wall clock)",
+          0.01, 3600.0),
+    Param("max_odom_lead_s", 0.5, "odometry stamped further ahead of the node's clock than "
+          "this is refused [s]", 0.0, 3600.0),
     Param("odom_timeout_s", 0.5, "no odometry for this long [s, wall clock]: zero commands "
           "once, stop commanding, diagnostics ERROR", 0.01, 60.0),
 )
@@ -42,6 +47,7 @@ AUTOPILOT = (
     *params_of(AutopilotParams),
     Param("sync_heading", True, "compute when the heading of the same odometry stamp arrives "
           "(true) or on every odometry message with the last heading (false)"),
+    FRAME,
     *HEALTH,
 )
 TRAJECTORY = (

@@ -50,6 +50,9 @@ class AutopilotNode(ArmedLifecycle):
                              on_stale=self._publish_zero, on_disarm=self._publish_zero,
                              extra=lambda: {"saturated": str(self.core.saturated)},
                              checks=self._problems)
+        self.frame_id = values["frame_id"]
+        self.health.max_age_s = values["max_odom_age_s"]
+        self.health.max_lead_s = values["max_odom_lead_s"]
         # Recent odometry by stamp, to pair each heading with the state it was computed from.
         self._odom: OrderedDict[int, tuple] = OrderedDict()
         self._psi_ref: float | None = None
@@ -73,6 +76,8 @@ class AutopilotNode(ArmedLifecycle):
                 self.sync = bool(updates["sync_heading"])
             if "odom_timeout_s" in updates:
                 self.health.timeout_s = updates["odom_timeout_s"]
+            self.health.max_age_s = updates.get("max_odom_age_s", self.health.max_age_s)
+            self.health.max_lead_s = updates.get("max_odom_lead_s", self.health.max_lead_s)
             if "armed" in updates:
                 self.health.set_armed(bool(updates["armed"]))
                 self.follow_armed(bool(updates["armed"]))
@@ -113,6 +118,8 @@ class AutopilotNode(ArmedLifecycle):
         self.pub.publish(out)
 
     def _on_odom(self, msg: Odometry) -> None:
+        if self.health.odometry_refusal(msg, self.frame_id) is not None:
+            return
         ns = stamp_to_ns(msg.header.stamp)
         q = msg.pose.pose.orientation
         psi = yaw_of_quaternion(q.x, q.y, q.z, q.w)

@@ -32,7 +32,11 @@ from heol_usv_ros.contract.geodesy import (
     fix_out_of_range,
     rotated_covariance,
 )
-from heol_usv_ros.contract.messages import stamp_to_ns, yaw_of_quaternion
+from heol_usv_ros.contract.messages import (
+    QUATERNION_NORM_TOLERANCE,
+    stamp_to_ns,
+    yaw_of_quaternion,
+)
 from heol_usv_ros.nodes.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, Status
 from heol_usv_ros.nodes.runtime import (
     NODE_OPTIONS,
@@ -103,7 +107,15 @@ class GnssOdometryNode(Node):
 
     def _on_imu(self, msg: Imu) -> None:
         q, w = msg.orientation, msg.angular_velocity
-        if not all(map(math.isfinite, (q.x, q.y, q.z, q.w, w.z))):
+        if msg.orientation_covariance[0] == -1.0:  # REP-145: no orientation estimate
+            self._skip_error("IMU gives no orientation (orientation_covariance[0] = -1): "
+                             "a heading source is needed")
+            return
+        norm = math.sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w)
+        if not (all(map(math.isfinite, (q.x, q.y, q.z, q.w, w.z)))
+                and abs(norm - 1.0) <= QUATERNION_NORM_TOLERANCE):
+            self._skip_error(f"IMU sample refused: orientation of norm {norm:.4g} or "
+                             "non-finite rate")
             return
         self._imu.append((stamp_to_ns(msg.header.stamp), (q.x, q.y, q.z, q.w), w.z,
                           msg.orientation_covariance[8], msg.angular_velocity_covariance[8]))

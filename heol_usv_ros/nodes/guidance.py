@@ -99,6 +99,8 @@ class GuidanceNode(ArmedLifecycle):
                              on_stale=self._publish_zero, on_disarm=self._publish_zero,
                              extra=self._diagnostic_values, checks=self._problems,
                              errors=self._errors)
+        self.health.max_age_s = values["max_odom_age_s"]
+        self.health.max_lead_s = values["max_odom_lead_s"]
         self.timing = StampStats()
         self._since = SinceReport("saturated", "not_live", "restarts", "bounded")
         self._restarts_seen = 0
@@ -138,6 +140,8 @@ class GuidanceNode(ArmedLifecycle):
             self.get_logger().info(f"parameters updated: {changes}")
         if "odom_timeout_s" in updates:
             self.health.timeout_s = updates["odom_timeout_s"]
+        self.health.max_age_s = updates.get("max_odom_age_s", self.health.max_age_s)
+        self.health.max_lead_s = updates.get("max_odom_lead_s", self.health.max_lead_s)
         if "armed" in updates:
             self.health.set_armed(bool(updates["armed"]))
             self.follow_armed(bool(updates["armed"]))
@@ -275,6 +279,8 @@ class GuidanceNode(ArmedLifecycle):
                                f"to {ref.t_end:.3f} s")
 
     def _on_odom(self, msg: Odometry) -> None:
+        if self.health.odometry_refusal(msg, self.frame_id) is not None:
+            return
         stamp = msg.header.stamp
         ns = stamp_to_ns(stamp)
         if ns == self._last_stamp and self._last_msgs is not None:

@@ -22,6 +22,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from std_srvs.srv import SetBool
 
+from heol_usv_ros.contract.messages import odometry_problem, stamp_problem, stamp_to_s
 from heol_usv_ros.nodes.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, Status
 
 
@@ -94,6 +95,11 @@ def has_listener(node: Node, topic: str) -> bool:
 class Health:
     """Watchdog, arming and diagnostics of one node (composition, not inheritance)."""
 
+    #: [s] bounds on an odometry stamp's age on the node's clock (the nodes set them from
+    #: max_odom_age_s, max_odom_lead_s).
+    max_age_s = 1.0
+    max_lead_s = 0.5
+
     def __init__(self, node: Node, armed: bool, odom_timeout_s: float,
                  on_stale: Callable[[], None], on_disarm: Callable[[], None],
                  extra: Callable[[], dict[str, str]] | None = None,
@@ -109,6 +115,7 @@ class Health:
         self.fresh_start = False  # set when odometry returns: the caller restarts its window
         self.stale_events = 0
         self.rejected = 0
+        self.refused_reason: str | None = None  # the last input refused since the report
         self.repeats = 0
         self._frozen_ns: int | None = None  # stamp repeated since the last new one
         self._last_odom: float | None = None
@@ -129,6 +136,24 @@ class Health:
             self.fresh_start = True
             self.node.get_logger().info("odometry is back: commanding again, fresh window")
         return self.armed
+
+    def odometry_refusal(self, msg, frame_id: str) -> str | None:
+        """Why this odometry message is refused where it enters (frame, quaternion, stamp
+        age on the node's clock), noted and logged (throttled); None to take it."""
+        problem = odometry_problem(msg, frame_id) or stamp_problem(
+            stamp_to_s(msg.header.stamp), self.node.get_clock().now().nanoseconds * 1e-9,
+            self.max_age_s, self.max_lead_s)
+        if problem is not None:
+            self.refuse(problem)
+            self.node.get_logger().error(f"{problem}: sample refused",
+                                         throttle_duration_sec=1.0)
+        return problem
+
+    def refuse(self, reason: str) -> None:
+        """Note an input refused where it entered, with its one-line reason (reported on
+        /diagnostics; the node logs it, throttled)."""
+        self.rejected += 1
+        self.refused_reason = reason
 
     def repeated(self, ns: int) -> None:
         """Note an odometry sample refused for repeating the last stamp ns [ns]."""
@@ -185,6 +210,10 @@ class Health:
             if self._frozen_ns is not None:
                 message += (f" (its stamp is frozen at {self._frozen_ns * 1e-9:.3f} s: the "
                             "driver's clock stopped)")
+            if self.refused_reason is not None:
+                message += f"; input refused: {self.refused_reason}"
+        elif self.refused_reason is not None:
+            level, message = ERROR, f"input refused: {self.refused_reason}"
         elif self._last_odom is None:
             level, message = WARN, "waiting for odometry"
         elif not self.armed:
@@ -201,4 +230,5 @@ class Health:
                   "repeated_stamps": str(self.repeats)}
         if self.extra is not None:
             values.update(self.extra())
+        self.refused_reason = None
         return level, message, values

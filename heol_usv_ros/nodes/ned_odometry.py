@@ -9,6 +9,8 @@ covariances mapped alike. Stamps are kept.
 
 from __future__ import annotations
 
+import math
+
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 
@@ -21,7 +23,8 @@ from heol_usv_ros.contract.frames import (
     flu_of_frd,
     orientation_enu_flu,
 )
-from heol_usv_ros.nodes.diagnostics import OK, WARN, DiagnosticsPublisher, Status
+from heol_usv_ros.contract.messages import QUATERNION_NORM_TOLERANCE
+from heol_usv_ros.nodes.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, Status
 from heol_usv_ros.nodes.runtime import (
     NODE_OPTIONS,
     QOS_PUB,
@@ -52,11 +55,26 @@ def enu_odometry(msg: Odometry, frame_id: str, child_frame_id: str) -> Odometry:
     return out
 
 
+def ned_problem(msg: Odometry) -> str | None:
+    """Why a NED odometry message cannot be converted (one line), or None: non-finite
+    fields, an orientation that is not a unit quaternion."""
+    p, q = msg.pose.pose.position, msg.pose.pose.orientation
+    lin, ang = msg.twist.twist.linear, msg.twist.twist.angular
+    values = (p.x, p.y, p.z, q.x, q.y, q.z, q.w, lin.x, lin.y, lin.z, ang.x, ang.y, ang.z)
+    if not all(map(math.isfinite, values)):
+        return "non-finite pose or twist"
+    norm = math.sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w)
+    if not abs(norm - 1.0) <= QUATERNION_NORM_TOLERANCE:
+        return f"orientation quaternion of norm {norm:.4g}, not a rotation"
+    return None
+
+
 class NedOdometryNode(Node):
     def __init__(self) -> None:
         super().__init__("ned_odometry", **NODE_OPTIONS)
         self.values = declare_all(self, PARAMS)
-        self.count = 0
+        self.count = self.refused = 0
+        self.refused_reason: str | None = None
         self.pub = self.create_publisher(Odometry, topics.ODOM.name, QOS_PUB)
         stream_subscription(self, Odometry, self.values["input_topic"], self._on_odom)
         self.diagnostics = DiagnosticsPublisher(self, self._status)
@@ -64,11 +82,20 @@ class NedOdometryNode(Node):
                                f"(NED/FRD) -> {self.pub.topic_name} (ENU/FLU)")
 
     def _status(self) -> Status:
-        values = {"converted": str(self.count)}
+        values = {"converted": str(self.count), "refused": str(self.refused)}
+        reason, self.refused_reason = self.refused_reason, None
+        if reason is not None:
+            return ERROR, f"input refused: {reason}", values
         return (OK, "converting", values) if self.count else (WARN, "waiting for odometry",
                                                                values)
 
     def _on_odom(self, msg: Odometry) -> None:
+        problem = ned_problem(msg)
+        if problem is not None:  # forwarded, it would reach the controllers as a heading
+            self.refused += 1
+            self.refused_reason = problem
+            self.get_logger().error(f"{problem}: not converted", throttle_duration_sec=1.0)
+            return
         self.pub.publish(enu_odometry(msg, self.values["frame_id"],
                                       self.values["child_frame_id"]))
         self.count += 1

@@ -79,13 +79,15 @@ def _spin_for(node, seconds: float, each=None) -> None:
         executor.remove_node(node)
 
 
-def _guidance_3m_off_then_frozen(use_sim_time: bool, stamp0_ns: int):
-    """Guidance on S1, the vessel 3 m off the line: 20 samples, then the same odometry
-    again every 10 ms for 1.5 s. Returns (the node, surge forces published while frozen,
-    the node's health before the timeout ran out)."""
+def _guidance_3m_off_then_frozen(use_sim_time: bool, stamp0_ns: int | None):
+    """Guidance on S1, the vessel 3 m off the line: 20 samples from stamp0_ns (None: the
+    node's clock now), then the same odometry again every 10 ms for 1.5 s. Returns (the
+    node, surge forces published while frozen)."""
     from heol_usv_ros.nodes.guidance import HEOL, GuidanceNode
 
     node = GuidanceNode(HEOL)
+    if stamp0_ns is None:
+        stamp0_ns = node.get_clock().now().nanoseconds
     surge = []
     node.pub_surge.publish = lambda m: surge.append(m.wrench.force.x)
     node.pub_heading.publish = lambda m: None
@@ -99,18 +101,33 @@ def _guidance_3m_off_then_frozen(use_sim_time: bool, stamp0_ns: int):
     return node, surge
 
 
-@pytest.mark.parametrize("stamp0_ns", [10**9, 0])
-def test_frozen_stamps_on_the_wall_clock_never_get_the_last_command_again(rclpy_args,
-                                                                          stamp0_ns):
-    # Reproduction: 122.9 N (stamp 0: -133.4 N) kept coming at 100 Hz after the ERROR.
+def test_frozen_stamps_on_the_wall_clock_never_get_the_last_command_again(rclpy_args):
+    # Reproduction: 122.9 N kept coming at 100 Hz after the ERROR.
     rclpy_args("use_sim_time:=false")
-    node, surge = _guidance_3m_off_then_frozen(False, stamp0_ns)
+    node, surge = _guidance_3m_off_then_frozen(False, None)
     try:
         assert node.health.stale, "a frozen clock must go stale as silence does"
         assert surge and all(f == 0.0 for f in surge), surge[:5]
         level, message, values = node.health._status()
         assert level == ERROR and "frozen at" in message, message
         assert int(values["repeated_stamps"]) > 50
+    finally:
+        node.destroy_node()
+
+
+def test_stamp_zero_on_the_wall_clock_is_refused_from_the_first_sample(rclpy_args):
+    # Reproduction: stamp 0 repeated gave -133.4 N; it is 56 years old on the wall clock.
+    from heol_usv_ros.nodes.guidance import HEOL, GuidanceNode
+
+    rclpy_args("use_sim_time:=false")
+    node = GuidanceNode(HEOL)
+    try:
+        surge = []
+        node.pub_surge.publish = lambda m: surge.append(m.wrench.force.x)
+        node._on_reference(_reference())
+        for _ in range(20):
+            node._on_odom(_odom(0, 0.0, 3.0))
+        assert surge == [] and "s old" in node.health._status()[1]
     finally:
         node.destroy_node()
 
@@ -142,19 +159,21 @@ def test_autopilot_gives_only_zero_yaw_moment_once_the_stamps_freeze(rclpy_args)
         out = []
         node.pub.publish = lambda m: out.append(m.wrench.torque.z)
         psi_ref = 0.5
+        t0 = node.get_clock().now().nanoseconds
         for k in range(20):
             heading = QuaternionStamped()
-            heading.header.stamp.sec = k
+            ns = t0 + k * 10_000_000
+            heading.header.stamp.sec, heading.header.stamp.nanosec = divmod(ns, 10**9)
             heading.quaternion.z, heading.quaternion.w = math.sin(psi_ref / 2), math.cos(
                 psi_ref / 2)
-            node._on_odom(_odom(k * 10**9, 0.0, 0.0))
+            node._on_odom(_odom(ns, 0.0, 0.0))
             node._on_heading(heading)
         assert len(out) == 20 and abs(out[-1]) > 1.0
         out.clear()
-        frozen = _odom(19 * 10**9, 0.0, 0.0)
+        frozen = _odom(t0 + 19 * 10_000_000, 0.0, 0.0)
         _spin_for(node, 1.5, lambda: node._on_odom(frozen))
         assert node.health.stale and out and all(v == 0.0 for v in out), out[:5]
-        assert "frozen at 19.000 s" in node.health._status()[1]
+        assert "stamp is frozen at" in node.health._status()[1]
     finally:
         node.destroy_node()
 
