@@ -140,19 +140,26 @@ def test_actuator_lag_feeds_the_estimator_what_a_lagged_actuator_delivers():
     assert out[0.0] > 3 * out[tau]
 
 
-def test_fhat_max_bounds_the_estimate_keeping_its_direction():
-    # The double integrator above with F larger than the declared bound: F̂ stops at the
-    # bound, along the estimate, and the law counts the samples it bounded.
-    F, bound, h = 3.0 - 4.0j, 2.0, 0.01
-    g = make_guidance("heol", fhat_max=bound)
+def _hovercraft_under(g, F: complex, h: float, steps: int = 1000):
+    """The hovercraft (β = 10) tracking x* = 2t from 10 m off under a constant disturbance
+    F, with the guidance g; the last command."""
     zeta, vel, psi = 0 + 10j, 0j, 0.0
-    for k in range(1000):
+    for k in range(steps):
         t = k * h
         cmd = g.step(t, *_state_from(zeta, vel, psi), complex(2 * t, 0), 2 + 0j, 0j)
         psi = cmd.psi_ref
         acc = cmd.F_u * complex(math.cos(psi), math.sin(psi)) - 10.0 * vel + F
         zeta += h * vel + 0.5 * h * h * acc
         vel += h * acc
+    return cmd
+
+
+def test_fhat_max_bounds_the_estimate_keeping_its_direction():
+    # The double integrator above with F larger than the declared bound: F̂ stops at the
+    # bound, along the estimate, and the law counts the samples it bounded.
+    F, bound, h = 3.0 - 4.0j, 2.0, 0.01
+    g = make_guidance("heol", fhat_max=bound)
+    cmd = _hovercraft_under(g, F, h)
     assert abs(cmd.F_hat) == pytest.approx(bound, rel=1e-12)
     raw = g.law.estimator.F_hat  # what the estimator itself says, unbounded
     assert abs(raw) > bound and abs(cmd.F_hat - raw * bound / abs(raw)) < 1e-12
@@ -212,14 +219,7 @@ def test_fhat_stays_within_the_thrust_authority():
     # No fhat_max given: the bound is surge_force_max / m_u, the most the thrust can cancel.
     F, h = 3.0 - 4.0j, 0.01
     g = make_guidance("heol", m_u=2.0, surge_force_max=4.0)
-    zeta, vel, psi = 0 + 10j, 0j, 0.0
-    for k in range(1000):
-        t = k * h
-        cmd = g.step(t, *_state_from(zeta, vel, psi), complex(2 * t, 0), 2 + 0j, 0j)
-        psi = cmd.psi_ref
-        acc = cmd.F_u * complex(math.cos(psi), math.sin(psi)) - 10.0 * vel + F
-        zeta += h * vel + 0.5 * h * h * acc
-        vel += h * acc
+    cmd = _hovercraft_under(g, F, h)
     assert abs(cmd.F_hat) == pytest.approx(2.0, rel=1e-12) and g.law.bounded > 500
     assert make_guidance("heol").law.authority == math.inf  # no limit declared: none
 
