@@ -40,6 +40,7 @@ from heol_usv_ros.nodes.runtime import (
     result,
     run_node,
     running,
+    safety_refusal,
     stream_subscription,
 )
 from heol_usv_ros.validation import ConfigError
@@ -256,6 +257,10 @@ class SimNode(Node):
         return level, message, values
 
     def _on_set_parameters(self, params):
+        # The vessel's own command timeout is set at start, like a driver's.
+        refused = safety_refusal(params, True)
+        if refused is not None:
+            return refused
         for p in params:
             self.values[p.name] = p.value
         return result(True)

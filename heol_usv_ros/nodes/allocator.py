@@ -30,6 +30,7 @@ from heol_usv_ros.nodes.runtime import (
     declare_all,
     result,
     run_node,
+    safety_refusal,
     stream_subscription,
 )
 from heol_usv_ros.validation import ConfigError
@@ -76,6 +77,9 @@ class AllocatorNode(ArmedLifecycle):
                              thrust_min_n=v["thrust_min_n"]).validated()
 
     def _on_set_parameters(self, params):
+        refused = safety_refusal(params, self.lifecycle_state == "active")
+        if refused is not None:
+            return refused
         values = {"arm_m": self.thrusters.arm_m, "thrust_max_n": self.thrusters.thrust_max_n,
                   "thrust_min_n": self.thrusters.thrust_min_n}
         values.update({p.name: p.value for p in params if p.name in values})

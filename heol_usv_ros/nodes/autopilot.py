@@ -27,6 +27,7 @@ from heol_usv_ros.nodes.runtime import (
     QOS_PUB,
     declare_all,
     run_node,
+    safety_refusal,
     stream_subscription,
     update_core,
 )
@@ -69,6 +70,9 @@ class AutopilotNode(ArmedLifecycle):
         self.start_lifecycle(values["armed"], self.health.set_armed)
 
     def _on_set_parameters(self, params):
+        refused = safety_refusal(params, self.health.armed)
+        if refused is not None:
+            return refused
         updates = {p.name: p.value for p in params}
         result_ = update_core(self, self.core, updates)
         if result_.successful:

@@ -42,6 +42,7 @@ from heol_usv_ros.nodes.runtime import (
     declare_one,
     result,
     run_node,
+    safety_refusal,
     stream_subscription,
 )
 from heol_usv_ros.validation import ConfigError
@@ -128,6 +129,9 @@ class GuidanceNode(ArmedLifecycle):
         self.start_lifecycle(values["armed"], self.health.set_armed)
 
     def _on_set_parameters(self, params):
+        refused = safety_refusal(params, self.health.armed)
+        if refused is not None:
+            return refused
         updates = {p.name: p.value for p in params}
         if "frame_id" in updates:
             return result(False, "frame_id is read-only")

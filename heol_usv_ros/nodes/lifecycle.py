@@ -8,7 +8,9 @@ scenario params files say), so a graph without a lifecycle manager runs as befor
 `armed` parameter and the `~/arm` service drive the same transitions: arming an inactive
 node activates it, disarming an active one deactivates it. Request transitions by label
 (`activate`, `deactivate`): a transition requested by an id that is invalid in the
-current state kills an rclpy node (rclpy#1209).
+current state kills an rclpy node (rclpy#1209): these nodes check the request first and
+refuse such a transition with a log line (by id or by label, as Nav2's lifecycle manager
+sends them), the node lives.
 """
 
 from __future__ import annotations
@@ -30,6 +32,27 @@ class ArmedLifecycle(LifecycleNode):
 
     lifecycle_state = "unconfigured"
     _set_armed: Callable[[bool], None] | None = None
+
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        service = self._service_change_state
+        self._rclpy_change_state = service.callback
+        service.callback = self._change_state_checked
+
+    def _change_state_checked(self, request, response):
+        """~/change_state: a transition (by id or label) not available from the current
+        state is refused here; rclpy would raise in the service and end the process."""
+        available = {t[0]: t[1] for t in self._state_machine.available_transitions}
+        wanted = request.transition.label or request.transition.id
+        ok = (wanted in available.values()) if request.transition.label \
+            else (wanted in available)
+        if not ok:
+            names = ", ".join(f"{label} ({tid})" for tid, label in available.items())
+            self.get_logger().warn(f"lifecycle transition {wanted!r} is not available from "
+                                   f"{self.lifecycle_state} (available: {names}): refused")
+            response.success = False
+            return response
+        return self._rclpy_change_state(request, response)
     _in_transition = False
     _from_parameter = False  # inside the on-set callback: rclpy forbids setting parameters
 

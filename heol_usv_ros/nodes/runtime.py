@@ -148,6 +148,23 @@ def result(ok: bool, reason: str = "") -> SetParametersResult:
     return SetParametersResult(successful=ok, reason=reason)
 
 
+#: Parameters that bound what reaches the actuators or when it stops: not changed while a
+#: node commands (any node on the domain can call set_parameters; SROS2 aside, this is
+#: the only gate).
+SAFETY_CRITICAL = frozenset({
+    "surge_force_max", "surge_force_min", "yaw_moment_max", "thrust_max_n", "thrust_min_n",
+    "arm_m", "odom_timeout_s", "cmd_timeout_s", "max_odom_age_s", "max_odom_lead_s"})
+
+
+def safety_refusal(params, commanding: bool) -> SetParametersResult | None:
+    """A refusal for a change of a safety-critical parameter while `commanding`, else None."""
+    touched = sorted(p.name for p in params if p.name in SAFETY_CRITICAL)
+    if commanding and touched:
+        return result(False, f"{', '.join(touched)}: safety-critical, not changed while "
+                             "commanding (disarm first)")
+    return None
+
+
 def update_core(node: Node, core: Any, updates: dict[str, Any]) -> SetParametersResult:
     """Apply parameter updates to a core object (`core.params`, `core.set_params`): the
     new dataclass is validated first, so a refused update leaves the old values."""

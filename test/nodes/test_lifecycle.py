@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import time
 
+import pytest
 from test_nodes import ContractVessel, _end, _start
 
 
@@ -65,3 +66,44 @@ def test_transitions_by_label_and_inactive_nodes_command_zero(ros_env, installed
         assert change("allocator", "deactivate") and state("allocator") == "inactive"
     finally:
         _end(rclpy, vessel, procs)
+
+
+@pytest.mark.parametrize("which", ["guidance", "autopilot", "allocator"])
+def test_a_transition_not_available_is_refused_and_the_node_lives(ros_env, which):
+    # rclpy#1209: ChangeState with an id invalid in the current state killed the node
+    # (Nav2's lifecycle manager sends ids). Now: refused, and the valid ones still work.
+    import rclpy
+    from lifecycle_msgs.msg import Transition
+    from lifecycle_msgs.srv import ChangeState
+
+    rclpy.init(args=["--ros-args", "-p", "armed:=true"] if which != "allocator" else [])
+    try:
+        if which == "guidance":
+            from heol_usv_ros.nodes.guidance import HEOL, GuidanceNode
+
+            node = GuidanceNode(HEOL)
+        elif which == "autopilot":
+            from heol_usv_ros.nodes.autopilot import AutopilotNode
+
+            node = AutopilotNode()
+        else:
+            from heol_usv_ros.nodes.allocator import AllocatorNode
+
+            node = AllocatorNode()
+        assert node.lifecycle_state == "active"
+
+        def ask(tid=0, label=""):  # what the ~/change_state service runs
+            req = ChangeState.Request()
+            req.transition.id, req.transition.label = tid, label
+            return node._service_change_state.callback(req, ChangeState.Response()).success
+
+        assert not ask(Transition.TRANSITION_CONFIGURE)  # id 1 while active
+        assert not ask(99)
+        assert not ask(label="configure")
+        assert node.lifecycle_state == "active"
+        assert ask(Transition.TRANSITION_DEACTIVATE)  # by id, as Nav2 sends it
+        assert node.lifecycle_state == "inactive"
+        assert ask(label="activate") and node.lifecycle_state == "active"
+        node.destroy_node()
+    finally:
+        rclpy.try_shutdown()

@@ -70,8 +70,9 @@ def test_autopilot_diagnostics_warn_while_the_heading_loop_works_at_its_limits(r
 
     from heol_usv_ros.nodes.autopilot import AutopilotNode
 
+    # Simulated time without a /clock: the stamps 0..29 s are not judged against a clock.
     rclpy.init(args=["--ros-args", "-p", "armed:=true", "-p", "heading_error_max:=0.2",
-                     "-p", "yaw_moment_max:=0.5"])
+                     "-p", "yaw_moment_max:=0.5", "-p", "use_sim_time:=true"])
     node = AutopilotNode()
     try:
         node.pub.publish = lambda msg: None
@@ -79,6 +80,7 @@ def test_autopilot_diagnostics_warn_while_the_heading_loop_works_at_its_limits(r
         def sample(k: int, psi_ref: float) -> None:
             odom, heading = Odometry(), QuaternionStamped()
             odom.header.stamp.sec = heading.header.stamp.sec = k
+            odom.header.frame_id = "odom"
             odom.pose.pose.orientation.w = 1.0  # ψ = 0
             heading.quaternion.z = math.sin(psi_ref / 2)
             heading.quaternion.w = math.cos(psi_ref / 2)
@@ -101,4 +103,32 @@ def test_autopilot_diagnostics_warn_while_the_heading_loop_works_at_its_limits(r
         assert problems() == []
     finally:
         node.destroy_node()
+        rclpy.try_shutdown()
+
+
+def test_safety_critical_parameters_are_not_changed_while_commanding(ros_env):
+    # Reproduction: set_parameters from any node took the simulator's cmd_timeout_s to
+    # 3600 s; the same for the controllers' limits and timeouts while armed.
+    import rclpy
+
+    from heol_usv_ros.nodes.allocator import AllocatorNode
+    from heol_usv_ros.nodes.guidance import HEOL, GuidanceNode
+
+    rclpy.init(args=["--ros-args", "-p", "armed:=true"])
+    try:
+        guidance = GuidanceNode(HEOL)
+        r = _set(guidance, odom_timeout_s=30.0)[0]
+        assert not r.successful and "safety-critical" in r.reason
+        assert not _set(guidance, surge_force_max=1e6)[0].successful
+        assert _set(guidance, Kp=1.5)[0].successful  # a gain is not a limit
+        assert _set(guidance, armed=False)[0].successful
+        assert _set(guidance, odom_timeout_s=1.0)[0].successful  # disarmed: allowed
+        guidance.destroy_node()
+        rclpy.try_shutdown()
+        rclpy.init(args=[])
+        allocator = AllocatorNode()
+        r = _set(allocator, cmd_timeout_s=30.0)[0]
+        assert not r.successful and "cmd_timeout_s" in r.reason
+        allocator.destroy_node()
+    finally:
         rclpy.try_shutdown()
