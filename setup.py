@@ -38,6 +38,7 @@ setup(
             "viewer = heol_usv_ros.nodes.viewer:main",
             "ned_odometry = heol_usv_ros.nodes.ned_odometry:main",
             "normalised_wrench = heol_usv_ros.nodes.normalised_wrench:main",
+            "controllers = heol_usv_ros.nodes.composed:main",
         ],
     },
 )

@@ -3,6 +3,7 @@
     .venv/bin/python bench/ros_graph.py lockstep        # S2 lockstep real-time factor
     .venv/bin/python bench/ros_graph.py latency         # odom -> cmd/yaw_moment, realtime
     .venv/bin/python bench/ros_graph.py fleet [--max N] # vessels that keep 100 Hz
+    .venv/bin/python bench/ros_graph.py fleet --both --sizes 1 3 6  # beside the composed
 
 Targets (issue 3): lockstep >= 5x real time; latency median < 1.5 ms, p99 < 4 ms; fleet:
 the largest N with no missed step, CPU per vessel.
@@ -211,51 +212,64 @@ def bench_latency(args) -> None:
     print("  target: median < 1.5 ms, p99 < 4 ms")
 
 
-def bench_fleet(args) -> None:
+def _fleet_run(base: dict, n: int, seconds: float, composed: bool) -> dict | None:
+    """One realtime fleet run of n vessels: the simulator's summary, CPU per vessel, RMS."""
     from domain_coordinator import domain_id
 
+    with domain_id() as dom, tempfile.TemporaryDirectory() as tmp:
+        scen = Path(tmp) / "fleet.yaml"
+        scen.write_text(yaml.safe_dump(base))
+        out = Path(tmp) / "run"
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
+        proc = subprocess.run(HEOL_USV + ["run", str(scen), "--mode", "realtime",
+                                          "--vessels", str(n), "--out", str(out),
+                                          "--no-figures"] + (["--composed"] if composed else []),
+                              env=_env(dom), capture_output=True, text=True)
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        if proc.returncode != 0:
+            print(f"  {n:3d} run failed: {proc.stderr.strip()[:300]}")
+            return None
+        s = _sim_summary(out / "logs" / "sim.log")
+        m = json.loads((out / "metrics.json").read_text())
+        s["rms"] = max(v["rms_error_m"] for v in m["vessels"].values()) if "vessels" in m \
+            else m["rms_error_m"]
+    cpu = (after.ru_utime + after.ru_stime - before.ru_utime - before.ru_stime)
+    s["cpu_per_vessel"] = cpu / seconds / n
+    return s
+
+
+def bench_fleet(args) -> None:
     from heol_usv_ros.config_files import resolve_scenario_path
 
     base = yaml.safe_load(resolve_scenario_path("s2_otter_circle").read_text())
     base.update(duration_s=float(args.seconds), settle_after_s=float(args.seconds) / 2)
+    kinds = [False, True] if args.both else [args.composed]
     print(f"fleet in realtime mode at 100 Hz, {args.seconds:g} s per run, "
           f"{os.cpu_count()} cores")
-    print(f"  {'N':>3} {'missed ticks':>13} {'late replies':>13} {'worst late':>10} "
-          f"{'CPU/vessel':>11} {'worst RMS':>10}")
-    best = 0
-    for n in range(1, args.max + 1):
-        with domain_id() as dom, tempfile.TemporaryDirectory() as tmp:
-            scen = Path(tmp) / "fleet.yaml"
-            scen.write_text(yaml.safe_dump(base))
-            out = Path(tmp) / "run"
-            before = resource.getrusage(resource.RUSAGE_CHILDREN)
-            proc = subprocess.run(HEOL_USV + ["run", str(scen), "--mode", "realtime",
-                                              "--vessels", str(n), "--out", str(out),
-                                              "--no-figures"],
-                                  env=_env(dom), capture_output=True, text=True)
-            after = resource.getrusage(resource.RUSAGE_CHILDREN)
-            if proc.returncode != 0:
-                print(f"  {n:3d} run failed: {proc.stderr.strip()[:300]}")
-                break
-            s = _sim_summary(out / "logs" / "sim.log")
-            m = json.loads((out / "metrics.json").read_text())
-            rms = max(v["rms_error_m"] for v in m["vessels"].values()) if "vessels" in m \
-                else m["rms_error_m"]
-        cpu = (after.ru_utime + after.ru_stime - before.ru_utime - before.ru_stime)
-        per_vessel = cpu / args.seconds / n
-        steps = n * args.seconds * 100
-        ok = s["missed_ticks"] == 0 and s["late_replies"] == 0
-        print(f"  {n:3d} {int(s['missed_ticks']):13d} {int(s['late_replies']):13d} "
-              f"{s['max_late_ms']:10.1f} {per_vessel * 100:10.0f}% {rms:10.4f}"
-              f"{'' if ok else '  <- missed steps'}")
-        if ok and best == n - 1:
-            best = n
-        if s["late_replies"] > 0.05 * steps:
-            break
-    print(f"  largest fleet with no missed step in any run up to it: {best}")
+    print(f"  {'N':>3} {'processes':>10} {'missed ticks':>13} {'late replies':>13} "
+          f"{'worst late':>10} {'CPU/vessel':>11} {'worst RMS':>10}")
+    best = {k: 0 for k in kinds}
+    sizes = args.sizes or range(1, args.max + 1)
+    for n in sizes:
+        for composed in kinds:  # alternating: both see the same machine
+            s = _fleet_run(base, n, args.seconds, composed)
+            if s is None:
+                return
+            steps = n * args.seconds * 100
+            ok = s["missed_ticks"] == 0 and s["late_replies"] <= 0.001 * steps
+            print(f"  {n:3d} {'one' if composed else 'per node':>10} "
+                  f"{int(s['missed_ticks']):13d} {int(s['late_replies']):13d} "
+                  f"{s['max_late_ms']:10.1f} {s['cpu_per_vessel'] * 100:10.0f}% "
+                  f"{s['rms']:10.4f}{'' if ok else '  <- missed steps'}")
+            if ok:
+                best[composed] = max(best[composed], n)
+    for composed, n in best.items():
+        print(f"  largest fleet with no missed tick and <= 0.1 % late replies "
+              f"({'controllers in one process' if composed else 'one process per node'}): {n}")
     print("  missed tick: the simulator stepped more than one period late; late reply: a "
           "step's commands arrived after the next tick (held one period more). CPU per "
-          "vessel: % of one core over the run incl. start-up, recorder and bag analysis.")
+          "vessel: % of one core over the run, every process incl. the simulator, "
+          "trajectories, recorder and bag analysis.")
 
 
 def main() -> None:
@@ -274,6 +288,11 @@ def main() -> None:
     fl = sub.add_parser("fleet")
     fl.add_argument("--max", type=int, default=8)
     fl.add_argument("--seconds", type=float, default=20.0)
+    fl.add_argument("--sizes", type=int, nargs="*", help="fleet sizes (default 1..max)")
+    fl.add_argument("--composed", action="store_true",
+                    help="guidance, autopilot, allocator of all vessels in one process")
+    fl.add_argument("--both", action="store_true",
+                    help="one process per node and the composed process, alternating")
     fl.set_defaults(func=bench_fleet)
     args = parser.parse_args()
     args.func(args)

@@ -42,8 +42,10 @@ def _graph(context):
     params = scenario if scenario.endswith(".params.yaml") else os.path.join(
         get_package_share_directory(PACKAGE), "config", f"{scenario}.params.yaml")
     record = arg("record").lower() in ("1", "true", "yes")
+    composed = arg("composed").lower() in ("1", "true", "yes")
     specs = simulated_graph(int(arg("vessels")), _has_allocator(params), arg("mode"),
-                            arg("guidance"), record=record, bag=arg("bag"))
+                            arg("guidance"), record=record, bag=arg("bag"),
+                            composed=composed)
     nodes = [Node(package=PACKAGE, executable=s.executable, name=s.name,
                   namespace=s.namespace or None,
                   parameters=[params, s.overrides] if s.overrides else [params],
@@ -80,6 +82,9 @@ def generate_launch_description():
         DeclareLaunchArgument("guidance", default_value="heol",
                               description="heol, flatness-pid or los-pid"),
         DeclareLaunchArgument("record", default_value="true", description="record a bag"),
+        DeclareLaunchArgument("composed", default_value="false",
+                              description="guidance, autopilot and allocator of every vessel "
+                                          "in one process (the controllers executable)"),
         DeclareLaunchArgument("bag", default_value="", description="bag directory "
                               "('' = heol_<date>_<time>)"),
         OpaqueFunction(function=_graph),

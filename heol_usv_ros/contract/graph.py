@@ -49,13 +49,15 @@ def los_heading_loop(autopilot: AutopilotParams | None = None) -> dict[str, Any]
 
 def simulated_graph(vessels: int = 1, thrusters: bool = False, mode: str = "lockstep",
                     guidance: str = "heol", record: bool = True, bag: str = "",
-                    ready_file: str = "", autopilot: dict[str, Any] | None = None
-                    ) -> list[NodeSpec]:
+                    ready_file: str = "", autopilot: dict[str, Any] | None = None,
+                    composed: bool = False) -> list[NodeSpec]:
     """The nodes of a simulated run of `vessels` vessels, in start order.
 
     `thrusters`: the vessel is driven through the allocator (twin-thruster scenarios).
     `autopilot`: parameters over the params file's for the autopilots (default: none, and
     `los_heading_loop()` with the LOS baseline).
+    `composed`: every vessel's guidance, autopilot and allocator in one process (the
+    `controllers` executable; HEOL only).
     `bag`: the recorder's output directory ('' = its default name). `ready_file`: the
     recorder creates it once it has discovered the command publishers (for a launcher
     that waits on it; the simulator itself waits for the recorder's subscriptions)."""
@@ -75,12 +77,19 @@ def simulated_graph(vessels: int = 1, thrusters: bool = False, mode: str = "lock
     exe, node = GUIDANCE_NODES[guidance]
     if autopilot is None:
         autopilot = los_heading_loop() if guidance == "los-pid" else {}
+    if composed and guidance != "heol":
+        raise ValueError(f"composed: the controllers executable runs HEOL, not {guidance}")
     for i, ns in enumerate(names):
         nodes.append(NodeSpec("trajectory", "trajectory", ns, {"offset": vessel_offset(i)}))
+        if composed:
+            continue
         nodes.append(NodeSpec(exe, node, ns))
         nodes.append(NodeSpec("autopilot", "autopilot", ns, dict(autopilot)))
         if thrusters:
             nodes.append(NodeSpec("allocator", "allocator", ns))
+    if composed:
+        nodes.append(NodeSpec("controllers", "controllers", "", {
+            "vessels": [n or "" for n in names], "allocator": thrusters}))
     nodes.append(NodeSpec("sim", "sim", "", {
         "mode": mode, "vessels": names, "vessel_offset": list(VESSEL_SPACING),
         "wait_for_subscribers": 3, "wait_for_recorder": record}))

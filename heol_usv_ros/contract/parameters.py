@@ -151,3 +151,11 @@ NORMALISED_WRENCH = (
     Param("cmd_timeout_s", 0.5, "a command this much older than the other counts as zero "
           "[s]", 0.01, 60.0),
 )
+
+CONTROLLERS = (
+    Param("vessels", [""], "namespaces of the vessels whose guidance, autopilot and "
+          "allocator run in this process ([''] : one, in the process's namespace)",
+          read_only=True),
+    Param("allocator", False, "also run each vessel's allocator (twin-thruster vessels)",
+          read_only=True),
+)

@@ -39,8 +39,8 @@ PARAMS = parameters.ALLOCATOR
 
 
 class AllocatorNode(ArmedLifecycle):
-    def __init__(self) -> None:
-        super().__init__("allocator", **NODE_OPTIONS)
+    def __init__(self, namespace: str | None = None) -> None:
+        super().__init__("allocator", namespace=namespace, **NODE_OPTIONS)
         v = declare_all(self, PARAMS)
         try:
             self.thrusters = self._thrusters(v)

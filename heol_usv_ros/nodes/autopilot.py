@@ -38,8 +38,8 @@ _CORE = tuple(f.name for f in fields(AutopilotParams))
 
 
 class AutopilotNode(ArmedLifecycle):
-    def __init__(self) -> None:
-        super().__init__("autopilot", **NODE_OPTIONS)
+    def __init__(self, namespace: str | None = None) -> None:
+        super().__init__("autopilot", namespace=namespace, **NODE_OPTIONS)
         values = declare_all(self, PARAMS)
         try:
             self.core = HeadingAutopilot(AutopilotParams(**{k: values[k] for k in _CORE}))

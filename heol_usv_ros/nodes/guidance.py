@@ -87,8 +87,8 @@ class GuidanceSpec:
 class GuidanceNode(ArmedLifecycle):
     """Odometry and reference in, guidance commands out, with the core it is handed."""
 
-    def __init__(self, spec: GuidanceSpec) -> None:
-        super().__init__(spec.name, **NODE_OPTIONS)
+    def __init__(self, spec: GuidanceSpec, namespace: str | None = None) -> None:
+        super().__init__(spec.name, namespace=namespace, **NODE_OPTIONS)
         values = declare_all(self, spec.params(self))
         self.frame_id = values["frame_id"]
         try:

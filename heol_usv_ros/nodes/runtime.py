@@ -241,6 +241,11 @@ def run_node(make_node: Callable[[], Node], args: list[str] | None = None) -> in
     A bad params file, an unknown or out-of-range parameter gives one line on stderr and
     exit code 2.
     """
+    return run_nodes(lambda: [make_node()], args)
+
+
+def run_nodes(make_nodes: Callable[[], list[Node]], args: list[str] | None = None) -> int:
+    """`run_node` for several nodes in one process, on one executor."""
     from rclpy.exceptions import (
         InvalidParameterTypeException,
         InvalidParameterValueException,
@@ -263,17 +268,18 @@ def run_node(make_node: Callable[[], Node], args: list[str] | None = None) -> in
     except Exception as exc:  # noqa: BLE001 - RCLError for a missing/malformed params file
         print(f"{prog}: error: {str(exc).splitlines()[0]}", file=sys.stderr)
         return 2
-    node = None
+    nodes: list[Node] = []
     code = 0
     try:
-        node = make_node()
-        # Everything built so far lives as long as the node: keep the collector off it, so
+        nodes = make_nodes()
+        # Everything built so far lives as long as the nodes: keep the collector off it, so
         # that a collection cannot stall a control step.
         gc.collect()
         gc.freeze()
         executor = EventsExecutor()
-        executor.add_node(node)
-        loop = getattr(node, "main_loop", None)
+        for node in nodes:
+            executor.add_node(node)
+        loop = getattr(nodes[0], "main_loop", None) if len(nodes) == 1 else None
         if loop is not None:
             code = loop(executor) or 0
         else:
@@ -286,7 +292,7 @@ def run_node(make_node: Callable[[], Node], args: list[str] | None = None) -> in
         print(f"{prog}: error: {str(exc).splitlines()[0]}", file=sys.stderr)
         code = 2
     finally:
-        if node is not None:
+        for node in nodes:
             close = getattr(node, "close", None)
             if close is not None:
                 close()

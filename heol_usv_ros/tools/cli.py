@@ -91,7 +91,7 @@ def cmd_run(args: argparse.Namespace) -> int:
           flush=True)
     try:
         bag = run_graph(scenario, args.scenario, out, args.mode, args.vessels,
-                        guidance=args.guidance)
+                        guidance=args.guidance, composed=args.composed)
     except RunError as exc:
         print(f"heol-usv: error: {exc}", file=sys.stderr)
         return 1
@@ -319,6 +319,9 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--guidance", choices=("heol", "flatness-pid", "los-pid"), default="heol",
                      help="guidance executable: guidance (HEOL, default), "
                           "guidance_flatness_pid or guidance_los (with a PID autopilot)")
+    run.add_argument("--composed", action="store_true",
+                     help="every vessel's guidance, autopilot and allocator in one process "
+                          "(the controllers executable) instead of one process per node")
     run.add_argument("--no-figures", action="store_true", help="write metrics.json only")
     run.set_defaults(func=cmd_run, controller=None)
 

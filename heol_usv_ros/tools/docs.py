@@ -18,7 +18,7 @@ NODES = (("sim", SIM), ("guidance", parameters.GUIDANCE),
          ("gnss_odometry", parameters.GNSS_ODOMETRY), ("viewer", parameters.VIEWER),
          ("ned_odometry", parameters.NED_ODOMETRY),
          ("normalised_wrench", parameters.NORMALISED_WRENCH),
-         ("guidance_los", parameters.LOS_GUIDANCE))
+         ("guidance_los", parameters.LOS_GUIDANCE), ("controllers", parameters.CONTROLLERS))
 
 
 def parameter_tables() -> str:

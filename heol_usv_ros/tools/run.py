@@ -79,7 +79,7 @@ class Proc:
 
 
 def plan(scenario: Scenario, scenario_arg: str, out: Path, mode: str, vessels: int,
-         guidance: str = "heol") -> tuple[list[Proc], Path]:
+         guidance: str = "heol", composed: bool = False) -> tuple[list[Proc], Path]:
     """The processes of the run, in start order (`contract.graph`, as the launch file),
     and the bag path. `guidance` picks HEOL or a baseline (its executable replaces
     `guidance`)."""
@@ -95,7 +95,8 @@ def plan(scenario: Scenario, scenario_arg: str, out: Path, mode: str, vessels: i
                                 guidance, record=True, bag=str(bag),
                                 ready_file=str(out / "recorder.ready"),
                                 autopilot=(los_heading_loop(scenario.autopilot)
-                                           if guidance == "los-pid" else None))
+                                           if guidance == "los-pid" else None),
+                                composed=composed)
     except ValueError as exc:
         raise RunError(str(exc)) from None
     procs = []
@@ -143,10 +144,10 @@ def stop(procs: list[Proc], grace_s: float = 10.0) -> None:
 
 def run_graph(scenario: Scenario, scenario_arg: str, out: Path, mode: str = "lockstep",
               vessels: int = 1, wall_timeout_s: float | None = None,
-              guidance: str = "heol") -> Path:
+              guidance: str = "heol", composed: bool = False) -> Path:
     """Run the graph until the simulator exits; returns the bag path. RunError on failure."""
     out.mkdir(parents=True, exist_ok=True)
-    procs, bag = plan(scenario, scenario_arg, out, mode, vessels, guidance)
+    procs, bag = plan(scenario, scenario_arg, out, mode, vessels, guidance, composed)
     if bag.exists():
         raise RunError(f"{bag} already exists: choose another --out")
     env = child_env()

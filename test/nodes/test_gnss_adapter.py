@@ -40,6 +40,11 @@ class VrxStandIn:
         self.pub_imu = self.node.create_publisher(Imu, "imu/data", qos_profile_sensor_data)
         self.pub_vel = self.node.create_publisher(TwistWithCovarianceStamped,
                                                   "gps/fix_velocity", qos_profile_sensor_data)
+        # Gazebo's /clock: the nodes judge the stamps' age on the simulation's clock.
+        from rosgraph_msgs.msg import Clock
+
+        self.Clock = Clock
+        self.pub_clock = self.node.create_publisher(Clock, "/clock", 10)
         self.thrust = {"left": [], "right": []}
         for side in self.thrust:
             self.node.create_subscription(
@@ -59,6 +64,7 @@ class VrxStandIn:
         return Time(sec=ns // 10**9, nanosec=ns % 10**9)
 
     def publish_imu(self, t: float) -> None:
+        self.pub_clock.publish(self.Clock(clock=self._stamp(t)))
         Imu = self.msgs[0]
         x, y, psi, u, v, r = self.sim.state
         m = Imu()
@@ -124,7 +130,7 @@ def test_vrx_style_driver_through_the_adapter_tracks_s3(ros_env, installed):
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
 
-    common = ["--ros-args", "--params-file", str(PARAMS_S3), "-p", "use_sim_time:=false"]
+    common = ["--ros-args", "--params-file", str(PARAMS_S3), "-p", "use_sim_time:=true"]
     nodes = {
         "gnss_odometry": ["-p", "velocity_topic:=gps/fix_velocity", "-p",
                           "datum_from_first_fix:=false", "-p",

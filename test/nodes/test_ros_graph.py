@@ -74,6 +74,20 @@ def test_two_vessels_each_reproduce_their_own_offline_run(ros_env, tmp_path):
         _assert_same_run(read_run(out / "bag", ns), _offline_for_vessel("s2_otter_circle", i))
 
 
+@pytest.mark.parametrize("scenario", ["s1_hovercraft_line", "s4_otter_survey"])
+def test_composed_controllers_reproduce_offline_for_each_vessel(scenario, ros_env, tmp_path):
+    # Guidance, autopilot (and allocator, S4) of two vessels in one process: the same
+    # run as the separate processes give, each vessel its own offline run.
+    out = tmp_path / "run"
+    proc = _run(["run", scenario, "--vessels", "2", "--composed", "--out", str(out),
+                 "--no-figures"], ros_env)
+    log = (out / "logs" / "controllers.log").read_text()
+    assert "nodes for 2 vessel(s) in one process" in log, proc.stdout
+    for i, ns in enumerate(("usv1", "usv2")):
+        _assert_same_run(read_run(out / "bag", ns), _offline_for_vessel(scenario, i))
+    assert processes_mentioning(str(out)) == []
+
+
 def test_realtime_run_meets_the_s2_bar(ros_env, tmp_path):
     out = tmp_path / "rt"
     _run(["run", "s2_otter_circle", "--mode", "realtime", "--out", str(out), "--no-figures"],
@@ -135,6 +149,24 @@ def test_otter_through_the_allocator_reproduces_offline_and_respects_thrust_limi
         assert values.size == off.t.size  # one allocation per step
         assert np.all((values >= th.thrust_min_n) & (values <= th.thrust_max_n))
         np.testing.assert_allclose(values, off.thrust[:, col], atol=1e-9)
+
+
+def test_full_otter_with_a_plain_driver_in_the_graph_reproduces_offline(ros_env, tmp_path):
+    # Fossen's 6-DOF Otter taking the wrench as a plain driver does (no allocator node):
+    # the graph runs the same plant and driver as `simulate`.
+    import yaml
+
+    from heol_usv_ros.config_files import resolve_scenario_path
+
+    data = yaml.safe_load(resolve_scenario_path("s3_otter_figure8").read_text())
+    data.update(name="s3_full_plain", duration_s=20.0, settle_after_s=10.0)
+    data["vessel"] = {"model": "otter_fossen_6dof", "payload_kg": 25.0, "driver": "plain"}
+    scenario = tmp_path / "s3_full_plain.yaml"
+    scenario.write_text(yaml.safe_dump(data))
+    out = tmp_path / "run"
+    _run(["run", str(scenario), "--out", str(out), "--no-figures"], ros_env)
+    assert "allocator" not in (out / "params.yaml").read_text()
+    _assert_same_run(read_run(out / "bag"), run_offline(load_scenario(str(scenario))))
 
 
 def test_baseline_guidance_executables_run_the_baselines(ros_env, tmp_path):
