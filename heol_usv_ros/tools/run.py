@@ -104,8 +104,11 @@ def plan(scenario: Scenario, scenario_arg: str, out: Path, mode: str, vessels: i
         args = [str(executable(spec.executable)), "--ros-args", "--params-file", str(params)]
         if spec.namespace:
             args += ["-r", f"__ns:=/{spec.namespace}"]
+        # A process of several nodes (controllers): its own overrides node-qualified, or
+        # every node in it would be handed them.
+        qualify = f"{spec.name}:" if spec.executable == "controllers" else ""
         for key, value in spec.overrides.items():
-            args += ["-p", f"{key}:={ros_arg(value)}"]
+            args += ["-p", f"{qualify}{key}:={ros_arg(value)}"]
         procs.append(Proc(spec.label, args, logs / f"{spec.label.replace('/', '_')}.log"))
     return procs, bag
 
