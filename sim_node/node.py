@@ -61,6 +61,10 @@ def _fill(msg: Odometry, state) -> None:
     msg.twist.twist.angular.z = r
 
 
+class PlantDiverged(RuntimeError):
+    """A simulated vessel's state left the finite numbers (one line, names the vessel)."""
+
+
 class _Vessel:
     """One simulated vessel: model, its publishers and its latest commands."""
 
@@ -326,8 +330,17 @@ class SimNode(Node):
             if t_to <= sim.t:
                 continue
             now_ns = round(sim.t * 1e9)
-            sim.advance(t_to, vessel.commands(now_ns, timeout_ns), self.h_int,
-                        thrusters=vessel.thrusters)
+            commands = vessel.commands(now_ns, timeout_ns)
+            try:
+                sim.advance(t_to, commands, self.h_int, thrusters=vessel.thrusters)
+            except (ValueError, OverflowError):
+                sim.state = (math.nan,) * 6
+            if not all(map(math.isfinite, sim.state)):
+                raise PlantDiverged(
+                    f"{vessel.name or 'vessel'}: the plant's state is not finite at t="
+                    f"{sim.t:.2f} s under commands {commands[0]:.3g}, {commands[1]:.3g}: "
+                    "it diverged (declare the vessel's limits: a plant without them takes "
+                    "any finite command)")
             tau_u, tau_r = sim.applied_wrench
             msg = vessel.applied
             msg.header.stamp = ns_to_stamp(now_ns)
@@ -368,10 +381,14 @@ class SimNode(Node):
         self.get_logger().info("graph ready: starting")
         self.phase = "stepping"
         t0 = time.monotonic()
-        if self.values["mode"] == "lockstep":
-            self._run_lockstep(executor)
-        else:
-            self._run_realtime(executor)
+        try:
+            if self.values["mode"] == "lockstep":
+                self._run_lockstep(executor)
+            else:
+                self._run_realtime(executor)
+        except PlantDiverged as exc:
+            self.get_logger().error(f"{exc}: run stopped")
+            return 1
         wall = time.monotonic() - t0
         if running():
             self.get_logger().info(
