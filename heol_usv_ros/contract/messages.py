@@ -65,7 +65,11 @@ def odometry_problem(msg: Any, frame_id: str) -> str | None:
     got = msg.header.frame_id
     if got != frame_id:
         return f"odometry in frame '{got}', not the configured '{frame_id}'"
-    q = msg.pose.pose.orientation
+    return quaternion_problem(msg.pose.pose.orientation)
+
+
+def quaternion_problem(q: Any) -> str | None:
+    """Why an orientation quaternion is not a rotation (zero, scaled, non-finite), or None."""
     norm = math.sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w)
     if not abs(norm - 1.0) <= QUATERNION_NORM_TOLERANCE:
         return f"orientation quaternion of norm {norm:.4g}, not a rotation"

@@ -1,5 +1,5 @@
-"""Typed samples that cross the stages of a vessel controller: the odometry a step starts
-from and the reference evaluated for it. Named tuples: built at every control step."""
+"""The typed sample a vessel controller's step starts from (a named tuple: built at every
+control step). The reference it is evaluated with is (ζ*, ζ̇*, ζ̈*), complex."""
 
 from __future__ import annotations
 
@@ -20,11 +20,3 @@ class OdometrySample(NamedTuple):
     u: float
     v: float
     r: float
-
-
-class ReferenceSample(NamedTuple):
-    """The reference ζ*, ζ̇*, ζ̈* at one time: complex x + iy [m, m/s, m/s²], world frame."""
-
-    position: complex
-    velocity: complex
-    acceleration: complex

@@ -32,7 +32,7 @@ class VesselCommand(NamedTuple):
 class VesselController:
     """Guidance, heading autopilot and (optional) twin-propeller allocation of one vessel.
 
-    `reference(t)` gives (ζ*, ζ̇*, ζ̈*) at t [s] (a ReferenceSample or the same tuple).
+    `reference(t)` gives (ζ*, ζ̇*, ζ̈*) at t [s], complex [m, m/s, m/s²], world frame.
     """
 
     def __init__(self, guidance: Guidance, autopilot: HeadingAutopilot,
@@ -64,8 +64,3 @@ class VesselController:
         cmd = self.guide(odom, reference)
         tau_r = self.steer(odom, cmd.psi_ref)
         return VesselCommand(odom.t, cmd, tau_r, self.allocate(cmd.tau_u, tau_r))
-
-    def reset(self) -> None:
-        """Forget the past of every stage (a fresh start after a gap or a new reference)."""
-        self.guidance.reset()
-        self.autopilot.reset()

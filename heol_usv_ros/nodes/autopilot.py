@@ -132,8 +132,13 @@ class AutopilotNode(ArmedLifecycle):
             self.health.rejected += 1
             self.get_logger().error("non-finite odometry rejected", throttle_duration_sec=1.0)
             return
+        # A sample already answered (one not answered yet is a sample like any other: its
+        # heading may still be on its way).
         if ns == self._done and self._last_msg is not None and self.health.armed:
-            self._on_repeated_stamp(ns)  # a sample already answered
+            if self.health.retry(ns):
+                self.pub.publish(self._last_msg)
+            elif self.health.stale:
+                self._publish_zero()
             return
         last = next(reversed(self._odom), None)
         if not self.health.odometry():
@@ -152,21 +157,6 @@ class AutopilotNode(ArmedLifecycle):
         # The heading of this stamp may have overtaken its odometry on the way here.
         if self._psi_ref is not None and (not self.sync or self._psi_ref_ns == ns):
             self._command(ns)
-
-    def _on_repeated_stamp(self, ns: int) -> None:
-        """The stamp of the last yaw moment again: on simulated time and before the
-        odometry timeout a lockstep retry (answered again), otherwise a frozen driver
-        clock: refused, and not fed to the watchdog, so that after `odom_timeout_s` nothing
-        but a zero yaw moment leaves the node. (A stamp not answered yet is a sample like
-        any other: its heading may still be on its way.)"""
-        if not self.health.stale and bool(self.get_parameter("use_sim_time").value):
-            self.pub.publish(self._last_msg)
-            return
-        self.health.repeated(ns)
-        if self.health.stale:
-            self._publish_zero()
-        self.get_logger().warn(f"odometry stamp {ns * 1e-9:.3f} s repeated (frozen driver "
-                               "clock?): sample refused", throttle_duration_sec=1.0)
 
     def _on_heading(self, msg: QuaternionStamped) -> None:
         q = msg.quaternion

@@ -33,7 +33,7 @@ from heol_usv_ros.contract.geodesy import (
     rotated_covariance,
 )
 from heol_usv_ros.contract.messages import (
-    QUATERNION_NORM_TOLERANCE,
+    quaternion_problem,
     stamp_to_ns,
     yaw_of_quaternion,
 )
@@ -111,11 +111,10 @@ class GnssOdometryNode(Node):
             self._skip_error("IMU gives no orientation (orientation_covariance[0] = -1): "
                              "a heading source is needed")
             return
-        norm = math.sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w)
-        if not (all(map(math.isfinite, (q.x, q.y, q.z, q.w, w.z)))
-                and abs(norm - 1.0) <= QUATERNION_NORM_TOLERANCE):
-            self._skip_error(f"IMU sample refused: orientation of norm {norm:.4g} or "
-                             "non-finite rate")
+        problem = quaternion_problem(q) or (None if math.isfinite(w.z) else
+                                            "yaw rate not finite")
+        if problem is not None:
+            self._skip_error(f"IMU sample refused: {problem}")
             return
         self._imu.append((stamp_to_ns(msg.header.stamp), (q.x, q.y, q.z, q.w), w.z,
                           msg.orientation_covariance[8], msg.angular_velocity_covariance[8]))

@@ -246,29 +246,6 @@ class GuidanceNode(ArmedLifecycle):
         surge.header = self._last_msgs[0].header
         self.pub_surge.publish(surge)
 
-    def _on_repeated_stamp(self, ns: int) -> None:
-        """The odometry stamp of the last command again.
-
-        On simulated time that is the simulator's lockstep retry of a sample whose reply it
-        missed: answered with the same commands, the estimator not stepped twice. Anything
-        else (wall clock, or past the odometry timeout) is a frozen driver clock: the
-        sample is refused and does not feed the watchdog, so that after `odom_timeout_s`
-        the node goes stale and nothing but zero leaves it.
-        """
-        if self.health.armed and not self.health.stale and self._lockstep():
-            for pub, m in zip((self.pub_surge, self.pub_heading), self._last_msgs):
-                pub.publish(m)
-            return
-        self.health.repeated(ns)
-        if self.health.stale or not self.health.armed:
-            self._publish_zero()
-        self.get_logger().warn(f"odometry stamp {ns * 1e-9:.3f} s repeated (frozen driver "
-                               "clock?): sample refused", throttle_duration_sec=1.0)
-
-    def _lockstep(self) -> bool:
-        """Whether the node runs on simulated time (a repeated stamp can be a retry)."""
-        return bool(self.get_parameter("use_sim_time").value)
-
     def _on_reference(self, msg: MultiDOFJointTrajectory) -> None:
         try:
             ref = SampledReference.from_msg(msg)
@@ -288,7 +265,11 @@ class GuidanceNode(ArmedLifecycle):
         stamp = msg.header.stamp
         ns = stamp_to_ns(stamp)
         if ns == self._last_stamp and self._last_msgs is not None:
-            self._on_repeated_stamp(ns)
+            if self.health.retry(ns):
+                for pub, m in zip((self.pub_surge, self.pub_heading), self._last_msgs):
+                    pub.publish(m)
+            elif self.health.stale:
+                self._publish_zero()
             return
         t0 = time.perf_counter()
         armed = self.health.odometry()

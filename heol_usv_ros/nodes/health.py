@@ -155,11 +155,21 @@ class Health:
         self.rejected += 1
         self.refused_reason = reason
 
-    def repeated(self, ns: int) -> None:
-        """Note an odometry sample refused for repeating the last stamp ns [ns]."""
+    def retry(self, ns: int) -> bool:
+        """The stamp ns [ns] of the sample last answered, again. True: answer it again, as
+        the lockstep retry it is (simulated time, armed, before the odometry timeout; the
+        estimator is not stepped twice). Otherwise a frozen driver clock: noted, logged,
+        not fed to the watchdog (after `odom_timeout_s` nothing but zero leaves the node),
+        and False."""
+        if self.armed and not self.stale and self.node.get_parameter("use_sim_time").value:
+            return True
         self.repeats += 1
         self.rejected += 1
         self._frozen_ns = ns
+        self.node.get_logger().warn(f"odometry stamp {ns * 1e-9:.3f} s repeated (frozen "
+                                    "driver clock?): sample refused",
+                                    throttle_duration_sec=1.0)
+        return False
 
     def took(self, seconds: float) -> None:
         self._count += 1

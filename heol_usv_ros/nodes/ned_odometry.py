@@ -23,7 +23,7 @@ from heol_usv_ros.contract.frames import (
     flu_of_frd,
     orientation_enu_flu,
 )
-from heol_usv_ros.contract.messages import QUATERNION_NORM_TOLERANCE
+from heol_usv_ros.contract.messages import quaternion_problem
 from heol_usv_ros.nodes.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, Status
 from heol_usv_ros.nodes.runtime import (
     NODE_OPTIONS,
@@ -63,10 +63,7 @@ def ned_problem(msg: Odometry) -> str | None:
     values = (p.x, p.y, p.z, q.x, q.y, q.z, q.w, lin.x, lin.y, lin.z, ang.x, ang.y, ang.z)
     if not all(map(math.isfinite, values)):
         return "non-finite pose or twist"
-    norm = math.sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w)
-    if not abs(norm - 1.0) <= QUATERNION_NORM_TOLERANCE:
-        return f"orientation quaternion of norm {norm:.4g}, not a rotation"
-    return None
+    return quaternion_problem(q)
 
 
 class NedOdometryNode(Node):
