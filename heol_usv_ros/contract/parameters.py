@@ -24,7 +24,7 @@ HEALTH = (
           0.01, 3600.0),
     Param("max_odom_lead_s", 0.5, "odometry stamped further ahead of the node's clock than "
           "this is refused [s]", 0.0, 3600.0),
-    Param("odom_timeout_s", 0.5, "no odometry for this long [s, wall clock]: zero commands "
+    Param("odom_timeout_s", 0.5, "no odometry for this long [s; wall clock, simulated time under use_sim_time]: zero commands "
           "once, stop commanding, diagnostics ERROR", 0.01, 60.0),
 )
 FRAME = Param("frame_id", "odom", "world frame of odometry, reference and estimates",
@@ -96,7 +96,8 @@ ALLOCATOR = (
     Param("thrust_min_n", _TH.thrust_min_n, "largest thrust astern per propeller [N], "
           "negative", -1e6, 0.0),
     Param("cmd_timeout_s", 0.5, "a command this much older than the other, or no command for "
-          "this long [s, wall clock], counts as zero", 0.01, 60.0),
+          "this long [s; wall clock, simulated time under use_sim_time], counts as zero",
+          0.01, 60.0),
 )
 GNSS_ODOMETRY = (
     Param("fix_topic", "gps/fix", "sensor_msgs/NavSatFix input (WGS-84)", read_only=True),

@@ -11,8 +11,6 @@ thrust once and reports why on /diagnostics.
 
 from __future__ import annotations
 
-import time
-
 from geometry_msgs.msg import WrenchStamped
 from rclpy.clock import Clock, ClockType
 from std_msgs.msg import Float64
@@ -32,6 +30,7 @@ from heol_usv_ros.nodes.runtime import (
     run_node,
     safety_refusal,
     stream_subscription,
+    timeout_clock_s,
 )
 from heol_usv_ros.validation import ConfigError
 
@@ -101,7 +100,7 @@ class AllocatorNode(ArmedLifecycle):
         # clock upstream) let the timeout run out.
         if ns > self._newest_ns:
             self._newest_ns, self.repeats = ns, 0
-            self._last_wall = time.monotonic()
+            self._last_wall = timeout_clock_s(self)
         else:
             self.repeats += 1
         # A stamp already allocated is a lockstep re-send; a first command whose other one
@@ -132,7 +131,7 @@ class AllocatorNode(ArmedLifecycle):
             self._publish(*done)
         if self._last_wall is None or self.zeroed:
             return
-        if time.monotonic() - self._last_wall > self.pair.timeout_s:
+        if timeout_clock_s(self) - self._last_wall > self.pair.timeout_s:
             self.zeroed = True
             self.get_logger().error(f"{self._why_zero()}: zero thrust")
             self.pub_left.publish(Float64(data=0.0))

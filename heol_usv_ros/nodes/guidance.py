@@ -44,6 +44,7 @@ from heol_usv_ros.nodes.runtime import (
     run_node,
     safety_refusal,
     stream_subscription,
+    timeout_clock_s,
 )
 from heol_usv_ros.validation import ConfigError
 
@@ -211,7 +212,7 @@ class GuidanceNode(ArmedLifecycle):
         if self.reference is None:
             problems.append(f"no {topics.TRAJECTORY.name} yet: not commanding")
         if self._yaw_seen is not None and self.health.armed and not self.health.stale:
-            age = time.monotonic() - self._yaw_seen
+            age = timeout_clock_s(self) - self._yaw_seen
             if age > self.health.timeout_s:
                 problems.append(f"no {topics.YAW_MOMENT.name} for over {self.health.timeout_s} "
                                 "s: the heading autopilot is down (the vessel zeroes its yaw "
@@ -223,7 +224,7 @@ class GuidanceNode(ArmedLifecycle):
         return problems
 
     def _on_yaw_moment(self, _msg: bytes) -> None:
-        self._yaw_seen = time.monotonic()
+        self._yaw_seen = timeout_clock_s(self)
 
     def _publish_disarmed(self, odom: Odometry) -> None:
         """Disarmed: zero surge force, heading setpoint = the measured heading."""

@@ -1,6 +1,7 @@
 """Node health shared by the controller nodes: odometry watchdog, arming, /diagnostics.
 
-- Watchdog: no odometry with a new stamp for `odom_timeout_s` (wall clock) -> the node's
+- Watchdog: no odometry with a new stamp for `odom_timeout_s` (wall clock; simulated time
+  under `use_sim_time`, see `runtime.timeout_clock_s`) -> the node's
   `on_stale` runs once (it publishes zero commands) and the node stops commanding until
   odometry returns. A repeated stamp (`repeated`) does not count as odometry: a driver whose
   clock froze goes stale as a silent one does.
@@ -24,6 +25,7 @@ from std_srvs.srv import SetBool
 
 from heol_usv_ros.contract.messages import odometry_problem, stamp_problem, stamp_to_s
 from heol_usv_ros.nodes.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, Status
+from heol_usv_ros.nodes.runtime import timeout_clock_s
 
 
 class StampStats:
@@ -119,6 +121,9 @@ class Health:
         self.repeats = 0
         self._frozen_ns: int | None = None  # stamp repeated since the last new one
         self._last_odom: float | None = None
+        #: (timeout clock [s], wall time it last changed): simulated time standing still
+        #: is reported (a lockstep pause, or the clock source is gone).
+        self._clock_seen = (float("nan"), time.monotonic())
         self._count = 0
         self._busy_s = 0.0
         self._t_report = time.monotonic()
@@ -129,7 +134,7 @@ class Health:
     # -- called by the node --------------------------------------------------------------
     def odometry(self) -> bool:
         """Note an odometry arrival; False while disarmed (command zero instead)."""
-        self._last_odom = time.monotonic()
+        self._last_odom = timeout_clock_s(self.node)
         self._frozen_ns = None
         if self.stale:
             self.stale = False
@@ -171,6 +176,14 @@ class Health:
                                     throttle_duration_sec=1.0)
         return False
 
+    def clock_stopped_s(self, after_s: float = 2.0) -> float | None:
+        """Wall time [s] for which simulated time has stood still, when over after_s
+        (None on the wall clock, or while it moves)."""
+        if not self.node.get_parameter("use_sim_time").value:
+            return None
+        halt = time.monotonic() - self._clock_seen[1]
+        return halt if halt > after_s else None
+
     def took(self, seconds: float) -> None:
         self._count += 1
         self._busy_s += seconds
@@ -195,9 +208,12 @@ class Health:
         return response
 
     def _watch(self) -> None:
+        now = timeout_clock_s(self.node)
+        if now != self._clock_seen[0]:
+            self._clock_seen = (now, time.monotonic())
         if self._last_odom is None or self.stale:
             return
-        age = time.monotonic() - self._last_odom
+        age = now - self._last_odom
         if age > self.timeout_s:
             self.stale = True
             self.stale_events += 1
@@ -232,6 +248,10 @@ class Health:
             level, message = ERROR, "; ".join(errors + problems)
         elif problems:
             level, message = WARN, "; ".join(problems)
+        elif (halt := self.clock_stopped_s()) is not None:
+            level, message = WARN, (f"simulated time stopped at {self._clock_seen[0]:.2f} s "
+                                    f"{halt:.1f} s ago (wall clock): a paused simulator, or "
+                                    "the /clock source is gone")
         else:
             level, message = OK, "commanding"
         values = {"rate_hz": f"{rate:.1f}", "latency_ms": f"{latency_ms:.3f}",

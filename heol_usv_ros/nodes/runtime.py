@@ -46,6 +46,16 @@ QOS_LATCHED = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
+def timeout_clock_s(node: Node) -> float:
+    """The time [s] a node judges its input timeouts on: the simulated time under
+    `use_sim_time` (a lockstep simulator waiting for another vessel's reply is a pause, not
+    silence: on the wall clock it looked like stale odometry and restarted the window), the
+    monotonic wall clock otherwise."""
+    if node.get_parameter("use_sim_time").value:
+        return node.get_clock().now().nanoseconds * 1e-9
+    return time.monotonic()
+
+
 def ns_to_stamp(ns: int) -> Time:
     return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
 

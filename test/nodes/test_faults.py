@@ -13,6 +13,7 @@ import signal
 import subprocess
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -21,6 +22,7 @@ import yaml
 from rosbags.highlevel import AnyReader
 
 from heol_usv_ros.config_files import resolve_scenario_path
+from heol_usv_ros.control.reference import Offset
 from heol_usv_ros.tools.bags import read_run, read_samples
 from heol_usv_ros.tools.metrics import tracking_metrics
 from heol_usv_ros.tools.run import Proc, child_env, plan, stop
@@ -151,3 +153,48 @@ def test_killed_autopilot_means_zero_yaw_moment_and_a_restart_recovers(ros_env, 
     log = read_run(bag)
     m = tracking_metrics(log, scenario.settle_after_s, scenario.name, "heol")
     assert m["rms_error_m"] < S2_BAR_M, m
+
+
+def test_a_vessel_paused_in_a_lockstep_fleet_changes_neither_run(ros_env, tmp_path):
+    # One vessel's guidance stopped (SIGSTOP) for longer than odom_timeout_s: the simulator
+    # waits for it and re-sends its odometry; simulated time stands still, so neither
+    # vessel's odometry is stale. On the wall-clock watchdog the other vessel went stale,
+    # restarted its window and left its offline twin (8 cm on a loaded CI machine).
+    pause_s = 1.2  # > odom_timeout_s 0.5, < reply_timeout_s 2.0
+    scenario = load_scenario("s1_hovercraft_line")
+    out = tmp_path / "pause"
+    out.mkdir()
+    procs, bag = plan(scenario, "s1_hovercraft_line", out, "lockstep", 2)
+    env = child_env()
+    by_name = {p.name: p for p in procs}
+    try:
+        for p in procs[:-1]:
+            p.start(env)
+        deadline = time.monotonic() + 120
+        while not (out / "recorder.ready").exists() and time.monotonic() < deadline:
+            time.sleep(0.05)
+        procs[-1].start(env)
+        _wait_for(procs[-1].log, "graph ready", 60)
+        time.sleep(3.0)
+        paused = by_name["usv2/guidance"].popen
+        paused.send_signal(signal.SIGSTOP)
+        time.sleep(pause_s)
+        paused.send_signal(signal.SIGCONT)
+        assert procs[-1].popen.wait(timeout=scenario.duration_s + 120) == 0
+    finally:
+        stop(procs)
+    sim_log = procs[-1].log.read_text()
+    assert "reply timeouts 0" in sim_log, sim_log[-2000:]
+    assert int(sim_log.rsplit("resent odometry ", 1)[1].split(",")[0]) >= 1, "no pause seen"
+    for i, ns in enumerate(("usv1", "usv2")):
+        log = (out / "logs" / f"{ns}_guidance.log").read_text()
+        assert "fresh window" not in log, log[-2000:]
+        offline = scenario
+        if i:
+            off = complex(60.0, 0.0)
+            x, y, *rest = scenario.initial_state
+            offline = replace(scenario.with_plant(initial_state=(x + off.real, y + off.imag,
+                                                                 *rest)),
+                              reference=Offset(scenario.reference, off))
+        dpos = np.abs(read_run(bag, ns).position - run_offline(offline).position).max()
+        assert dpos < 1e-6, f"{ns}: largest position difference {dpos:.3g} m"

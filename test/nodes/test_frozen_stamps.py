@@ -1,8 +1,9 @@
 """Frozen or repeated odometry stamps (issue 22, item 1): a repeated stamp is answered again
 only as the lockstep retry it is (simulated time, before the odometry timeout); past the
 timeout nothing but zero leaves the guidance, the autopilot or the allocator, and their
-/diagnostics say why. In-process: the nodes' callbacks are fed directly, their
-publishers captured, and the executor spun so that the wall-clock watchdogs run."""
+/diagnostics say why; under simulated time "past the timeout" is simulated time, so a
+lockstep pause is not staleness. In-process: the nodes' callbacks are fed directly, their
+publishers captured, and the executor spun so that the watchdogs run."""
 
 from __future__ import annotations
 
@@ -79,11 +80,16 @@ def _spin_for(node, seconds: float, each=None) -> None:
         executor.remove_node(node)
 
 
-def _guidance_3m_off_then_frozen(use_sim_time: bool, stamp0_ns: int | None):
+def _guidance_3m_off_then_frozen(use_sim_time: bool, stamp0_ns: int | None,
+                                 sim_clock_runs: bool = False):
     """Guidance on S1, the vessel 3 m off the line: 20 samples from stamp0_ns (None: the
-    node's clock now), then the same odometry again every 10 ms for 1.5 s. Returns (the
-    node, surge forces published while frozen)."""
+    node's clock now), then the same odometry again every 10 ms for 1.5 s, while (if
+    `sim_clock_runs`) /clock runs on from the last stamp at the wall clock's rate. Returns
+    (the node, surge forces published while frozen)."""
+    from rosgraph_msgs.msg import Clock
+
     from heol_usv_ros.nodes.guidance import HEOL, GuidanceNode
+    from heol_usv_ros.nodes.runtime import ns_to_stamp
 
     node = GuidanceNode(HEOL)
     if stamp0_ns is None:
@@ -96,8 +102,18 @@ def _guidance_3m_off_then_frozen(use_sim_time: bool, stamp0_ns: int | None):
         node._on_odom(_odom(stamp0_ns + k * 10_000_000, 0.02 * k, 3.0))
     assert surge and abs(surge[-1]) > 1.0  # commanding: 3 m off track
     surge.clear()
-    frozen = _odom(stamp0_ns + 19 * 10_000_000, 0.38, 3.0)
-    _spin_for(node, 1.5, lambda: node._on_odom(frozen))
+    last_ns = stamp0_ns + 19 * 10_000_000
+    frozen = _odom(last_ns, 0.38, 3.0)
+    clock = node.create_publisher(Clock, "/clock", 10)
+    t0 = time.monotonic()
+
+    def each():
+        if sim_clock_runs:
+            now_ns = last_ns + round((time.monotonic() - t0) * 1e9)
+            clock.publish(Clock(clock=ns_to_stamp(now_ns)))
+        node._on_odom(frozen)
+
+    _spin_for(node, 1.5, each)
     return node, surge
 
 
@@ -132,9 +148,23 @@ def test_stamp_zero_on_the_wall_clock_is_refused_from_the_first_sample(rclpy_arg
         node.destroy_node()
 
 
-def test_a_lockstep_retry_is_answered_until_the_odometry_timeout_then_only_zero(rclpy_args):
+def test_a_lockstep_retry_is_answered_while_simulated_time_stands_still(rclpy_args):
+    # A lockstep simulator waiting for another vessel re-sends the same sample: no
+    # simulated time passes, so it is a pause, not stale odometry.
     rclpy_args("use_sim_time:=true")
     node, surge = _guidance_3m_off_then_frozen(True, 10**9)
+    try:
+        assert not node.health.stale
+        assert len(surge) > 50 and len(set(surge)) == 1 and surge[0] != 0.0
+        halt = node.health.clock_stopped_s(after_s=1.0)  # reported on /diagnostics after 2 s
+        assert halt is not None and 1.0 < halt < 2.0
+    finally:
+        node.destroy_node()
+
+
+def test_a_repeated_stamp_on_running_simulated_time_goes_stale_then_only_zero(rclpy_args):
+    rclpy_args("use_sim_time:=true")
+    node, surge = _guidance_3m_off_then_frozen(True, 10**9, sim_clock_runs=True)
     try:
         timeout = node.health.timeout_s
         assert node.health.stale

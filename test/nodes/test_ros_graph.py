@@ -38,11 +38,21 @@ def _offline_for_vessel(name: str, index: int):
     return run_offline(s)
 
 
-def _assert_same_run(bag_log, offline_log, tol=1e-6):
+def _log_errors(out) -> str:
+    """The ERROR/WARN lines and the simulator's summary of a run's logs (why it differed)."""
+    lines = []
+    for log in sorted((out / "logs").glob("*.log")):
+        lines += [f"{log.stem}: {line}" for line in log.read_text(errors="replace").splitlines()
+                  if "[ERROR]" in line or "[WARN]" in line or "done:" in line]
+    return "\n".join(lines[-40:])
+
+
+def _assert_same_run(bag_log, offline_log, tol=1e-6, out=None):
     assert bag_log.t.size == offline_log.t.size
     np.testing.assert_allclose(bag_log.t, offline_log.t, atol=1e-9)
     dpos = np.abs(bag_log.position - offline_log.position).max()
-    assert dpos <= tol, f"largest position difference {dpos:.3g} m"
+    assert dpos <= tol, f"largest position difference {dpos:.3g} m\n" + (
+        _log_errors(out) if out is not None else "")
     assert np.nanmax(np.abs(bag_log.tau_u - offline_log.tau_u)) < 1e-6 * max(
         1.0, np.abs(offline_log.tau_u).max())
 
@@ -52,7 +62,7 @@ def _assert_same_run(bag_log, offline_log, tol=1e-6):
 def test_lockstep_run_reproduces_offline_simulation(scenario, ros_env, tmp_path):
     out = tmp_path / "run"
     _run(["run", scenario, "--out", str(out), "--no-figures"], ros_env)
-    _assert_same_run(read_run(out / "bag"), _offline_for_vessel(scenario, 0))
+    _assert_same_run(read_run(out / "bag"), _offline_for_vessel(scenario, 0), out=out)
     ros = json.loads((out / "metrics.json").read_text())
     sim = tmp_path / "sim"
     _run(["simulate", scenario, "--out", str(sim), "--no-figures"], ros_env)
@@ -71,7 +81,8 @@ def test_two_vessels_each_reproduce_their_own_offline_run(ros_env, tmp_path):
     assert set(summary["vessels"]) == {"usv1", "usv2"}
     for i, ns in enumerate(("usv1", "usv2")):
         assert summary["vessels"][ns]["rms_error_m"] < 0.1
-        _assert_same_run(read_run(out / "bag", ns), _offline_for_vessel("s2_otter_circle", i))
+        _assert_same_run(read_run(out / "bag", ns), _offline_for_vessel("s2_otter_circle", i),
+                         out=out)
 
 
 @pytest.mark.parametrize("scenario", ["s1_hovercraft_line", "s4_otter_survey"])
