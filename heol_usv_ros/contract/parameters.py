@@ -24,8 +24,9 @@ HEALTH = (
           0.01, 3600.0),
     Param("max_odom_lead_s", 0.5, "odometry stamped further ahead of the node's clock than "
           "this is refused [s]", 0.0, 3600.0),
-    Param("odom_timeout_s", 0.5, "no odometry for this long [s; wall clock, simulated time under use_sim_time]: zero commands "
-          "once, stop commanding, diagnostics ERROR", 0.01, 60.0),
+    Param("odom_timeout_s", 0.5, "no odometry for this long [s; wall clock, simulated time "
+          "under use_sim_time]: zero commands once, stop commanding, diagnostics ERROR",
+          0.01, 60.0),
 )
 FRAME = Param("frame_id", "odom", "world frame of odometry, reference and estimates",
               read_only=True)

@@ -25,12 +25,12 @@ from heol_usv_ros.nodes.lifecycle import ArmedLifecycle
 from heol_usv_ros.nodes.runtime import (
     NODE_OPTIONS,
     QOS_PUB,
+    Stopwatch,
     declare_all,
     result,
     run_node,
     safety_refusal,
     stream_subscription,
-    timeout_clock_s,
 )
 from heol_usv_ros.validation import ConfigError
 
@@ -46,7 +46,7 @@ class AllocatorNode(ArmedLifecycle):
         except ValueError as exc:
             raise ConfigError(f"{self.get_fully_qualified_name()}: {exc}") from None
         self.pair = CommandPair(v["cmd_timeout_s"])
-        self._last_wall: float | None = None  # wall time of the last command of a new stamp
+        self._last_new = Stopwatch(self)  # since the last command of a new stamp
         self._newest_ns = -1  # the newest command stamp seen [ns]
         self.repeats = 0  # commands since then that did not advance the stamp
         self.zeroed = False
@@ -100,7 +100,7 @@ class AllocatorNode(ArmedLifecycle):
         # clock upstream) let the timeout run out.
         if ns > self._newest_ns:
             self._newest_ns, self.repeats = ns, 0
-            self._last_wall = timeout_clock_s(self)
+            self._last_new.mark()
         else:
             self.repeats += 1
         # A stamp already allocated is a lockstep re-send; a first command whose other one
@@ -129,9 +129,9 @@ class AllocatorNode(ArmedLifecycle):
                                    f"command within {self.pair.timeout_s} s: allocating the "
                                    f"{which} command alone")
             self._publish(*done)
-        if self._last_wall is None or self.zeroed:
+        if not self._last_new.marked or self.zeroed:
             return
-        if timeout_clock_s(self) - self._last_wall > self.pair.timeout_s:
+        if self._last_new.elapsed() > self.pair.timeout_s:
             self.zeroed = True
             self.get_logger().error(f"{self._why_zero()}: zero thrust")
             self.pub_left.publish(Float64(data=0.0))
@@ -153,7 +153,7 @@ class AllocatorNode(ArmedLifecycle):
             return WARN, f"{self.lifecycle_state}: zero thrust", values
         if self.zeroed:
             return ERROR, f"{self._why_zero()}: zero thrust", values
-        if self._last_wall is None:
+        if not self._last_new.marked:
             return WARN, "waiting for cmd/surge_force and cmd/yaw_moment", values
         return OK, "allocating", values
 

@@ -38,13 +38,13 @@ from heol_usv_ros.nodes.runtime import (
     NODE_OPTIONS,
     QOS_LATCHED,
     QOS_PUB,
+    Stopwatch,
     declare_all,
     declare_one,
     result,
     run_node,
     safety_refusal,
     stream_subscription,
-    timeout_clock_s,
 )
 from heol_usv_ros.validation import ConfigError
 
@@ -121,7 +121,7 @@ class GuidanceNode(ArmedLifecycle):
         self.create_subscription(MultiDOFJointTrajectory, topics.TRAJECTORY.name,
                                  self._on_reference, QOS_LATCHED)
         stream_subscription(self, Odometry, topics.ODOM.name, self._on_odom)
-        self._yaw_seen: float | None = None  # wall time of the last cmd/yaw_moment
+        self._yaw_seen = Stopwatch(self)  # since the last cmd/yaw_moment
         # Liveness only: best effort, and raw (no deserialization at 100 Hz).
         self.create_subscription(WrenchStamped, topics.YAW_MOMENT.name, self._on_yaw_moment,
                                  qos_profile_sensor_data, raw=True)
@@ -211,8 +211,8 @@ class GuidanceNode(ArmedLifecycle):
         problems = self._blind()
         if self.reference is None:
             problems.append(f"no {topics.TRAJECTORY.name} yet: not commanding")
-        if self._yaw_seen is not None and self.health.armed and not self.health.stale:
-            age = timeout_clock_s(self) - self._yaw_seen
+        if self._yaw_seen.marked and self.health.armed and not self.health.stale:
+            age = self._yaw_seen.elapsed()
             if age > self.health.timeout_s:
                 problems.append(f"no {topics.YAW_MOMENT.name} for over {self.health.timeout_s} "
                                 "s: the heading autopilot is down (the vessel zeroes its yaw "
@@ -224,7 +224,7 @@ class GuidanceNode(ArmedLifecycle):
         return problems
 
     def _on_yaw_moment(self, _msg: bytes) -> None:
-        self._yaw_seen = timeout_clock_s(self)
+        self._yaw_seen.mark()
 
     def _publish_disarmed(self, odom: Odometry) -> None:
         """Disarmed: zero surge force, heading setpoint = the measured heading."""

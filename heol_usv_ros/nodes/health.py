@@ -1,7 +1,7 @@
 """Node health shared by the controller nodes: odometry watchdog, arming, /diagnostics.
 
 - Watchdog: no odometry with a new stamp for `odom_timeout_s` (wall clock; simulated time
-  under `use_sim_time`, see `runtime.timeout_clock_s`) -> the node's
+  under `use_sim_time`, see `runtime.Stopwatch`) -> the node's
   `on_stale` runs once (it publishes zero commands) and the node stops commanding until
   odometry returns. A repeated stamp (`repeated`) does not count as odometry: a driver whose
   clock froze goes stale as a silent one does.
@@ -25,7 +25,7 @@ from std_srvs.srv import SetBool
 
 from heol_usv_ros.contract.messages import odometry_problem, stamp_problem, stamp_to_s
 from heol_usv_ros.nodes.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, Status
-from heol_usv_ros.nodes.runtime import timeout_clock_s
+from heol_usv_ros.nodes.runtime import Stopwatch
 
 
 class StampStats:
@@ -120,7 +120,7 @@ class Health:
         self.refused_reason: str | None = None  # the last input refused since the report
         self.repeats = 0
         self._frozen_ns: int | None = None  # stamp repeated since the last new one
-        self._last_odom: float | None = None
+        self._last_odom = Stopwatch(node)  # since the last odometry with a new stamp
         #: (timeout clock [s], wall time it last changed): simulated time standing still
         #: is reported (a lockstep pause, or the clock source is gone).
         self._clock_seen = (float("nan"), time.monotonic())
@@ -134,7 +134,7 @@ class Health:
     # -- called by the node --------------------------------------------------------------
     def odometry(self) -> bool:
         """Note an odometry arrival; False while disarmed (command zero instead)."""
-        self._last_odom = timeout_clock_s(self.node)
+        self._last_odom.mark()
         self._frozen_ns = None
         if self.stale:
             self.stale = False
@@ -179,8 +179,6 @@ class Health:
     def clock_stopped_s(self, after_s: float = 2.0) -> float | None:
         """Wall time [s] for which simulated time has stood still, when over after_s
         (None on the wall clock, or while it moves)."""
-        if not self.node.get_parameter("use_sim_time").value:
-            return None
         halt = time.monotonic() - self._clock_seen[1]
         return halt if halt > after_s else None
 
@@ -208,12 +206,12 @@ class Health:
         return response
 
     def _watch(self) -> None:
-        now = timeout_clock_s(self.node)
-        if now != self._clock_seen[0]:
+        simulated, now = self._last_odom.now()
+        if not simulated or now != self._clock_seen[0]:
             self._clock_seen = (now, time.monotonic())
-        if self._last_odom is None or self.stale:
+        if not self._last_odom.marked or self.stale:
             return
-        age = now - self._last_odom
+        age = self._last_odom.elapsed()
         if age > self.timeout_s:
             self.stale = True
             self.stale_events += 1
@@ -240,7 +238,7 @@ class Health:
                 message += f"; input refused: {self.refused_reason}"
         elif self.refused_reason is not None:
             level, message = ERROR, f"input refused: {self.refused_reason}"
-        elif self._last_odom is None:
+        elif not self._last_odom.marked:
             level, message = WARN, "waiting for odometry"
         elif not self.armed:
             level, message = WARN, "disarmed: zero commands"

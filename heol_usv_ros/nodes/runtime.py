@@ -46,14 +46,41 @@ QOS_LATCHED = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
-def timeout_clock_s(node: Node) -> float:
-    """The time [s] a node judges its input timeouts on: the simulated time under
-    `use_sim_time` (a lockstep simulator waiting for another vessel's reply is a pause, not
-    silence: on the wall clock it looked like stale odometry and restarted the window), the
-    monotonic wall clock otherwise."""
-    if node.get_parameter("use_sim_time").value:
-        return node.get_clock().now().nanoseconds * 1e-9
-    return time.monotonic()
+class Stopwatch:
+    """Time since `mark()` [s] on the clock a node judges its input timeouts on: simulated
+    time under `use_sim_time` once a /clock has come (a lockstep simulator waiting for
+    another vessel's reply is a pause, not silence: on the wall clock the other vessels
+    went stale and restarted their windows), the monotonic wall clock otherwise (before
+    the first /clock simulated time is 0 and no timeout could ever run out). A mark taken
+    on the other clock starts again from now."""
+
+    def __init__(self, node: Node):
+        self.node = node
+        self._mark: tuple[bool, float] | None = None
+
+    def now(self) -> tuple[bool, float]:
+        """(simulated, time [s]) on the clock timeouts run on."""
+        if self.node.get_parameter("use_sim_time").value:
+            ns = self.node.get_clock().now().nanoseconds
+            if ns > 0:
+                return True, ns * 1e-9
+        return False, time.monotonic()
+
+    def mark(self) -> None:
+        self._mark = self.now()
+
+    @property
+    def marked(self) -> bool:
+        return self._mark is not None
+
+    def elapsed(self) -> float | None:
+        """Seconds since the mark (None before the first)."""
+        if self._mark is None:
+            return None
+        now = self.now()
+        if now[0] != self._mark[0]:
+            self._mark = now
+        return now[1] - self._mark[1]
 
 
 def ns_to_stamp(ns: int) -> Time:

@@ -81,11 +81,12 @@ def _spin_for(node, seconds: float, each=None) -> None:
 
 
 def _guidance_3m_off_then_frozen(use_sim_time: bool, stamp0_ns: int | None,
-                                 sim_clock_runs: bool = False):
+                                 sim_clock: float | None = None):
     """Guidance on S1, the vessel 3 m off the line: 20 samples from stamp0_ns (None: the
-    node's clock now), then the same odometry again every 10 ms for 1.5 s, while (if
-    `sim_clock_runs`) /clock runs on from the last stamp at the wall clock's rate. Returns
-    (the node, surge forces published while frozen)."""
+    node's clock now), then the same odometry again every 10 ms for 1.5 s, while (unless
+    `sim_clock` is None) /clock goes from the last stamp at `sim_clock` times the wall
+    clock's rate (0: it stands still, a lockstep pause). Returns (the node, surge forces
+    published while frozen)."""
     from rosgraph_msgs.msg import Clock
 
     from heol_usv_ros.nodes.guidance import HEOL, GuidanceNode
@@ -95,7 +96,13 @@ def _guidance_3m_off_then_frozen(use_sim_time: bool, stamp0_ns: int | None,
     if stamp0_ns is None:
         stamp0_ns = node.get_clock().now().nanoseconds
     surge = []
-    node.pub_surge.publish = lambda m: surge.append(m.wrench.force.x)
+    node.published_at = []  # wall time of each surge force
+
+    def publish(m):
+        surge.append(m.wrench.force.x)
+        node.published_at.append(time.monotonic())
+
+    node.pub_surge.publish = publish
     node.pub_heading.publish = lambda m: None
     node._on_reference(_reference())
     for k in range(20):
@@ -105,11 +112,11 @@ def _guidance_3m_off_then_frozen(use_sim_time: bool, stamp0_ns: int | None,
     last_ns = stamp0_ns + 19 * 10_000_000
     frozen = _odom(last_ns, 0.38, 3.0)
     clock = node.create_publisher(Clock, "/clock", 10)
-    t0 = time.monotonic()
+    t0 = node.frozen_at = time.monotonic()
 
     def each():
-        if sim_clock_runs:
-            now_ns = last_ns + round((time.monotonic() - t0) * 1e9)
+        if sim_clock is not None:
+            now_ns = last_ns + round(sim_clock * (time.monotonic() - t0) * 1e9)
             clock.publish(Clock(clock=ns_to_stamp(now_ns)))
         node._on_odom(frozen)
 
@@ -152,7 +159,7 @@ def test_a_lockstep_retry_is_answered_while_simulated_time_stands_still(rclpy_ar
     # A lockstep simulator waiting for another vessel re-sends the same sample: no
     # simulated time passes, so it is a pause, not stale odometry.
     rclpy_args("use_sim_time:=true")
-    node, surge = _guidance_3m_off_then_frozen(True, 10**9)
+    node, surge = _guidance_3m_off_then_frozen(True, 10**9, sim_clock=0.0)
     try:
         assert not node.health.stale
         assert len(surge) > 50 and len(set(surge)) == 1 and surge[0] != 0.0
@@ -164,7 +171,7 @@ def test_a_lockstep_retry_is_answered_while_simulated_time_stands_still(rclpy_ar
 
 def test_a_repeated_stamp_on_running_simulated_time_goes_stale_then_only_zero(rclpy_args):
     rclpy_args("use_sim_time:=true")
-    node, surge = _guidance_3m_off_then_frozen(True, 10**9, sim_clock_runs=True)
+    node, surge = _guidance_3m_off_then_frozen(True, 10**9, sim_clock=1.0)
     try:
         timeout = node.health.timeout_s
         assert node.health.stale
@@ -173,7 +180,10 @@ def test_a_repeated_stamp_on_running_simulated_time_goes_stale_then_only_zero(rc
         assert nonzero and len(set(nonzero)) == 1
         first_zero = surge.index(0.0)
         assert all(f == 0.0 for f in surge[first_zero:])
-        assert first_zero < 1.5 * timeout / 0.01  # retries answered for at most the timeout
+        # Retries answered for about the timeout (simulated time runs at the wall clock's
+        # rate here), then zeros.
+        answered_s = node.published_at[first_zero] - node.frozen_at
+        assert 0.5 * timeout < answered_s < 1.5 * timeout, answered_s
     finally:
         node.destroy_node()
 
