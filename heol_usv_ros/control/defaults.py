@@ -67,8 +67,10 @@ def with_declared_bounds(controller: ControllerConfig, autopilot: AutopilotParam
 
 
 def los_defaults(vessel: VesselParams, guidance: GuidanceParams) -> LosParams:
-    """The LOS baseline's β_u, m_u, surge limits and period: those of the vessel's guidance."""
-    return LosParams(beta_u=vessel.beta_u, m_u=vessel.m_u,
+    """The LOS baseline's β_u, m_u, surge limits and period: those the vessel's guidance is
+    told (the vessel's own by default), so that a campaign telling the controllers a wrong
+    mass or damping tells the baseline the same."""
+    return LosParams(beta_u=guidance.beta, m_u=guidance.m_u,
                      surge_force_max=guidance.surge_force_max,
                      surge_force_min=guidance.surge_force_min, period_s=guidance.period_s)
 
