@@ -118,9 +118,9 @@ def cross_track_errors(position: np.ndarray, path: np.ndarray) -> np.ndarray:
 def effort_metrics(log: RunLog, settle_after_s: float, thrust_limits: tuple[float, float]
                    | None = None, yaw_moment_max: float = np.inf,
                    surge_limits: tuple[float, float] = (-np.inf, np.inf)) -> dict:
-    """∫τ_u² dt [N²·s], ∫τ_r² dt [N²·m²·s] and the time at an actuator limit [s], over
-    t >= settle_after_s. A limit is a thrust limit on a twin-thruster vessel (either
-    propeller), else a wrench limit."""
+    """∫τ_u² dt [N²·s], ∫τ_r² dt [N²·m²·s], the time at an actuator limit [s] and its
+    share of the window (`limit_share`, 0..1), over t >= settle_after_s. A limit is a
+    thrust limit on a twin-thruster vessel (either propeller), else a wrench limit."""
     eps = 1e-9
     sel = log.t >= settle_after_s - eps
     dt = float(np.median(np.diff(log.t))) if log.t.size > 1 else 0.0
@@ -134,4 +134,5 @@ def effort_metrics(log: RunLog, settle_after_s: float, thrust_limits: tuple[floa
                     | (np.abs(tau_r) >= yaw_moment_max - 1e-9))
     return {"effort_tau_u": float(np.sum(tau_u**2) * dt),
             "effort_tau_r": float(np.sum(tau_r**2) * dt),
-            "time_at_limit_s": float(np.sum(at_limit) * dt)}
+            "time_at_limit_s": float(np.sum(at_limit) * dt),
+            "limit_share": float(np.mean(at_limit)) if at_limit.size else 0.0}

@@ -35,18 +35,56 @@ from heol_usv_ros.control.names import CONTROLLERS, controller_name
 from heol_usv_ros.validation import ConfigError, section
 
 METRICS = ("rms_error_m", "max_error_m", "rms_cross_track_m", "effort_tau_u", "effort_tau_r",
-           "time_at_limit_s")
+           "time_at_limit_s", "limit_share")
+#: A case whose actuators sit at a limit for more of the metrics window than this is
+#: marked in the summary ("beyond what the boat can do"), not hidden in a median.
+LIMIT_SHARE_MARK = 0.10
+DESIGNS = ("product", "one_at_a_time")
 #: The stochastic parts of a scenario a case's seed sets.
 SEED_KEYS = ("disturbances.noise.seed", "disturbances.odometry.seed",
              "disturbances.dropout.seed")
 _KEYS = {"name", "scenarios", "controllers", "axes", "seeds", "set", "metrics", "thresholds",
-         "timeout_s"}
+         "timeout_s", "design"}
 
 
 @dataclass(frozen=True)
 class Axis:
+    """One axis: a dotted scenario key (several joined by `+` take the same level, e.g.
+    controller.actuator_lag_s+autopilot.actuator_lag_s) and its levels. `scale`: each level
+    multiplies the value the base scenario resolves for the key (the controller told a
+    number wrong: `controller.m_u: {scale: [0.5, 2]}`). `labels`: how the summary shows the
+    levels (a polar axis's vectors)."""
+
     key: str  # dotted scenario key, e.g. disturbances.noise.velocity_std
     values: tuple[Any, ...]
+    scale: bool = False
+    labels: tuple[str, ...] | None = None
+
+    @property
+    def keys(self) -> tuple[str, ...]:
+        return tuple(self.key.split("+"))
+
+    def label(self, i: int) -> str:
+        if self.labels is not None:
+            return self.labels[i]
+        return f"x{self.values[i]:g}" if self.scale else str(self.values[i])
+
+
+def _polar(where: str, key: str, spec: Mapping[str, Any]) -> Axis:
+    """[x, y] levels (ENU, toward) of each norm along each direction; norm 0 is one level."""
+    norms, dirs = spec.get("norm"), spec.get("toward_deg")
+    if not (isinstance(norms, list) and norms and isinstance(dirs, list) and dirs
+            and all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                    for v in norms + dirs)) or min(norms) < 0:
+        raise ConfigError(f"{where}: a polar axis needs norm (a list of numbers >= 0) and "
+                          "toward_deg (a list of directions, degrees from east)")
+    values, labels = [], []
+    for n in norms:
+        for d in ([0.0] if n == 0 else dirs):
+            a = math.radians(d)
+            values.append([round(n * math.cos(a), 12), round(n * math.sin(a), 12)])
+            labels.append("0" if n == 0 else f"{n:g} toward {d:g} deg")
+    return Axis(key, tuple(values), labels=tuple(labels))
 
 
 @dataclass(frozen=True)
@@ -60,12 +98,37 @@ class Campaign:
     metrics: tuple[str, ...] = ("rms_error_m",)
     thresholds: Mapping[str, float] = field(default_factory=dict)
     timeout_s: float = 600.0
+    #: product: every combination of the levels; one_at_a_time: the base scenario, then
+    #: each axis's levels with the other axes at the base scenario's values.
+    design: str = "product"
+    #: label -> (scenario name or file, {dotted key: value}): a scenario with changes, e.g.
+    #: S3 on Fossen's full Otter, listed in `scenarios` by its label.
+    variants: Mapping[str, tuple[str, Mapping[str, Any]]] = field(default_factory=dict)
+
+    def base_data(self, label: str) -> dict:
+        """The scenario mapping of a `scenarios` entry, its variant's changes and the
+        campaign's `set` applied."""
+        file, changes = self.variants.get(label, (label, {}))
+        data = copy.deepcopy(dict(section(read_yaml(resolve_scenario_path(file)),
+                                          "scenario")))
+        for key, value in {**changes, **self.settings}.items():
+            _set(data, key, value)
+        return data
 
 
 def _axis(key: str, spec: Any) -> Axis:
     where = f"axes.{key}"
     if isinstance(spec, list) and spec:
         return Axis(key, tuple(spec))
+    if isinstance(spec, Mapping) and "scale" in spec:
+        factors = spec["scale"]
+        if not (isinstance(factors, list) and factors and all(
+                isinstance(v, (int, float)) and not isinstance(v, bool) and v >= 0
+                for v in factors)):
+            raise ConfigError(f"{where}.scale: expected a list of factors >= 0")
+        return Axis(key, tuple(float(v) for v in factors), scale=True)
+    if isinstance(spec, Mapping) and "toward_deg" in spec:
+        return _polar(where, key, spec)
     if isinstance(spec, Mapping):
         kind = spec.get("distribution")
         count, seed = spec.get("count"), spec.get("seed", 0)
@@ -86,19 +149,32 @@ def _axis(key: str, spec: Any) -> Axis:
                 raise
             raise ConfigError(f"{where}: {kind} needs numbers ({exc})") from None
         return Axis(key, tuple(round(float(v), 12) for v in values))
-    raise ConfigError(f"{where}: expected a non-empty list of values or "
-                      "{distribution: uniform|normal, ..., count, seed}")
+    raise ConfigError(f"{where}: expected a non-empty list of values, "
+                      "{distribution: uniform|normal, ..., count, seed}, {scale: [...]} or "
+                      "{norm: [...], toward_deg: [...]}")
 
 
 def campaign_from_dict(data: Mapping[str, Any], default_name: str = "campaign") -> Campaign:
+    data = copy.deepcopy(dict(data))
     unknown = set(data) - _KEYS
     if unknown:
         raise ConfigError(f"{sorted(unknown)[0]}: unknown key (expected one of "
                           f"{', '.join(sorted(_KEYS))})")
     scenarios = data.get("scenarios")
-    if not (isinstance(scenarios, list) and scenarios and all(isinstance(s, str)
-                                                               for s in scenarios)):
+    if not (isinstance(scenarios, list) and scenarios):
         raise ConfigError("scenarios: expected a non-empty list of scenario names or files")
+    variants = {}
+    for i, item in enumerate(scenarios):
+        if isinstance(item, Mapping):
+            label, file, changes = item.get("name"), item.get("scenario"), item.get("set", {})
+            if not (isinstance(label, str) and isinstance(file, str)
+                    and isinstance(changes, Mapping)) or set(item) - {"name", "scenario", "set"}:
+                raise ConfigError(f"scenarios[{i}]: a variant is {{name: LABEL, scenario: "
+                                  "NAME_OR_FILE, set: {dotted.key: value}}")
+            variants[label] = (file, dict(changes))
+            scenarios[i] = label
+        elif not isinstance(item, str):
+            raise ConfigError(f"scenarios[{i}]: expected a scenario name, a file or a variant")
     controllers = data.get("controllers", ["heol"])
     if not (isinstance(controllers, list) and controllers
             and all(isinstance(c, str) for c in controllers)):
@@ -120,11 +196,14 @@ def campaign_from_dict(data: Mapping[str, Any], default_name: str = "campaign") 
     timeout = data.get("timeout_s", 600.0)
     if isinstance(timeout, bool) or not isinstance(timeout, (int, float)) or timeout <= 0:
         raise ConfigError(f"timeout_s: expected a positive number of seconds, got {timeout!r}")
+    design = data.get("design", "product")
+    if design not in DESIGNS:
+        raise ConfigError(f"design: {design!r} is not one of {', '.join(DESIGNS)}")
     name = data.get("name", default_name)
     return Campaign(str(name), tuple(scenarios), tuple(controllers),
                     tuple(_axis(k, v) for k, v in axes.items()), tuple(seeds),
                     dict(section(data.get("set"), "set")), tuple(metrics), dict(thresholds),
-                    float(timeout))
+                    float(timeout), design, variants)
 
 
 def load_campaign(path: str | Path) -> Campaign:
@@ -160,24 +239,51 @@ class Case:
     data: Mapping[str, Any]  # the resolved scenario mapping
 
 
+def _level_sets(campaign: Campaign) -> list[tuple[tuple[str, Any], ...]]:
+    """The (axis key, level) tuples of each case, before seeds and controllers."""
+    if campaign.design == "product":
+        return [tuple(zip((a.key for a in campaign.axes), values))
+                for values in itertools.product(*(a.values for a in campaign.axes))]
+    return [()] + [((a.key, v),) for a in campaign.axes for v in a.values]
+
+
+def resolved_value(scenario, key: str) -> float:
+    """The number the scenario resolves for a dotted controller/autopilot/vessel key (the
+    default derived from the vessel where the file does not set it)."""
+    section_name, _, name = key.partition(".")
+    owners = {"controller": scenario.controller.guidance, "autopilot": scenario.autopilot,
+              "vessel": scenario.vessel}
+    value = getattr(owners.get(section_name), name, None)
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError(f"axes.{key}: scale needs a number the scenario resolves "
+                          "(a controller., autopilot. or vessel. key)")
+    return float(value)
+
+
 def cases(campaign: Campaign) -> list[Case]:
     """Every case of the campaign, in a stable order."""
+    from heol_usv_ros.tools.scenario import scenario_from_dict
+
     out = []
+    axes = {a.key: a for a in campaign.axes}
     for name in campaign.scenarios:
-        base = section(read_yaml(resolve_scenario_path(name)), "scenario")
-        for values in itertools.product(*(a.values for a in campaign.axes)):
-            levels = tuple(zip((a.key for a in campaign.axes), values))
+        base = campaign.base_data(name)
+        resolved = (scenario_from_dict(copy.deepcopy(base), name)
+                    if any(a.scale for a in campaign.axes) else None)
+        for levels in _level_sets(campaign):
             for seed in campaign.seeds:
-                data = copy.deepcopy(dict(base))
-                for key, value in campaign.settings.items():
-                    _set(data, key, value)
+                data = copy.deepcopy(base)
                 for key, value in levels:
-                    _set(data, key, value)
+                    for one in axes[key].keys:
+                        _set(data, one, value * resolved_value(resolved, one)
+                             if axes[key].scale else value)
                 for key in SEED_KEYS:
                     _set(data, key, seed)
                 for controller in campaign.controllers:
-                    blob = json.dumps({"scenario": data, "controller": controller},
-                                      sort_keys=True, default=str)
+                    what = {"scenario": data, "controller": controller}
+                    if campaign.design != "product":  # the same run may be two axes' level
+                        what["levels"] = levels
+                    blob = json.dumps(what, sort_keys=True, default=str)
                     cid = hashlib.sha256(blob.encode()).hexdigest()[:16]
                     out.append(Case(cid, name, controller, seed, levels, data))
     return out
@@ -215,7 +321,7 @@ def run_case(case: Case, metrics: tuple[str, ...], timeout_s: float) -> dict[str
         values = {k: float(m[k]) for k in metrics}
         if not all(math.isfinite(v) for v in values.values()):
             raise FloatingPointError("diverged (a metric is not finite)")
-        row.update(values, status="ok", reason="")
+        row.update(values, limit_share=float(m["limit_share"]), status="ok", reason="")
     except _Timeout:
         row.update(status="failed", reason=f"timeout after {timeout_s:g} s")
     except Exception as exc:  # noqa: BLE001 - one line per failing case, the campaign goes on
@@ -342,8 +448,9 @@ def _run_dask(address: str, todo: list[Case], campaign: Campaign, record) -> Non
 
 # -- outputs -------------------------------------------------------------------------------
 def table_columns(campaign: Campaign) -> list[str]:
+    extra = [] if "limit_share" in campaign.metrics else ["limit_share"]
     return (["id", "scenario", "controller", "seed", *(a.key for a in campaign.axes),
-             *campaign.metrics, "status", "reason", "wall_s"])
+             *campaign.metrics, *extra, "status", "reason", "wall_s"])
 
 
 def write_outputs(campaign: Campaign, rows: list[dict], out: Path) -> None:
@@ -360,22 +467,73 @@ def write_outputs(campaign: Campaign, rows: list[dict], out: Path) -> None:
     figures(campaign, rows, out)
 
 
+def _level_rows(rows: list[dict], axis: Axis, value: Any, controller: str) -> list[dict]:
+    return [r for r in rows if r.get("status") == "ok" and r["controller"] == controller
+            and r.get(axis.key) == value]
+
+
 def _levels(campaign: Campaign, rows: list[dict], axis: Axis, controller: str, metric: str):
+    """(level, median, worst, limit share of the worst case) per level of the axis."""
     out = []
     for value in axis.values:
-        vals = [r[metric] for r in rows if r.get("status") == "ok"
-                and r["controller"] == controller and r.get(axis.key) == value]
-        out.append((value, float(np.median(vals)) if vals else math.nan,
-                    float(np.max(vals)) if vals else math.nan))
+        sel = _level_rows(rows, axis, value, controller)
+        if not sel:
+            out.append((value, math.nan, math.nan, 0.0))
+            continue
+        worst = max(sel, key=lambda r: r[metric])
+        out.append((value, float(np.median([r[metric] for r in sel])), float(worst[metric]),
+                    float(worst.get("limit_share", 0.0))))
     return out
 
 
+def _cell(median: float, worst: float, share: float) -> str:
+    mark = f" (at a limit {100 * share:.0f} %)" if share > LIMIT_SHARE_MARK else ""
+    return f"{median:.4g} / {worst:.4g}{mark}"
+
+
 def summary(campaign: Campaign, rows: list[dict]) -> str:
-    """Per axis level: median and worst per controller; breaking points."""
+    """Per scenario and axis level: median and worst per controller (marked where a limit
+    was held), breaking points and the verdict against each baseline."""
     failed = [r for r in rows if r.get("status") != "ok"]
     lines = [f"# Campaign {campaign.name}", "",
              f"{len(rows)} cases ({len(rows) - len(failed)} ok, {len(failed)} failed); "
-             f"scenarios {', '.join(campaign.scenarios)}; seeds {list(campaign.seeds)}.", ""]
+             f"scenarios {', '.join(campaign.scenarios)}; seeds {list(campaign.seeds)}.", "",
+             f"A cell reads median / worst; \"at a limit N %\": the worst case had an actuator "
+             f"at its limit for N % of the window (over {100 * LIMIT_SHARE_MARK:.0f} %: beyond "
+             "what the boat can do there).", ""]
+    if campaign.design == "one_at_a_time":
+        lines += ["Each axis moves alone; the others keep the base scenario's values.", ""]
+    several = len(campaign.scenarios) > 1
+    for name in campaign.scenarios:
+        if several:
+            lines += [f"# Scenario {name}", ""]
+        lines += _scenario_summary(campaign, [r for r in rows if r.get("scenario") == name]
+                                   if several else rows)
+    if several:
+        lines += ["# All scenarios", "", *_verdict(campaign, rows)]
+    if failed:
+        lines += ["## Failed cases", "", "| id | scenario | controller | seed | levels | reason |",
+                  "|---|---|---|---|---|---|"]
+        for r in failed:
+            levels = ", ".join(f"{a.key}={r[a.key]}" for a in campaign.axes if a.key in r)
+            lines.append(f"| {r['id']} | {r.get('scenario')} | {r['controller']} | "
+                         f"{r['seed']} | {levels} | {r['reason']} |")
+        lines.append("")
+    return "\n".join(lines)
+
+
+def _scenario_summary(campaign: Campaign, rows: list[dict]) -> list[str]:
+    lines: list[str] = []
+    for metric in campaign.metrics if campaign.design == "one_at_a_time" else ():
+        cells = []
+        for c in campaign.controllers:
+            sel = [r for r in rows if r.get("status") == "ok" and r["controller"] == c
+                   and not any(a.key in r for a in campaign.axes)]
+            cells.append(_cell(float(np.median([r[metric] for r in sel])),
+                               max(r[metric] for r in sel),
+                               max(r.get("limit_share", 0.0) for r in sel)) if sel else "-")
+        lines += [f"Base scenario, {metric} (median / worst over the seeds): "
+                  + "; ".join(f"{c} {x}" for c, x in zip(campaign.controllers, cells)), ""]
     for metric in campaign.metrics:
         for axis in campaign.axes:
             lines += [f"## {metric} against `{axis.key}` (median / worst over the other axes "
@@ -383,19 +541,11 @@ def summary(campaign: Campaign, rows: list[dict]) -> str:
                       "| " + " | ".join([axis.key, *campaign.controllers]) + " |",
                       "|" + "---|" * (1 + len(campaign.controllers))]
             per = {c: _levels(campaign, rows, axis, c, metric) for c in campaign.controllers}
-            for i, value in enumerate(axis.values):
-                cells = [f"{per[c][i][1]:.4g} / {per[c][i][2]:.4g}" for c in campaign.controllers]
-                lines.append(f"| {value} | " + " | ".join(cells) + " |")
+            for i in range(len(axis.values)):
+                cells = [_cell(*per[c][i][1:]) for c in campaign.controllers]
+                lines.append(f"| {axis.label(i)} | " + " | ".join(cells) + " |")
             lines += ["", *(_breaking(campaign, axis, metric, per)), ""]
-    if failed:
-        lines += ["## Failed cases", "", "| id | controller | seed | levels | reason |",
-                  "|---|---|---|---|---|"]
-        for r in failed:
-            levels = ", ".join(f"{a.key}={r.get(a.key)}" for a in campaign.axes)
-            lines.append(f"| {r['id']} | {r['controller']} | {r['seed']} | {levels} | "
-                         f"{r['reason']} |")
-        lines.append("")
-    return "\n".join(lines)
+    return lines + _verdict(campaign, rows)
 
 
 def _breaking(campaign: Campaign, axis: Axis, metric: str, per: dict) -> list[str]:
@@ -404,45 +554,86 @@ def _breaking(campaign: Campaign, axis: Axis, metric: str, per: dict) -> list[st
         return out
     heol = per["heol"]
     for base in (c for c in campaign.controllers if c != "heol"):
-        first = next((v for (v, _m, w), (_v, _bm, bw) in zip(heol, per[base]) if w > bw), None)
+        first = next((i for i, (h, b) in enumerate(zip(heol, per[base])) if h[2] > b[2]), None)
         out.append(f"- first level where HEOL's worst is worse than {base}'s: "
-                   f"{'none' if first is None else first}")
+                   f"{'none' if first is None else axis.label(first)}")
     limit = campaign.thresholds.get(metric)
     if limit is not None:
-        first = next((v for v, _m, w in heol if w > limit), None)
+        first = next((i for i, h in enumerate(heol) if h[2] > limit), None)
         out.append(f"- first level where HEOL's worst exceeds {limit:g}: "
-                   f"{'none' if first is None else first}")
+                   f"{'none' if first is None else axis.label(first)}")
     return out
 
 
+def _verdict(campaign: Campaign, rows: list[dict]) -> list[str]:
+    """HEOL against each baseline over the whole campaign, on its first metric: the
+    levels where HEOL's worst is worse, the HEOL runs over the threshold without a limit
+    held for over LIMIT_SHARE_MARK of the window, and the ratio of the medians."""
+    if "heol" not in campaign.controllers:
+        return []
+    metric = campaign.metrics[0]
+    ok = [r for r in rows if r.get("status") == "ok"]
+    heol = [r[metric] for r in ok if r["controller"] == "heol"]
+    if not heol:
+        return []
+    lines = [f"## Verdict on {metric}", ""]
+    for base in (c for c in campaign.controllers if c != "heol"):
+        worse = []
+        for axis in campaign.axes:
+            h = _levels(campaign, rows, axis, "heol", metric)
+            b = _levels(campaign, rows, axis, base, metric)
+            worse += [f"`{axis.key}` = {axis.label(i)}" for i in range(len(axis.values))
+                      if h[i][2] > b[i][2]]
+        others = [r[metric] for r in ok if r["controller"] == base]
+        ratio = float(np.median(others)) / float(np.median(heol)) if others else math.nan
+        lines.append(f"- against {base}: HEOL's worst is worse at {len(worse)} level(s)"
+                     + (f" ({'; '.join(worse)})" if worse else "")
+                     + f"; median {base} / median HEOL = {ratio:.2f}")
+    limit = campaign.thresholds.get(metric)
+    if limit is not None:
+        over = [r for r in ok if r["controller"] == "heol" and r[metric] > limit]
+        hidden = [r for r in over if r.get("limit_share", 0.0) <= LIMIT_SHARE_MARK]
+        lines.append(f"- HEOL runs over {limit:g}: {len(over)}, of which {len(hidden)} without "
+                     f"an actuator limit held for over {100 * LIMIT_SHARE_MARK:.0f} % of the "
+                     "window" + (": " + ", ".join(r["id"] for r in hidden) if hidden else ""))
+    return lines + [""]
+
+
 def figures(campaign: Campaign, rows: list[dict], out: Path) -> None:
-    """envelope_<axis>.png per axis and metric: median line, median-to-worst band."""
+    """envelope_<axis>.png per axis and metric (envelope_<scenario>_<axis>.png with several
+    scenarios): median line, median-to-worst band."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    for axis in campaign.axes:
+    several = len(campaign.scenarios) > 1
+    for name, axis in itertools.product(campaign.scenarios if several else [""],
+                                        campaign.axes):
+        mine = [r for r in rows if r.get("scenario") == name] if several else rows
+        tag = "".join(ch if ch.isalnum() else "_" for ch in f"{name}_{axis.key}".strip("_"))
         numeric = all(isinstance(v, (int, float)) and not isinstance(v, bool)
                       for v in axis.values)
         fig, axs = plt.subplots(1, len(campaign.metrics), figsize=(5.5 * len(campaign.metrics),
                                                                    4), squeeze=False)
         for ax, metric in zip(axs[0], campaign.metrics):
             for c in campaign.controllers:
-                lv = _levels(campaign, rows, axis, c, metric)
-                xs = [v for v, _, _ in lv] if numeric else list(range(len(lv)))
-                med = [m for _, m, _ in lv]
-                worst = [w for _, _, w in lv]
+                lv = _levels(campaign, mine, axis, c, metric)
+                xs = [v for v, *_ in lv] if numeric else list(range(len(lv)))
+                med = [m for _, m, *_ in lv]
+                worst = [w for _, _, w, _ in lv]
                 ax.plot(xs, med, marker="o", label=c)
                 ax.fill_between(xs, med, worst, alpha=0.2)
             if not numeric:
-                ax.set_xticks(range(len(axis.values)), [str(v) for v in axis.values])
+                ax.set_xticks(range(len(axis.values)),
+                              [axis.label(i) for i in range(len(axis.values))],
+                              rotation=60 if axis.labels else 0, fontsize=7)
             ax.set_xlabel(axis.key)
             ax.set_ylabel(metric)
             ax.set_yscale("log")
             ax.grid(True, which="both", alpha=0.3)
             ax.legend()
-        fig.suptitle(f"{campaign.name}: median and worst")
+        fig.suptitle(f"{campaign.name} {name}: median and worst")
         fig.tight_layout()
-        fig.savefig(out / f"envelope_{axis.key.replace('.', '_')}.png", dpi=110)
+        fig.savefig(out / f"envelope_{tag}.png", dpi=110)
         plt.close(fig)

@@ -4,6 +4,7 @@ cases recorded, malformed campaigns refused in one line."""
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 import yaml
@@ -103,3 +104,75 @@ def test_dask_address_that_does_not_answer_is_one_line(tmp_path):
                            "--no-progress"], capture_output=True, text=True, timeout=120)
     lines = [x for x in proc.stderr.splitlines() if x.strip()]
     assert proc.returncode == 2 and len(lines) == 1 and "--dask" in lines[0], proc.stderr
+
+
+def test_one_at_a_time_scaled_and_polar_axes_resolve_to_the_scenario_numbers(tmp_path):
+    import math
+
+    from heol_usv_ros.tools.scenario import load_scenario
+
+    base = load_scenario("s3_otter_figure8")
+    c = _campaign(tmp_path, scenarios=["s3_otter_figure8"], design="one_at_a_time",
+                  controllers=["heol"], seeds=[1],
+                  axes={"controller.m_u": {"scale": [0.5, 2.0]},
+                        "controller.actuator_lag_s+autopilot.actuator_lag_s":
+                            {"scale": [0.0, 3.0]},
+                        "disturbances.current": {"norm": [0.0, 0.4],
+                                                 "toward_deg": [0, 90, 225]}})
+    all_cases = cases(c)
+    # The base case, then each axis alone: 2 + 2 + (1 + 3) levels.
+    assert [len(x.levels) for x in all_cases] == [0] + [1] * 8
+    assert len({x.id for x in all_cases}) == len(all_cases)
+    data = {json.dumps(x.levels): x.data for x in all_cases}
+
+    def by(levels):
+        return data[json.dumps(levels)]
+
+    assert by((("controller.m_u", 2.0),))["controller"]["m_u"] == 2.0 * base.controller.guidance.m_u
+    lag = by((("controller.actuator_lag_s+autopilot.actuator_lag_s", 3.0),))
+    assert lag["controller"]["actuator_lag_s"] == 3.0 * base.controller.guidance.actuator_lag_s
+    assert lag["autopilot"]["actuator_lag_s"] == 3.0 * base.autopilot.actuator_lag_s > 0.0
+    south_west = by((("disturbances.current", [round(0.4 * math.cos(math.radians(225)), 12),
+                                               round(0.4 * math.sin(math.radians(225)), 12)]),))
+    assert south_west["disturbances"]["current"] == pytest.approx([-0.2828427, -0.2828427])
+    assert by((("disturbances.current", [0.0, 0.0]),))["disturbances"]["current"] == [0.0, 0.0]
+    # The base case leaves the file's own numbers.
+    assert "m_u" not in by(()).get("controller", {})
+
+
+def test_summary_marks_a_case_held_at_a_limit_and_gives_a_verdict():
+    from heol_usv_ros.tools.sweep import Axis, Campaign, summary
+
+    axis = Axis("controller.m_u", (0.5, 2.0), scale=True)
+    c = Campaign("t", ("s",), ("heol", "flatness-pid"), (axis,), (1,),
+                 metrics=("rms_error_m",), thresholds={"rms_error_m": 0.05},
+                 design="one_at_a_time")
+    rows = [
+        {"id": "a", "controller": "heol", "controller.m_u": 0.5, "rms_error_m": 0.02,
+         "limit_share": 0.0, "status": "ok"},
+        {"id": "b", "controller": "heol", "controller.m_u": 2.0, "rms_error_m": 0.08,
+         "limit_share": 0.3, "status": "ok"},
+        {"id": "c", "controller": "flatness-pid", "controller.m_u": 0.5, "rms_error_m": 0.04,
+         "limit_share": 0.0, "status": "ok"},
+        {"id": "d", "controller": "flatness-pid", "controller.m_u": 2.0, "rms_error_m": 0.06,
+         "limit_share": 0.0, "status": "ok"},
+    ]
+    text = summary(c, rows)
+    assert "| x2 | 0.08 / 0.08 (at a limit 30 %) | 0.06 / 0.06 |" in text
+    assert "| x0.5 | 0.02 / 0.02 | 0.04 / 0.04 |" in text
+    assert "worse at 1 level(s) (`controller.m_u` = x2)" in text
+    assert "median flatness-pid / median HEOL = 1.00" in text  # 0.05 / 0.05
+    assert "HEOL runs over 0.05: 1, of which 0 without" in text
+
+
+@pytest.mark.parametrize("path", sorted((Path(__file__).parents[2] / "config" / "campaigns")
+                                        .glob("*.yaml")), ids=lambda p: p.stem)
+def test_every_shipped_campaign_expands_to_valid_scenarios(path):
+    from heol_usv_ros.tools.scenario import scenario_from_dict
+
+    c = load_campaign(path)
+    all_cases = cases(c)
+    assert len({x.id for x in all_cases}) == len(all_cases)
+    # Each level of each axis builds a valid scenario.
+    for x in {json.dumps(x.levels): x for x in all_cases}.values():
+        scenario_from_dict(x.data, x.scenario)
