@@ -13,7 +13,8 @@ class GuidanceCommand(NamedTuple):
     estimate_live: F_hat is an estimate (window full, or held across a short gap),
     w [m/s²] Brunovský input actually commanded, error [m] e = ζ* − ζ, saturated: τ_u was
     clipped, event: why the estimator window restarted, if it did, refused: why the sample
-    was refused (then τ_u = 0 and ψ* is held), if it was.
+    was refused (then τ_u = 0 and ψ* is held), if it was, beyond_reach: ψ* was further from
+    the heading than heading_reach_rad (the estimator was told what the edge gives).
 
     A named tuple: built at every control step, and five times cheaper than a frozen
     dataclass (1.7 µs) there.
@@ -30,3 +31,4 @@ class GuidanceCommand(NamedTuple):
     event: str | None
     estimate_live: bool = False
     refused: str | None = None
+    beyond_reach: bool = False

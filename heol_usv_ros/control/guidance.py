@@ -221,9 +221,11 @@ class FlatnessGuidance:
         if not (math.isfinite(F_u) and math.isfinite(psi_ref) and math.isfinite(abs(F_hat))):
             return self._refuse(t, psi, "non-finite command suppressed")
         reach = p.heading_reach_rad
+        beyond = False
         if reach < math.inf:
             off = wrap_angle(psi_ref - psi)
-            if abs(off) > reach:
+            beyond = abs(off) > reach
+            if beyond:
                 # ψ* beyond the heading loop's reach: the estimator is told what q gives
                 # along a heading at the edge of it (what the vessel can have done soon).
                 edge = psi + math.copysign(reach, off)
@@ -231,7 +233,7 @@ class FlatnessGuidance:
         law.applied(t + L, w)
         self._predictor.applied(t + L, w)
         return GuidanceCommand(t, F_u, p.m_u * F_u, psi_ref, F_hat, w, e, saturated, event,
-                               law.live)
+                               law.live, None, beyond)
 
     def _refuse(self, t: float, psi: float, reason: str) -> GuidanceCommand:
         """Zero surge force, heading held; the past is dropped (a fresh window follows)."""

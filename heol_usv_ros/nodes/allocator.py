@@ -21,6 +21,7 @@ from heol_usv_ros.model.thrusters import TwinThrusters, allocate
 from heol_usv_ros.nodes.authority import CommandAuthority
 from heol_usv_ros.nodes.command_pair import CommandPair
 from heol_usv_ros.nodes.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, Status
+from heol_usv_ros.nodes.health import SinceReport
 from heol_usv_ros.nodes.lifecycle import ArmedLifecycle
 from heol_usv_ros.nodes.runtime import (
     NODE_OPTIONS,
@@ -51,6 +52,7 @@ class AllocatorNode(ArmedLifecycle):
         self.repeats = 0  # commands since then that did not advance the stamp
         self.zeroed = False
         self.limited = 0
+        self._since = SinceReport("at_limit")  # allocations since the last report
         self.count = 0
         self.pub_left = self.create_publisher(Float64, topics.THRUST_LEFT.name, QOS_PUB)
         self.pub_right = self.create_publisher(Float64, topics.THRUST_RIGHT.name, QOS_PUB)
@@ -114,8 +116,10 @@ class AllocatorNode(ArmedLifecycle):
         if self.lifecycle_state != "active":
             left = right = 0.0  # inactive: zero thrust, whatever the commands
         th = self.thrusters
-        self.limited += left in (th.thrust_min_n, th.thrust_max_n) or right in (
+        at_limit = left in (th.thrust_min_n, th.thrust_max_n) or right in (
             th.thrust_min_n, th.thrust_max_n)
+        self.limited += at_limit
+        self._since.add(at_limit=at_limit)
         self.pub_left.publish(Float64(data=left))
         self.pub_right.publish(Float64(data=right))
         self.count += 1
@@ -155,6 +159,12 @@ class AllocatorNode(ArmedLifecycle):
             return ERROR, f"{self._why_zero()}: zero thrust", values
         if not self._last_new.marked:
             return WARN, "waiting for cmd/surge_force and cmd/yaw_moment", values
+        share = SinceReport.share_over(self._since.take(), "at_limit", 0.10)
+        if share is not None:
+            th = self.thrusters
+            return WARN, (f"a propeller at its thrust limit (thrust_max_n {th.thrust_max_n:g} "
+                          f"N, thrust_min_n {th.thrust_min_n:g} N) in {share:.0f} % of the "
+                          "allocations: the commands ask more than the boat gives"), values
         return OK, "allocating", values
 
 

@@ -92,8 +92,11 @@ class AutopilotNode(ArmedLifecycle):
         its limits since the last report, for /diagnostics."""
         problems = self._inputs_missing()
         n = self._since.take()
-        for key, what in (("saturated", "yaw moment at yaw_moment_max"),
-                          ("clipped", "heading error beyond heading_error_max")):
+        p = self.core.params
+        for key, what in (("saturated", f"yaw moment at its limit (yaw_moment_max "
+                                        f"{p.yaw_moment_max:g} N.m)"),
+                          ("clipped", f"heading error beyond heading_error_max "
+                                      f"({p.heading_error_max:.3g} rad)")):
             share = SinceReport.share_over(n, key)
             if share is not None:
                 problems.append(f"{what} in {share:.0f} % of the steps")

@@ -104,7 +104,8 @@ class GuidanceNode(ArmedLifecycle):
         self.health.max_age_s = values["max_odom_age_s"]
         self.health.max_lead_s = values["max_odom_lead_s"]
         self.timing = StampStats()
-        self._since = SinceReport("saturated", "not_live", "restarts", "bounded")
+        self._since = SinceReport("saturated", "not_live", "restarts", "bounded",
+                                  "beyond_reach")
         self._restarts_seen = 0
         self._bounded_seen = 0
         self._last_cmd = None
@@ -175,9 +176,9 @@ class GuidanceNode(ArmedLifecycle):
         limited: F̂ not an estimate, the window restarting, the surge force saturated."""
         n = self._since.take()
         out = []
-        last = self._last_cmd
-        if last is not None and self.core.guidance.estimate_counts().estimates:
-            if not last.estimate_live:
+        if n["steps"] and self.core.guidance.estimate_counts().estimates:
+            # Any sample of the period without an estimate, not only the last one.
+            if n["not_live"]:
                 out.append(f"F_hat not live (not an estimate in {n['not_live']} of "
                            f"{n['steps']} samples since the last report): window filling "
                            "or restarting")
@@ -190,7 +191,15 @@ class GuidanceNode(ArmedLifecycle):
                        "is not following the commands")
         share = SinceReport.share_over(n, "saturated")
         if share is not None:
-            out.append(f"surge command saturated in {share:.0f} % of the samples")
+            g = self.core.guidance.params
+            out.append(f"surge force at its limit (surge_force_max {g.surge_force_max:g} N, "
+                       f"surge_force_min {g.surge_force_min:g} N) in {share:.0f} % of the "
+                       "samples")
+        share = SinceReport.share_over(n, "beyond_reach")
+        if share is not None:
+            out.append(f"psi* beyond the heading loop's reach (heading_reach_rad "
+                       f"{self.core.guidance.params.heading_reach_rad:.3g} rad) in "
+                       f"{share:.0f} % of the samples: the yaw moment limit holds the turn")
         age = self.timing.age_s
         declared = self.core.guidance.odom_latency_s
         # An age of seconds or more means stamps on another clock (a replay, a driver without
@@ -330,6 +339,7 @@ class GuidanceNode(ArmedLifecycle):
         self._last_cmd = cmd
         _, restarts, bounded = core.estimate_counts()
         self._since.add(saturated=cmd.saturated, not_live=not cmd.estimate_live,
+                        beyond_reach=cmd.beyond_reach,
                         bounded=max(0, bounded - self._bounded_seen),  # a new law counts from 0
                         restarts=restarts - self._restarts_seen)
         self._bounded_seen, self._restarts_seen = bounded, restarts

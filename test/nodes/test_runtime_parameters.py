@@ -92,10 +92,13 @@ def test_autopilot_diagnostics_warn_while_the_heading_loop_works_at_its_limits(r
 
         for k in range(10):
             sample(k, 0.01)  # within the heading bound; k_psi 100 × 0.01 = 1 N·m > 0.5
-        assert problems() == ["yaw moment at yaw_moment_max in 100 % of the steps"]
+        assert problems() == ["yaw moment at its limit (yaw_moment_max 0.5 N.m) in 100 % of "
+                              "the steps"]
         for k in range(10, 20):
             sample(k, 1.0)
-        assert "heading error beyond heading_error_max in 100 % of the steps" in problems()
+        bound = node.core.params.heading_error_max
+        assert (f"heading error beyond heading_error_max ({bound:.3g} rad) in 100 % of the "
+                "steps") in problems()
         node.core.set_params(replace(node.core.params, yaw_moment_max=1e3,
                                      heading_error_max=2.0))
         for k in range(20, 30):

@@ -1,0 +1,70 @@
+"""/diagnostics names the limit that holds the controller (issue 19, item 4): the surge
+force at surge_force_max, psi* beyond the heading loop's reach, a propeller at its thrust
+limit. In-process: callbacks fed directly, publishers captured."""
+
+from __future__ import annotations
+
+import math
+
+from test_frozen_stamps import _odom, _reference, rclpy_args  # noqa: F401 - the fixture
+
+from heol_usv_ros.nodes.diagnostics import OK, WARN
+
+
+def test_guidance_names_the_surge_limit_and_the_heading_reach(rclpy_args):  # noqa: F811
+    from heol_usv_ros.nodes.guidance import HEOL, GuidanceNode
+
+    rclpy_args("use_sim_time:=false", "surge_force_max:=5.0", "surge_force_min:=-2.0",
+               "heading_reach_rad:=0.1")
+    node = GuidanceNode(HEOL)
+    try:
+        node.pub_surge.publish = lambda m: None
+        node.pub_heading.publish = lambda m: None
+        node._on_reference(_reference())
+        t0 = node.get_clock().now().nanoseconds
+        for k in range(40):
+            # 3 m off the line, the bow pointing the other way: the turn needed is beyond a
+            # reach of 0.1 rad, and the force it asks beyond 5 N.
+            msg = _odom(t0 + k * 10_000_000, 0.02 * k, 3.0)
+            msg.pose.pose.orientation.z, msg.pose.pose.orientation.w = 1.0, 0.0  # ψ = π
+            node._on_odom(msg)
+        problems = node._blind()
+        assert any("surge force at its limit (surge_force_max 5 N, surge_force_min -2 N)" in p
+                   for p in problems), problems
+        assert any("beyond the heading loop's reach (heading_reach_rad 0.1 rad) in 100 %" in p
+                   for p in problems), problems
+        assert not any("limit" in p or "reach" in p for p in node._blind())  # counts restart
+    finally:
+        node.destroy_node()
+
+
+def test_allocator_warns_while_a_propeller_sits_at_its_thrust_limit(rclpy_args):  # noqa: F811
+    from geometry_msgs.msg import WrenchStamped
+
+    from heol_usv_ros.nodes.allocator import AllocatorNode
+
+    rclpy_args()
+    node = AllocatorNode()
+    try:
+        node.pub_left.publish = node.pub_right.publish = lambda m: None
+        node.authority.allowed = lambda topic: True  # one publisher: no graph here
+        th = node.thrusters
+
+        def command(k: int, surge: float) -> None:
+            msg = WrenchStamped()
+            ns = 10**9 + k * 10_000_000
+            msg.header.stamp.sec, msg.header.stamp.nanosec = ns // 10**9, ns % 10**9
+            node._on_command("surge", msg, surge)
+            node._on_command("yaw", msg, 0.0)
+
+        for k in range(20):
+            command(k, 10.0 * th.thrust_max_n)  # twice what both propellers give
+        level, message, _ = node._status()
+        assert level == WARN and "a propeller at its thrust limit" in message, message
+        assert f"thrust_max_n {th.thrust_max_n:g} N" in message
+        for k in range(20, 40):
+            command(k, 0.1 * th.thrust_max_n)
+        assert node._status()[0] == OK
+        assert math.isfinite(th.thrust_max_n)
+    finally:
+        node.destroy_node()
