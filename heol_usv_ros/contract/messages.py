@@ -88,3 +88,28 @@ def stamp_problem(stamp_s: float, now_s: float, max_age_s: float, max_lead_s: fl
     if -age > max_lead_s:
         return f"odometry stamp {-age:.3f} s ahead of the clock (max_odom_lead_s {max_lead_s:g})"
     return None
+
+
+#: More points than this in one reference/trajectory is refused (about 10 000 s at the
+#: trajectory node's 0.01 s, before anything is built from it).
+MAX_REFERENCE_POINTS = 1_000_000
+
+
+def reference_problem(frame: str, points: int, start_s: float, max_abs_m: float,
+                      now_s: float, frame_id: str, max_distance_m: float,
+                      max_lead_s: float) -> str | None:
+    """Why a reference/trajectory is refused where it enters (one line), or None: another
+    frame than the configured world frame, too many points, a point further than
+    `max_distance_m` from the frame's origin, a start more than `max_lead_s` ahead of the
+    clock now_s (no check before the clock runs: simulated time before /clock)."""
+    if frame != frame_id:
+        return f"reference in frame '{frame}', not the configured '{frame_id}'"
+    if points > MAX_REFERENCE_POINTS:
+        return f"reference of {points} points (more than {MAX_REFERENCE_POINTS})"
+    if not max_abs_m <= max_distance_m:
+        return (f"reference point {max_abs_m:.4g} m from the origin of '{frame_id}' "
+                f"(max_reference_distance_m {max_distance_m:g})")
+    if now_s > 0.0 and start_s - now_s > max_lead_s:
+        return (f"reference starts {start_s - now_s:.1f} s ahead of the clock "
+                f"(max_reference_lead_s {max_lead_s:g})")
+    return None

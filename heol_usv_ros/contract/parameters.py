@@ -30,6 +30,12 @@ HEALTH = (
 )
 FRAME = Param("frame_id", "odom", "world frame of odometry, reference and estimates",
               read_only=True)
+REFERENCE = (
+    Param("max_reference_distance_m", 5e4, "a reference with a point further than this "
+          "from the origin of frame_id is refused [m]", 1.0, 1e7),
+    Param("max_reference_lead_s", 600.0, "a reference starting further ahead of the node's "
+          "clock than this is refused [s]", 0.0, 1e7),
+)
 LAW = Param("law", "heol", f"guidance law: {', '.join(LAW_NAMES)} (pd, pid: baselines "
             "without F_hat); only its own gains are parameters", read_only=True)
 
@@ -38,12 +44,12 @@ def guidance(law: str | None = None) -> tuple[Param, ...]:
     """The `guidance` node's parameters running `law` (None: the node picks it with `law`)."""
     law_params = params_of(LAWS[law or "heol"][1])
     head = (LAW,) if law is None else ()
-    return (*head, *params_of(GuidanceParams), *law_params, FRAME, *HEALTH)
+    return (*head, *params_of(GuidanceParams), *law_params, FRAME, *REFERENCE, *HEALTH)
 
 
 GUIDANCE = guidance()
 FLATNESS_PID_GUIDANCE = guidance("pid")
-LOS_GUIDANCE = (*params_of(LosParams), FRAME, *HEALTH)
+LOS_GUIDANCE = (*params_of(LosParams), FRAME, *REFERENCE, *HEALTH)
 AUTOPILOT = (
     *params_of(AutopilotParams),
     Param("sync_heading", True, "compute when the heading of the same odometry stamp arrives "

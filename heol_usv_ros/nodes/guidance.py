@@ -24,7 +24,12 @@ from rclpy.qos import qos_profile_sensor_data
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 from heol_usv_ros.contract import parameters, topics
-from heol_usv_ros.contract.messages import odometry_state, set_yaw_quaternion, stamp_to_ns
+from heol_usv_ros.contract.messages import (
+    odometry_state,
+    reference_problem,
+    set_yaw_quaternion,
+    stamp_to_ns,
+)
 from heol_usv_ros.control.controller import make_guidance, update_guidance
 from heol_usv_ros.control.guidance import GuidanceParams
 from heol_usv_ros.control.interface import Guidance
@@ -119,6 +124,7 @@ class GuidanceNode(ArmedLifecycle):
         self.pub_fhat = self.create_publisher(Vector3Stamped, topics.F_HAT.name, QOS_PUB)
         self.pub_error = self.create_publisher(Vector3Stamped, topics.TRACKING_ERROR.name,
                                                QOS_PUB)
+        self._reference_topic = self.resolve_topic_name(topics.TRAJECTORY.name)
         self.create_subscription(MultiDOFJointTrajectory, topics.TRAJECTORY.name,
                                  self._on_reference, QOS_LATCHED)
         stream_subscription(self, Odometry, topics.ODOM.name, self._on_odom)
@@ -256,11 +262,33 @@ class GuidanceNode(ArmedLifecycle):
         surge.header = self._last_msgs[0].header
         self.pub_surge.publish(surge)
 
-    def _on_reference(self, msg: MultiDOFJointTrajectory) -> None:
+    def _reference_refusal(self, msg: MultiDOFJointTrajectory) -> tuple[SampledReference |
+                                                                         None, str | None]:
+        """The reference of the message, or why it is refused where it enters: malformed,
+        another frame, too far, too far ahead, or sent while the topic has several
+        publishing nodes (a foreign reference: DDS delivers a message only from a writer it
+        has discovered, so the graph already shows its node)."""
+        names = sorted({f"{i.node_namespace.rstrip('/')}/{i.node_name}" for i in
+                        self.get_publishers_info_by_topic(self._reference_topic)})
+        if len(names) > 1:
+            return None, (f"{self._reference_topic} from {len(names)} publishing nodes "
+                          f"({', '.join(names)}): the reference held is kept")
         try:
             ref = SampledReference.from_msg(msg)
         except ValueError as exc:
-            self.get_logger().error(f"rejected reference: {exc}")
+            return None, str(exc)
+        problem = reference_problem(
+            msg.header.frame_id, len(msg.points), ref.times[0],
+            max(max(abs(p) for p in ref.p), 0.0), self.get_clock().now().nanoseconds * 1e-9,
+            self.frame_id, self.get_parameter("max_reference_distance_m").value,
+            self.get_parameter("max_reference_lead_s").value)
+        return (None, problem) if problem is not None else (ref, None)
+
+    def _on_reference(self, msg: MultiDOFJointTrajectory) -> None:
+        ref, problem = self._reference_refusal(msg)
+        if problem is not None:
+            self.health.refuse(problem)
+            self.get_logger().error(f"reference refused: {problem}", throttle_duration_sec=1.0)
             return
         self.reference = ref
         self.core.guidance.set_reference(ref, ref.times[0], ref.t_end)

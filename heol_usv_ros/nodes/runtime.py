@@ -190,7 +190,8 @@ def result(ok: bool, reason: str = "") -> SetParametersResult:
 #: the only gate).
 SAFETY_CRITICAL = frozenset({
     "surge_force_max", "surge_force_min", "yaw_moment_max", "thrust_max_n", "thrust_min_n",
-    "arm_m", "odom_timeout_s", "cmd_timeout_s", "max_odom_age_s", "max_odom_lead_s"})
+    "arm_m", "odom_timeout_s", "cmd_timeout_s", "max_odom_age_s", "max_odom_lead_s",
+    "max_reference_distance_m", "max_reference_lead_s"})
 
 
 def safety_refusal(params, commanding: bool) -> SetParametersResult | None:

@@ -138,3 +138,71 @@ def test_an_imu_without_orientation_is_refused_with_the_reason(ros_env):
         node.destroy_node()
         rclpy.try_shutdown()
     time.sleep(0)
+
+
+def _shifted_reference(frame: str = "odom", dx: float = 0.0, start_ns: int = 0):
+    ref = _reference()
+    ref.header.frame_id = frame
+    ref.header.stamp.sec, ref.header.stamp.nanosec = start_ns // 10**9, start_ns % 10**9
+    for pt in ref.points:
+        pt.transforms[0].translation.x += dx
+    return ref
+
+
+@pytest.mark.parametrize("case, reason", [
+    ("frame", "reference in frame 'map_ned', not the configured 'odom'"),
+    ("far", "m from the origin of 'odom' (max_reference_distance_m 50000)"),
+    ("ahead", "s ahead of the clock (max_reference_lead_s 600)"),
+])
+def test_a_reference_far_away_ahead_or_in_another_frame_is_refused(rclpy_args, case,  # noqa: F811
+                                                                  reason):
+    # Reproduction: a reference 1e7 m away or starting 1e5 s ahead was taken.
+    rclpy_args("use_sim_time:=false")
+    node, out = _guidance()
+    try:
+        held = node.reference
+        now = _now_ns(node)
+        bad = {"frame": _shifted_reference("map_ned", start_ns=now),
+               "far": _shifted_reference(dx=1e7, start_ns=now),
+               "ahead": _shifted_reference(start_ns=now + 10**5 * 10**9)}[case]
+        node._on_reference(bad)
+        assert node.reference is held  # the reference held is kept
+        level, message, values = node.health._status()
+        assert level == ERROR and reason in message, message
+        node._on_reference(_shifted_reference(start_ns=now))  # a good one is taken
+        assert node.reference is not held
+    finally:
+        node.destroy_node()
+
+
+def test_a_foreign_reference_is_refused_from_its_first_message(rclpy_args):  # noqa: F811
+    # Reproduction: a second node publishing reference/trajectory was followed silently.
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from trajectory_msgs.msg import MultiDOFJointTrajectory
+
+    from heol_usv_ros.nodes.runtime import QOS_LATCHED
+
+    rclpy_args("use_sim_time:=false")
+    node, out = _guidance()
+    mine = rclpy.create_node("trajectory")
+    intruder = rclpy.create_node("intruder")
+    try:
+        for n in (mine, intruder):
+            n.create_publisher(MultiDOFJointTrajectory, "/reference/trajectory", QOS_LATCHED)
+        executor = SingleThreadedExecutor()
+        for n in (node, mine, intruder):
+            executor.add_node(n)
+        deadline = time.monotonic() + 10.0
+        while len(node.get_publishers_info_by_topic("/reference/trajectory")) < 2:
+            assert time.monotonic() < deadline, "the publishers were never discovered"
+            executor.spin_once(timeout_sec=0.05)
+        held = node.reference
+        node._on_reference(_shifted_reference(dx=50.0, start_ns=_now_ns(node)))
+        assert node.reference is held
+        message = node.health._status()[1]
+        assert "from 2 publishing nodes (/intruder, /trajectory)" in message, message
+    finally:
+        for n in (mine, intruder):
+            n.destroy_node()
+        node.destroy_node()
