@@ -102,7 +102,10 @@ class _Vessel:
         self.now_ns = 0
         if thrusters:
             self.cmd_topics = (prefix + topics.THRUST_LEFT.name, prefix + topics.THRUST_RIGHT.name)
-        self.authority = CommandAuthority(node, list(self.cmd_topics))
+        # The simulator runs on the EventsExecutor (a lockstep step 2.7x faster), which
+        # cannot hand over MessageInfo: no per-message check, so a second publishing node
+        # stops the axis at once (grace 0), as a driver without it should.
+        self.authority = CommandAuthority(node, list(self.cmd_topics), grace_s=0.0)
         self._resolved = dict(zip(("left", "right") if thrusters else ("surge", "yaw"),
                                   self.authority.topics))
         if thrusters:

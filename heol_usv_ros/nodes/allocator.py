@@ -39,6 +39,9 @@ PARAMS = parameters.ALLOCATOR
 
 
 class AllocatorNode(ArmedLifecycle):
+    #: its command callbacks read the MessageInfo (authority.CommandAuthority.in_sequence)
+    MESSAGE_INFO = True
+
     def __init__(self, namespace: str | None = None) -> None:
         super().__init__("allocator", namespace=namespace, **NODE_OPTIONS)
         v = declare_all(self, PARAMS)
@@ -57,9 +60,11 @@ class AllocatorNode(ArmedLifecycle):
         self.pub_left = self.create_publisher(Float64, topics.THRUST_LEFT.name, QOS_PUB)
         self.pub_right = self.create_publisher(Float64, topics.THRUST_RIGHT.name, QOS_PUB)
         stream_subscription(self, WrenchStamped, topics.SURGE_FORCE.name,
-                                 lambda m: self._on_command("surge", m, m.wrench.force.x))
+                            lambda m, info: self._on_command("surge", m, m.wrench.force.x,
+                                                             info))
         stream_subscription(self, WrenchStamped, topics.YAW_MOMENT.name,
-                                 lambda m: self._on_command("yaw", m, m.wrench.torque.z))
+                            lambda m, info: self._on_command("yaw", m, m.wrench.torque.z,
+                                                             info))
         self.authority = CommandAuthority(self, [topics.SURGE_FORCE.name,
                                                  topics.YAW_MOMENT.name])
         self._resolved = dict(zip(("surge", "yaw"), self.authority.topics))
@@ -94,7 +99,10 @@ class AllocatorNode(ArmedLifecycle):
                 self.pair.timeout_s = p.value
         return result(True)
 
-    def _on_command(self, which: str, msg: WrenchStamped, value: float) -> None:
+    def _on_command(self, which: str, msg: WrenchStamped, value: float,
+                    info: dict | None = None) -> None:
+        if not self.authority.in_sequence(self._resolved[which], info):
+            return  # a second writer: what the commanding one sent stands
         if not self.authority.allowed(self._resolved[which]):
             value = 0.0  # a second commanding node: nobody drives this axis
         ns = stamp_to_ns(msg.header.stamp)

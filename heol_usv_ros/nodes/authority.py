@@ -1,16 +1,29 @@
 """Command authority: one commanding node per command topic.
 
 Any process on the DDS domain can publish `cmd/*` or a thruster topic. Without DDS
-security (SROS2) a message does not say who sent it (rclpy's MessageInfo carries no
-publisher id), so the check is on the graph: the fully qualified names of the nodes that
-publish each command topic, read every `period_s` of wall time. While a topic has more
-than one, its commands are not applied (the consumer applies zero, the vessel stops
-being driven on that axis) and the node reports ERROR; it resumes once one is left. A
-restarted node keeps its name, so a crashed predecessor still in discovery is not taken
-for an intruder.
+security (SROS2) a message does not say who sent it (rclpy's MessageInfo on Jazzy carries
+timestamps and sequence numbers, no publisher gid), so two checks:
+
+- per message (`in_sequence`): each writer numbers its messages from 1. A message whose
+  publication sequence number is not after the last one taken, while that writer is
+  alive (a message within `silence_s`), comes from a second writer: it is dropped (the
+  propellers keep what the trusted writer sent) and reported, from its first message. A
+  restarted node's new writer is taken once its predecessor has been silent `silence_s`.
+- on the graph: the fully qualified names of the nodes that publish each command topic,
+  read every `period_s` of wall time. A topic with more than one is reported (ERROR) at
+  once; once it has had more than one for `grace_s`, its commands are not applied (the
+  consumer applies zero, the vessel stops being driven on that axis) until one is left.
+  A short-lived intruder is dropped message by message and never stops the vessel; a
+  lasting one (say, one whose writer numbers beyond the commanding one's) does. A
+  restarted node keeps its name, so a crashed predecessor still in discovery is not
+  taken for an intruder.
 """
 
 from __future__ import annotations
+
+import time
+from collections.abc import Mapping
+from typing import Any
 
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -19,10 +32,21 @@ from rclpy.node import Node
 class CommandAuthority:
     """Watches the publishers of `topic_names` (resolved against `node`)."""
 
-    def __init__(self, node: Node, topic_names: list[str], period_s: float = 0.2):
+    #: how long [s] a second writer's refusal stays reported on /diagnostics
+    REPORT_S = 2.0
+
+    def __init__(self, node: Node, topic_names: list[str], period_s: float = 0.2,
+                 silence_s: float = 0.5, grace_s: float = 1.0):
         self._node = node
         self.topics = [node.resolve_topic_name(t) for t in topic_names]
         self.contested: dict[str, list[str]] = {}
+        self._contested_since: dict[str, float] = {}
+        self.grace_s = grace_s
+        self.silence_s = silence_s
+        self._taken: dict[str, tuple[int, float]] = {}  # topic: (sequence, monotonic time)
+        #: topic: (monotonic time, refused sequence, trusted sequence) of the last refusal
+        self.intruded: dict[str, tuple[float, int, int]] = {}
+        self.refused = 0
         node.create_timer(period_s, self.check, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def publishers(self, topic: str) -> list[str]:
@@ -40,18 +64,43 @@ class CommandAuthority:
             if len(names) > 1:
                 if self.contested.get(topic) != names:
                     log.error(f"{topic} has {len(names)} publishing nodes ({', '.join(names)}):"
-                              " its commands are not applied until one is left")
+                              f" its commands are not applied if it lasts {self.grace_s} s")
                 self.contested[topic] = names
+                self._contested_since.setdefault(topic, time.monotonic())
             elif topic in self.contested:
                 del self.contested[topic]
+                del self._contested_since[topic]
                 log.info(f"{topic}: one publishing node again ({', '.join(names) or 'none'}), "
                          "commands applied")
 
+    def in_sequence(self, topic: str, info: Mapping[str, Any] | None) -> bool:
+        """False for a message of `topic` (resolved) from a second writer: drop it."""
+        seq = (info or {}).get("publication_sequence_number")
+        if not seq:  # the rmw does not number them: the graph check alone
+            return True
+        now = time.monotonic()
+        last = self._taken.get(topic)
+        if last is not None and seq <= last[0] and now - last[1] < self.silence_s:
+            self.refused += 1
+            self.intruded[topic] = (now, seq, last[0])
+            self._node.get_logger().error(
+                f"{topic}: a message from a second writer (publication sequence {seq}, the "
+                f"commanding one is at {last[0]}): dropped", throttle_duration_sec=1.0)
+            return False
+        self._taken[topic] = (seq, now)
+        return True
+
     def allowed(self, topic: str) -> bool:
-        """True unless `topic` (resolved) has more than one publishing node."""
-        return topic not in self.contested
+        """True unless `topic` (resolved) has had more than one publishing node for over
+        `grace_s`."""
+        since = self._contested_since.get(topic)
+        return since is None or time.monotonic() - since <= self.grace_s
 
     def problems(self) -> list[str]:
         """ERROR lines for /diagnostics."""
+        now = time.monotonic()
         return [f"{t}: {len(n)} publishing nodes ({', '.join(n)}), commands not applied"
-                for t, n in self.contested.items()]
+                for t, n in self.contested.items()] + [
+            f"{t}: messages from a second writer dropped (sequence {seq} after {trusted}, "
+            f"{self.refused} so far)" for t, (when, seq, trusted) in self.intruded.items()
+            if now - when < self.REPORT_S]

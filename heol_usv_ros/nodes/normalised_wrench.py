@@ -37,6 +37,9 @@ def normalised_wrench(tau_u: float, tau_r: float, surge_max: float, yaw_max: flo
 
 
 class NormalisedWrenchNode(Node):
+    #: its command callbacks read the MessageInfo (authority.CommandAuthority.in_sequence)
+    MESSAGE_INFO = True
+
     def __init__(self) -> None:
         super().__init__("normalised_wrench", **NODE_OPTIONS)
         v = self.values = declare_all(self, PARAMS)
@@ -49,9 +52,11 @@ class NormalisedWrenchNode(Node):
                                                  topics.YAW_MOMENT.name])
         self._resolved = dict(zip(("surge", "yaw"), self.authority.topics))
         stream_subscription(self, WrenchStamped, topics.SURGE_FORCE.name,
-                            lambda m: self._on_command("surge", m, m.wrench.force.x))
+                            lambda m, info: self._on_command("surge", m, m.wrench.force.x,
+                                                             info))
         stream_subscription(self, WrenchStamped, topics.YAW_MOMENT.name,
-                            lambda m: self._on_command("yaw", m, m.wrench.torque.z))
+                            lambda m, info: self._on_command("yaw", m, m.wrench.torque.z,
+                                                             info))
         self.diagnostics = DiagnosticsPublisher(self, self._status)
         self.get_logger().info(
             f"{self._resolved['surge']} / {v['surge_force_max']} N, {self._resolved['yaw']} / "
@@ -67,7 +72,10 @@ class NormalisedWrenchNode(Node):
             return WARN, "waiting for cmd/surge_force and cmd/yaw_moment", values
         return OK, "publishing", values
 
-    def _on_command(self, which: str, msg: WrenchStamped, value: float) -> None:
+    def _on_command(self, which: str, msg: WrenchStamped, value: float,
+                    info: dict | None = None) -> None:
+        if not self.authority.in_sequence(self._resolved[which], info):
+            return  # a second writer: what the commanding one sent stands
         if not self.authority.allowed(self._resolved[which]):
             value = 0.0
         done = self.pair.offer(which, stamp_to_ns(msg.header.stamp), value)

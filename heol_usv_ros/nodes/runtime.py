@@ -289,6 +289,7 @@ def run_nodes(make_nodes: Callable[[], list[Node]], args: list[str] | None = Non
         InvalidParameterValueException,
         ParameterException,
     )
+    from rclpy.executors import SingleThreadedExecutor
     from rclpy.experimental import EventsExecutor
 
     args = sys.argv if args is None else args
@@ -314,7 +315,11 @@ def run_nodes(make_nodes: Callable[[], list[Node]], args: list[str] | None = Non
         # that a collection cannot stall a control step.
         gc.collect()
         gc.freeze()
-        executor = EventsExecutor()
+        # rclpy 7.1's EventsExecutor (4-7x faster) cannot hand a callback its MessageInfo
+        # ("SystemError: null argument to internal routine"): the nodes that read it, to
+        # tell a second writer on a command topic (authority.py), take the other one.
+        executor = (SingleThreadedExecutor() if any(getattr(n, "MESSAGE_INFO", False)
+                                                     for n in nodes) else EventsExecutor())
         for node in nodes:
             executor.add_node(node)
         loop = getattr(nodes[0], "main_loop", None) if len(nodes) == 1 else None

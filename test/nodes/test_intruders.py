@@ -1,0 +1,124 @@
+"""A second writer on a command topic is dropped from its first message (issue 22, item 4):
+rclpy's MessageInfo numbers each writer's messages from 1, so a message not after the
+commanding writer's, while that one is alive, is another writer's. In-process (the
+allocator's callbacks fed with the message info rclpy hands them), then with real
+publishers."""
+
+from __future__ import annotations
+
+import time
+
+from test_frozen_stamps import _spin_for, rclpy_args  # noqa: F401 - the fixture
+
+from heol_usv_ros.nodes.diagnostics import ERROR, OK
+
+
+def _allocator():
+    from heol_usv_ros.nodes.allocator import AllocatorNode
+
+    node = AllocatorNode()
+    left = []
+    node.pub_left.publish = lambda m: left.append(m.data)
+    node.pub_right.publish = lambda m: None
+    node.authority.allowed = lambda topic: True  # the graph check aside
+    return node, left
+
+
+def _command(node, k: int, surge: float, seq: int) -> None:
+    from geometry_msgs.msg import WrenchStamped
+
+    msg = WrenchStamped()
+    ns = 10**9 + k * 10_000_000
+    msg.header.stamp.sec, msg.header.stamp.nanosec = ns // 10**9, ns % 10**9
+    info = {"publication_sequence_number": seq}
+    node._on_command("surge", msg, surge, info)
+    node._on_command("yaw", msg, 0.0, info)
+
+
+def test_a_second_writer_is_dropped_from_its_first_message(rclpy_args):  # noqa: F811
+    rclpy_args()
+    node, left = _allocator()
+    try:
+        for k in range(1, 21):
+            _command(node, k, 40.0, seq=k)  # the guidance (and autopilot): 1 .. 20
+        trusted = left[-1]
+        # An intruder's writer starts at 1: 300 N from it never reaches a propeller.
+        for j in range(1, 11):
+            _command(node, 20 + j, 300.0, seq=j)
+        assert left[-1] == trusted and len(left) == 20
+        level, message, _ = node._status()
+        assert level == ERROR and "second writer dropped (sequence 10 after 20" in message
+        _command(node, 31, 40.0, seq=21)  # the commanding writer goes on
+        assert len(left) == 21
+    finally:
+        node.destroy_node()
+
+
+def test_a_restarted_writer_is_taken_once_its_predecessor_is_silent(rclpy_args):  # noqa: F811
+    rclpy_args()
+    node, left = _allocator()
+    try:
+        for k in range(1, 11):
+            _command(node, k, 40.0, seq=k)
+        time.sleep(1.1 * node.authority.silence_s)  # the old guidance died
+        _command(node, 11, 50.0, seq=1)  # its restart numbers from 1
+        assert len(left) == 11 and left[-1] != left[-2]
+        time.sleep(node.authority.REPORT_S)
+        assert node._status()[0] == OK
+    finally:
+        node.destroy_node()
+
+
+def test_ten_short_lived_publishers_never_reach_the_propellers(rclpy_args):  # noqa: F811
+    # Reproduction: 4 of 10 publishers living 0.15 s each were never detected, and one
+    # pushed the applied surge to 237.5 N.
+    import rclpy
+    from geometry_msgs.msg import WrenchStamped
+    from rclpy.executors import SingleThreadedExecutor
+
+    from heol_usv_ros.nodes.runtime import QOS_PUB
+
+    rclpy_args("use_sim_time:=false")
+    node, left = _allocator()
+    del node.authority.allowed  # the graph check too, as it runs
+    guidance = rclpy.create_node("guidance")
+    executor = SingleThreadedExecutor()
+    for n in (node, guidance):
+        executor.add_node(n)
+    surge = guidance.create_publisher(WrenchStamped, "/cmd/surge_force", QOS_PUB)
+    yaw = guidance.create_publisher(WrenchStamped, "/cmd/yaw_moment", QOS_PUB)
+    k = 0
+
+    def command(pubs, value):
+        nonlocal k
+        k += 1
+        msg = WrenchStamped()
+        msg.header.stamp = guidance.get_clock().now().to_msg()
+        msg.wrench.force.x = value
+        for p in pubs:
+            p.publish(msg)
+
+    try:
+        deadline = time.monotonic() + 10.0
+        while not left:
+            assert time.monotonic() < deadline, "the allocator never got a command"
+            command((surge, yaw), 40.0)
+            executor.spin_once(timeout_sec=0.01)
+        trusted = left[-1]
+        for _ in range(10):
+            intruder = rclpy.create_node("guidance")  # named like the commanding one
+            pub = intruder.create_publisher(WrenchStamped, "/cmd/surge_force", QOS_PUB)
+            executor.add_node(intruder)
+            end = time.monotonic() + 0.15
+            while time.monotonic() < end:
+                command((surge, yaw), 40.0)
+                command((pub,), 300.0)
+                executor.spin_once(timeout_sec=0.005)
+            executor.remove_node(intruder)
+            intruder.destroy_node()
+        assert set(left) == {trusted}, sorted(set(left))
+        assert node.authority.refused > 0
+        assert node._status()[0] == ERROR
+    finally:
+        guidance.destroy_node()
+        node.destroy_node()
