@@ -17,13 +17,12 @@ import math
 import time
 from concurrent.futures import ProcessPoolExecutor
 
+from sensors import RTK  # bench/ is on the path when this runs as a script
+
 from heol_usv_ros.config_files import read_yaml, resolve_scenario_path
 from heol_usv_ros.tools.compare import run_metrics
 from heol_usv_ros.tools.scenario import load_scenario, scenario_from_dict
 from heol_usv_ros.tools.simulate import run_offline
-
-RTK = {"position_std": 0.02, "heading_std": math.radians(0.3), "velocity_std": 0.03,
-       "yaw_rate_std": 0.01}
 
 
 def toward(norm: float, deg: float) -> complex:
