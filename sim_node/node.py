@@ -103,8 +103,9 @@ class _Vessel:
         if thrusters:
             self.cmd_topics = (prefix + topics.THRUST_LEFT.name, prefix + topics.THRUST_RIGHT.name)
         # The simulator runs on the EventsExecutor (a lockstep step 2.7x faster), which
-        # cannot hand over MessageInfo: no per-message check, so a second publishing node
-        # stops the axis at once (grace 0), as a driver without it should.
+        # cannot hand over MessageInfo: per message it reads the graph instead (a message
+        # while a topic has two publishing nodes is dropped), and a second publishing node
+        # stops the axis at once (grace 0), as a driver without MessageInfo should.
         self.authority = CommandAuthority(node, list(self.cmd_topics), grace_s=0.0)
         self._resolved = dict(zip(("left", "right") if thrusters else ("surge", "yaw"),
                                   self.authority.topics))
@@ -122,6 +123,8 @@ class _Vessel:
         if not math.isfinite(value):
             self.rejected += 1
             return
+        if not self.authority.single_writer(self._resolved[side]):
+            return  # a second node's writer: what was applied stands, then zero
         if not self.authority.allowed(self._resolved[side]):
             value = 0.0  # a second commanding node: nobody drives this propeller
         count = getattr(self, side)[2] + 1
@@ -136,6 +139,8 @@ class _Vessel:
         if not math.isfinite(value):
             self.rejected += 1
             return
+        if not self.authority.single_writer(self._resolved[which]):
+            return  # a second node's writer: what was applied stands, then zero
         if not self.authority.allowed(self._resolved[which]):
             value = 0.0  # a second commanding node: nobody drives this axis
         ns = stamp_to_ns(msg.header.stamp)

@@ -47,6 +47,7 @@ class CommandAuthority:
         #: topic: (monotonic time, refused sequence, trusted sequence) of the last refusal
         self.intruded: dict[str, tuple[float, int, int]] = {}
         self.refused = 0
+        self._counts: dict[str, tuple[int, int]] = {}  # topic: (publishers, their nodes)
         node.create_timer(period_s, self.check, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def publishers(self, topic: str) -> list[str]:
@@ -72,6 +73,21 @@ class CommandAuthority:
                 del self._contested_since[topic]
                 log.info(f"{topic}: one publishing node again ({', '.join(names) or 'none'}), "
                          "commands applied")
+
+    def single_writer(self, topic: str) -> bool:
+        """False while `topic` (resolved) has publishers of more than one node, read now
+        (for a consumer without MessageInfo: drop the message). DDS delivers data only from
+        a writer already discovered, so the graph shows a new writer's node by its first
+        message; the count (12 µs) is read on every call, the names (95 µs) when it
+        changes."""
+        count = self._node.count_publishers(topic)
+        seen = self._counts.get(topic)
+        if seen is None or seen[0] != count:
+            seen = self._counts[topic] = (count, len(self.publishers(topic)))
+        if seen[1] > 1:
+            self.refused += 1
+            return False
+        return True
 
     def in_sequence(self, topic: str, info: Mapping[str, Any] | None) -> bool:
         """False for a message of `topic` (resolved) from a second writer: drop it."""
