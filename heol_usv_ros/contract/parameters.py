@@ -110,9 +110,13 @@ GNSS_ODOMETRY = (
     Param("fix_topic", "gps/fix", "sensor_msgs/NavSatFix input (WGS-84)", read_only=True),
     Param("imu_topic", "imu/data", "sensor_msgs/Imu input: orientation in ENU (REP-103), "
           "angular velocity in the body frame", read_only=True),
-    Param("velocity_topic", "", "optional geometry_msgs/TwistWithCovarianceStamped input: "
-          "world (ENU) velocity, as u-blox fix_velocity ('' = none: the velocity is the "
-          "least-squares slope of the last fixes)", read_only=True),
+    Param("velocity_topic", "", "optional world (ENU) velocity input, of velocity_type "
+          "('' = none: the velocity is the least-squares slope of the last fixes)",
+          read_only=True),
+    Param("velocity_type", "twist_with_covariance", "message type of velocity_topic: "
+          "twist_with_covariance (geometry_msgs/TwistWithCovarianceStamped, u-blox "
+          "fix_velocity), twist (TwistStamped) or vector3 (Vector3Stamped, VRX / Gazebo "
+          "gps fix_velocity)", read_only=True),
     Param("datum_from_first_fix", True, "anchor the local ENU frame at the first fix "
           "(false: at datum_latitude_deg, datum_longitude_deg, datum_altitude_m)",
           read_only=True),

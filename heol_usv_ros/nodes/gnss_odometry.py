@@ -5,9 +5,12 @@ For drivers that publish no nav_msgs/Odometry (VRX's WAM-V: `gps/fix` NavSatFix 
 with the fix: position in the local ENU frame `odom` anchored at the datum (the first fix
 by default; pymap3d's geodetic2enu), orientation from the IMU sample nearest the fix,
 twist in `base_link`: the world velocity (velocity topic, else the least-squares slope of
-the recent fixes) turned by −ψ, r from the IMU. Covariances are carried through: the fix's
-ENU position covariance, the IMU's yaw and yaw-rate variances, the velocity's covariance
-rotated into the body frame.
+the recent fixes) turned by −ψ, r from the IMU. The velocity topic's type is
+`velocity_type` (TwistWithCovarianceStamped, TwistStamped or Vector3Stamped, as drivers
+publish it); when it gives nothing for 3 s, /diagnostics says so and names the type the
+topic carries. Covariances are carried through: the fix's ENU position covariance, the
+IMU's yaw and yaw-rate variances, the velocity's covariance rotated into the body frame
+(the slope's from the fixes' covariance; zero, unknown, where nothing gives one).
 
 Set the guidance's `period_s` to the fix period (it checks it from the stamps) and declare
 the receiver's noise (`position_std`, `velocity_std`).
@@ -16,10 +19,11 @@ the receiver's noise (`position_std`, `velocity_std`).
 from __future__ import annotations
 
 import math
+import time
 from collections import deque
 
 import numpy as np
-from geometry_msgs.msg import TwistWithCovarianceStamped
+from geometry_msgs.msg import TwistStamped, TwistWithCovarianceStamped, Vector3Stamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from sensor_msgs.msg import Imu, NavSatFix, NavSatStatus
@@ -45,8 +49,18 @@ from heol_usv_ros.nodes.runtime import (
     run_node,
     stream_subscription,
 )
+from heol_usv_ros.validation import ConfigError
 
 PARAMS = parameters.GNSS_ODOMETRY
+#: velocity_type: (message type, its ROS type name)
+VELOCITY_TYPES = {
+    "twist_with_covariance": (TwistWithCovarianceStamped,
+                              "geometry_msgs/msg/TwistWithCovarianceStamped"),
+    "twist": (TwistStamped, "geometry_msgs/msg/TwistStamped"),
+    "vector3": (Vector3Stamped, "geometry_msgs/msg/Vector3Stamped"),
+}
+#: [s] with a velocity_topic and no velocity for this long, /diagnostics says so
+VELOCITY_SILENCE_S = 3.0
 
 
 def slope(samples: deque) -> complex | None:
@@ -57,6 +71,19 @@ def slope(samples: deque) -> complex | None:
     z = np.array([s[1] for s in samples])
     t = t - t.mean()
     return complex(np.dot(t, z - z.mean()) / np.dot(t, t))
+
+
+def slope_covariance(samples: deque, position_covariance, covariance_type: int
+                     ) -> np.ndarray:
+    """Covariance [m²/s²] of the least-squares slope of `samples` for white fix noise of
+    the fix's east/north covariance: P / Σ(t − t̄)². Zero (unknown, as REP-145 has it)
+    when the receiver gives none."""
+    if covariance_type == NavSatFix.COVARIANCE_TYPE_UNKNOWN:
+        return np.zeros((2, 2))
+    t = np.array([s[0] for s in samples])
+    s_tt = float(np.sum((t - t.mean()) ** 2))
+    p = np.reshape(np.asarray(position_covariance, dtype=float), (3, 3))[:2, :2]
+    return p / s_tt if s_tt > 0.0 else np.zeros((2, 2))
 
 
 class GnssOdometryNode(Node):
@@ -73,9 +100,13 @@ class GnssOdometryNode(Node):
         self.pub = self.create_publisher(Odometry, topics.ODOM.name, QOS_PUB)
         stream_subscription(self, NavSatFix, v["fix_topic"], self._on_fix)
         stream_subscription(self, Imu, v["imu_topic"], self._on_imu)
+        if v["velocity_type"] not in VELOCITY_TYPES:
+            raise ConfigError(f"velocity_type: {v['velocity_type']!r} is not one of "
+                              f"{', '.join(VELOCITY_TYPES)}")
+        self._velocity_since = time.monotonic()  # since the start or the last velocity
         if v["velocity_topic"]:
-            stream_subscription(self, TwistWithCovarianceStamped, v["velocity_topic"],
-                                self._on_velocity)
+            stream_subscription(self, VELOCITY_TYPES[v["velocity_type"]][0],
+                                v["velocity_topic"], self._on_velocity)
         self.diagnostics = DiagnosticsPublisher(self, self._status)
         where = "the first fix" if self.datum is None else str(tuple(self.datum))
         self.get_logger().info(
@@ -90,7 +121,26 @@ class GnssOdometryNode(Node):
                   "datum": "" if self.datum is None else str(tuple(self.datum))}
         if self.problem is not None:
             return self.problem[0], self.problem[1], values
+        silent = self._velocity_silence()
+        if silent is not None:
+            self.get_logger().warn(silent, throttle_duration_sec=10.0)
+            return WARN, silent, values
         return OK, "publishing odometry", values
+
+    def _velocity_silence(self) -> str | None:
+        """Why the configured velocity topic gives nothing (its type on the graph, when it
+        is not the one configured), after VELOCITY_SILENCE_S; None otherwise."""
+        topic = self.values["velocity_topic"]
+        if not topic or time.monotonic() - self._velocity_since < VELOCITY_SILENCE_S:
+            return None
+        name = self.resolve_topic_name(topic)
+        want = VELOCITY_TYPES[self.values["velocity_type"]][1]
+        found = sorted({i.topic_type for i in self.get_publishers_info_by_topic(name)})
+        why = (f"it carries {', '.join(found)}, velocity_type is "
+               f"{self.values['velocity_type']} ({want})" if found and want not in found
+               else "no publisher" if not found else f"{want}, but no message")
+        return (f"no velocity on {name} for {time.monotonic() - self._velocity_since:.0f} s "
+                f"({why}): velocity from the slope of the fixes")
 
     # One call site per severity: rclpy refuses a throttled call site whose severity
     # changes between calls ("Logger severity cannot be changed between calls"), which
@@ -119,13 +169,20 @@ class GnssOdometryNode(Node):
         self._imu.append((stamp_to_ns(msg.header.stamp), (q.x, q.y, q.z, q.w), w.z,
                           msg.orientation_covariance[8], msg.angular_velocity_covariance[8]))
 
-    def _on_velocity(self, msg: TwistWithCovarianceStamped) -> None:
-        lin = msg.twist.twist.linear
+    def _on_velocity(self, msg) -> None:
+        """A world (ENU) velocity, TwistWithCovarianceStamped, TwistStamped or
+        Vector3Stamped (the last two without covariance: zero, unknown)."""
+        if isinstance(msg, Vector3Stamped):
+            lin, cov = msg.vector, np.zeros((2, 2))
+        elif isinstance(msg, TwistStamped):
+            lin, cov = msg.twist.linear, np.zeros((2, 2))
+        else:
+            lin, c = msg.twist.twist.linear, msg.twist.covariance
+            cov = np.array([[c[0], c[1]], [c[6], c[7]]])
         if not (math.isfinite(lin.x) and math.isfinite(lin.y)):
             return
-        c = msg.twist.covariance
-        self._velocity = (stamp_to_ns(msg.header.stamp), lin.x, lin.y,
-                          np.array([[c[0], c[1]], [c[6], c[7]]]))
+        self._velocity = (stamp_to_ns(msg.header.stamp), lin.x, lin.y, cov)
+        self._velocity_since = time.monotonic()
 
     def _nearest_imu(self, ns: int):
         if not self._imu:
@@ -172,7 +229,8 @@ class GnssOdometryNode(Node):
                 self._skip_warn("velocity: waiting for three fixes")
                 return
             v_e, v_n = s.real, s.imag
-            cov_v = np.full((2, 2), np.nan)  # unknown
+            cov_v = slope_covariance(fixes, msg.position_covariance,
+                                     msg.position_covariance_type)
         u_b, v_b = body_velocity(v_e, v_n, psi)
         out = Odometry()
         out.header.stamp = msg.header.stamp

@@ -1,0 +1,139 @@
+"""gnss_odometry takes the velocity as drivers publish it (issue 21, item 3):
+TwistWithCovarianceStamped, TwistStamped or Vector3Stamped (`velocity_type`); a velocity
+topic that gives nothing is a WARN within 5 s naming the type it carries; the slope's
+covariance comes from the fixes'. In-process."""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+import pytest
+from test_gnss_events import DATUM, _fix, _imu
+
+from heol_usv_ros.nodes.diagnostics import OK, WARN
+
+
+@pytest.fixture
+def make_node(ros_env):
+    import rclpy
+
+    made = []
+
+    def make(*params: str):
+        args = ["--ros-args", "-p", "datum_from_first_fix:=false",
+                "-p", f"datum_latitude_deg:={DATUM[0]}",
+                "-p", f"datum_longitude_deg:={DATUM[1]}"]
+        for p in params:
+            args += ["-p", p]
+        rclpy.init(args=args)
+        from heol_usv_ros.nodes.gnss_odometry import GnssOdometryNode
+
+        n = GnssOdometryNode()
+        n.out = []
+        n.pub.publish = n.out.append
+        made.append(n)
+        return n
+
+    yield make
+    for n in made:
+        n.destroy_node()
+    rclpy.try_shutdown()
+
+
+def _stamped(msg, t: float):
+    ns = round(t * 1e9)
+    msg.header.stamp.sec, msg.header.stamp.nanosec = ns // 10**9, ns % 10**9
+    return msg
+
+
+@pytest.mark.parametrize("kind", ["twist_with_covariance", "twist", "vector3"])
+def test_each_velocity_type_gives_the_body_velocity(make_node, kind):
+    from geometry_msgs.msg import TwistStamped, TwistWithCovarianceStamped, Vector3Stamped
+
+    node = make_node("velocity_topic:=gps/fix_velocity", f"velocity_type:={kind}")
+    v_e, v_n = 1.5, -0.5  # world ENU velocity; the bow points east (ψ = 0)
+    msg = {"twist_with_covariance": TwistWithCovarianceStamped, "twist": TwistStamped,
+           "vector3": Vector3Stamped}[kind]()
+    lin = (msg.vector if kind == "vector3" else msg.twist.linear if kind == "twist"
+           else msg.twist.twist.linear)
+    lin.x, lin.y = v_e, v_n
+    node._on_imu(_imu(1.0))
+    node._on_velocity(_stamped(msg, 1.0))
+    node._on_fix(_fix(1.0))
+    assert len(node.out) == 1
+    tw = node.out[0].twist.twist.linear
+    assert (tw.x, tw.y) == pytest.approx((v_e, v_n))  # ψ = 0: body = world
+    assert node._status()[0] == OK
+
+
+def test_a_velocity_topic_of_another_type_is_a_warn_naming_it(make_node):
+    # Reproduction: VRX's gps/fix_velocity is a Vector3Stamped; configured for
+    # TwistWithCovarianceStamped it never matched and nothing said so.
+    import subprocess
+    import sys
+
+    from rclpy.executors import SingleThreadedExecutor
+
+    node = make_node("velocity_topic:=gps/fix_velocity")
+    # Another process: one participant cannot have a topic under two types.
+    driver = subprocess.Popen([sys.executable, "-c", (
+        "import rclpy, time\n"
+        "from geometry_msgs.msg import Vector3Stamped\n"
+        "rclpy.init(); n = rclpy.create_node('vrx_driver')\n"
+        "n.create_publisher(Vector3Stamped, '/gps/fix_velocity', 10)\n"
+        "time.sleep(30)\n")])
+    try:
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        for k in range(3):
+            node._on_imu(_imu(k * 0.1))
+            node._on_fix(_fix(k * 0.1))
+        assert node._status()[0] == OK  # within the first seconds: not yet
+        end = time.monotonic() + 15.0
+        while time.monotonic() < end and not node.get_publishers_info_by_topic(
+                "/gps/fix_velocity"):
+            executor.spin_once(timeout_sec=0.05)
+        node._velocity_since = min(node._velocity_since, time.monotonic() - 3.5)
+        level, message, _ = node._status()
+        assert level == WARN and "no velocity on /gps/fix_velocity" in message, message
+        assert "it carries geometry_msgs/msg/Vector3Stamped" in message
+        assert "velocity_type is twist_with_covariance" in message
+    finally:
+        driver.kill()
+        driver.wait()
+
+
+def test_without_a_publisher_the_warn_says_so(make_node):
+    node = make_node("velocity_topic:=gps/fix_velocity", "velocity_type:=vector3")
+    for k in range(3):
+        node._on_imu(_imu(k * 0.1))
+        node._on_fix(_fix(k * 0.1))
+    node._velocity_since -= 4.0  # as if started 4 s ago
+    level, message, _ = node._status()
+    assert level == WARN and "(no publisher)" in message, message
+
+
+def test_an_unknown_velocity_type_is_one_line(make_node):
+    from heol_usv_ros.validation import ConfigError
+
+    with pytest.raises(ConfigError, match="velocity_type: 'odometry' is not one of"):
+        make_node("velocity_type:=odometry")
+
+
+def test_the_slope_covariance_is_the_fix_covariance_over_the_spread_of_times(make_node):
+    from heol_usv_ros.nodes.gnss_odometry import slope_covariance
+
+    sigma = 0.02
+    times = [0.0, 0.1, 0.2, 0.3, 0.4]
+    cov = slope_covariance([(t, 0j) for t in times],
+                           [sigma**2, 0, 0, 0, sigma**2, 0, 0, 0, 1.0], 2)
+    s_tt = sum((t - 0.2) ** 2 for t in times)  # 0.1
+    np.testing.assert_allclose(cov, np.eye(2) * sigma**2 / s_tt)
+    # Independent check: the slope of noisy fixes has that variance (Monte Carlo).
+    rng = np.random.default_rng(1)
+    slopes = [np.polyfit(times, rng.normal(0.0, sigma, len(times)), 1)[0]
+              for _ in range(20000)]
+    assert math.isclose(np.var(slopes), sigma**2 / s_tt, rel_tol=0.05)
+    assert not slope_covariance([(t, 0j) for t in times], [0.0] * 9, 0).any()  # unknown
