@@ -38,34 +38,45 @@ def reference_params(spec: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-def scenario_params(scenario: Scenario, scenario_ref: str, mode: str = "lockstep"
-                    ) -> dict[str, Any]:
-    """The params mapping for sim, guidance, autopilot and trajectory of a scenario."""
+def scenario_params(scenario: Scenario, scenario_ref: str, mode: str = "lockstep",
+                    boat: bool = False) -> dict[str, Any]:
+    """The params mapping for sim, guidance, autopilot and trajectory of a scenario.
+    `boat`: for the vessel itself (launch/boat.launch.py): no simulator, the wall clock,
+    every node disarmed at start, the reference starting when the trajectory node does."""
     # The simulated scenarios arm at start; on a vessel the nodes start disarmed.
+    armed = not boat
     ctrl = scenario.controller
-    guidance = {"law": ctrl.law, **_finite(ctrl.node_values()), "armed": True}
-    autopilot = {**_finite(asdict(scenario.autopilot)), "armed": True}
+    guidance = {"law": ctrl.law, **_finite(ctrl.node_values()), "armed": armed}
+    autopilot = {**_finite(asdict(scenario.autopilot)), "armed": armed}
     trajectory = reference_params(dict(scenario.reference_spec))
-    trajectory.update(duration_s=float(scenario.duration_s + END_MARGIN_S),
-                      sample_period_s=SAMPLE_PERIOD_S, start_now=False, start_time_s=0.0)
+    if boat:
+        trajectory.update(duration_s=float(scenario.duration_s + END_MARGIN_S),
+                          sample_period_s=SAMPLE_PERIOD_S, start_now=True)
+    else:
+        trajectory.update(duration_s=float(scenario.duration_s + END_MARGIN_S),
+                          sample_period_s=SAMPLE_PERIOD_S, start_now=False,
+                          start_time_s=0.0)
     sim = {"scenario": scenario_ref, "mode": mode}
     sections = {
         "sim": sim, "guidance": guidance, "autopilot": autopilot, "trajectory": trajectory,
         # The baselines, for `guidance_flatness_pid` and `guidance_los` on the same vessel.
-        "flatness_pid_guidance": {**_finite(ctrl.node_values("pid")), "armed": True},
+        "flatness_pid_guidance": {**_finite(ctrl.node_values("pid")), "armed": armed},
         "los_guidance": {**_finite(asdict(los_defaults(scenario.vessel, ctrl.guidance))),
-                         "armed": True},
+                         "armed": armed},
         "recorder": {},
     }
+    if boat:
+        del sections["sim"]
     th = scenario.vessel.thrusters
     if scenario.vessel.through_allocator:  # as on the boat
-        sim["command_input"] = "thrusters"
+        if not boat:
+            sim["command_input"] = "thrusters"
         sections["allocator"] = {"arm_m": th.arm_m, "thrust_max_n": th.thrust_max_n,
                                  "thrust_min_n": th.thrust_min_n}
     # One section per node and no `/**:` section: rcl lets a node's own section win over
     # the wildcard one wherever it appears, and `-p key:=value` lands in the wildcard, so a
     # `/**:` section here would make every `-p` after this file silently lose.
-    return {f"/**/{node}": {"ros__parameters": {"use_sim_time": True, **values}}
+    return {f"/**/{node}": {"ros__parameters": {"use_sim_time": not boat, **values}}
             for node, values in sections.items()}
 
 

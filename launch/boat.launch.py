@@ -1,0 +1,111 @@
+"""Bring up HEOL on the vessel itself: no simulator, the wall clock, every node disarmed.
+
+    ros2 launch heol_usv_ros boat.launch.py params_file:=/path/my_boat.params.yaml \
+        namespace:=usv1 adapter:=gnss_odometry record:=true
+
+Starts guidance (or a baseline), autopilot, the trajectory publisher and, as asked, the
+allocator (twin propellers: when the params file has an allocator section), an odometry
+adapter (gnss_odometry, ned_odometry), the recorder and the viewer. The vessel's driver is
+yours: it publishes `odom` (or what the adapter takes) and applies `cmd/surge_force` and
+`cmd/yaw_moment` (or the thrusts). Write the params file with `heol-usv params SCENARIO
+--boat` and your boat's numbers; the installed `config/boat_otter.params.yaml` is S3's
+Otter. The nodes start disarmed (lifecycle `inactive`, zero commands): arm them with
+`ros2 service call /guidance/arm std_srvs/srv/SetBool "{data: true}"` (and the autopilot's),
+or activate them through the lifecycle (a manager sends `change_state` by id or label).
+Ctrl-C stops every process; the recorder closes its bag.
+"""
+
+import os
+
+from ament_index_python.packages import get_package_share_directory
+from launch.actions import DeclareLaunchArgument, OpaqueFunction
+from launch.substitutions import LaunchConfiguration
+from launch_ros.actions import Node
+
+from launch import LaunchDescription
+
+PACKAGE = "heol_usv_ros"
+GUIDANCE = {"heol": "guidance", "flatness-pid": "guidance_flatness_pid",
+            "los-pid": "guidance_los"}
+ADAPTERS = ("none", "gnss_odometry", "ned_odometry")
+
+
+def _true(text: str) -> bool:
+    return text.lower() in ("1", "true", "yes", "on")
+
+
+def _nodes(context):
+    def arg(name: str) -> str:
+        return LaunchConfiguration(name).perform(context)
+
+    params = arg("params_file") or os.path.join(
+        get_package_share_directory(PACKAGE), "config", "boat_otter.params.yaml")
+    if not os.path.isfile(params):
+        raise RuntimeError(f"params_file: {params} does not exist")
+    guidance, adapter = arg("guidance"), arg("adapter")
+    if guidance not in GUIDANCE:
+        raise RuntimeError(f"guidance: {guidance!r} is not one of {', '.join(GUIDANCE)}")
+    if adapter not in ADAPTERS:
+        raise RuntimeError(f"adapter: {adapter!r} is not one of {', '.join(ADAPTERS)}")
+    import yaml
+
+    with open(params) as f:
+        sections = yaml.safe_load(f) or {}
+    allocator = arg("allocator")
+    with_allocator = ("/**/allocator" in sections if allocator == "auto"
+                      else _true(allocator))
+    common = {"use_sim_time": _true(arg("use_sim_time"))}
+    namespace = arg("namespace") or None
+
+    def node(executable: str, name: str, extra: dict | None = None) -> Node:
+        return Node(package=PACKAGE, executable=executable, name=name, namespace=namespace,
+                    parameters=[params, {**common, **(extra or {})}],
+                    ros_arguments=["--log-level", arg("log_level")], output="screen",
+                    emulate_tty=True)
+
+    nodes = [node(GUIDANCE[guidance], "guidance" if guidance == "heol" else
+                  {"flatness-pid": "flatness_pid_guidance", "los-pid": "los_guidance"}[
+                      guidance]),
+             node("autopilot", "autopilot")]
+    if _true(arg("trajectory")):
+        nodes.append(node("trajectory", "trajectory"))
+    if with_allocator:
+        nodes.append(node("allocator", "allocator"))
+    if adapter != "none":
+        nodes.append(node(adapter, adapter))
+    if _true(arg("record")):
+        nodes.append(node("recorder", "recorder", {"output": arg("bag")}))
+    if _true(arg("viewer")):
+        nodes.append(node("viewer", "viewer"))
+    return nodes
+
+
+def generate_launch_description():
+    return LaunchDescription([
+        DeclareLaunchArgument("params_file", default_value="",
+                              description="params file of the boat ('' = the installed "
+                              "config/boat_otter.params.yaml, S3's Otter)"),
+        DeclareLaunchArgument("namespace", default_value="",
+                              description="namespace of the vessel's nodes and topics"),
+        DeclareLaunchArgument("use_sim_time", default_value="false",
+                              description="true only against a simulator publishing /clock"),
+        DeclareLaunchArgument("log_level", default_value="info",
+                              description="debug, info, warn, error or fatal"),
+        DeclareLaunchArgument("guidance", default_value="heol",
+                              description="heol, flatness-pid or los-pid"),
+        DeclareLaunchArgument("adapter", default_value="none",
+                              description="odometry adapter: none (the driver publishes "
+                              "odom), gnss_odometry or ned_odometry"),
+        DeclareLaunchArgument("allocator", default_value="auto",
+                              description="twin-propeller allocator: auto (when the params "
+                              "file has its section), true or false"),
+        DeclareLaunchArgument("trajectory", default_value="true",
+                              description="start the trajectory publisher of the params "
+                              "file (false: another node sends reference/trajectory)"),
+        DeclareLaunchArgument("record", default_value="false", description="record a bag"),
+        DeclareLaunchArgument("bag", default_value="", description="bag directory "
+                              "('' = heol_<date>_<time>)"),
+        DeclareLaunchArgument("viewer", default_value="false",
+                              description="start the viewer (markers, /tf, Foxglove)"),
+        OpaqueFunction(function=_nodes),
+    ])

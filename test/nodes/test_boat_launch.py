@@ -1,0 +1,162 @@
+"""launch/boat.launch.py under the real Jazzy launch (../shared/ros2-launch) against a
+stand-in vessel driver on the wall clock (issue 21, item 4): the nodes start disarmed
+(zero commands), arm through `~/arm`, track, and Ctrl-C ends every process cleanly. The
+params file is the one `heol-usv params SCENARIO --boat` writes; the shipped
+config/boat_otter.params.yaml is that file for S3."""
+
+from __future__ import annotations
+
+import math
+import signal
+import subprocess
+import sys
+import time
+
+from conftest import REPO
+from test_launch import RUNNER, pytestmark  # noqa: F401 - skipped where launch is absent
+
+from heol_usv_ros.tools.run import child_env
+
+HEOL_USV = [sys.executable, "-m", "heol_usv_ros.tools.cli"]
+
+
+def test_the_shipped_boat_params_file_is_what_the_generator_writes():
+    out = subprocess.run(HEOL_USV + ["params", "s3_otter_figure8", "--boat"],
+                         capture_output=True, text=True, timeout=60, check=True).stdout
+    assert (REPO / "config" / "boat_otter.params.yaml").read_text() == out
+    assert "use_sim_time: true" not in out and "armed: true" not in out
+    assert "/**/sim:" not in out and "start_now: true" in out
+
+
+class StandInDriver:
+    """S1's hovercraft behind the contract on the wall clock, as a vessel driver: odom at
+    100 Hz stamped now, the latest cmd/surge_force and cmd/yaw_moment applied (zero once
+    older than 0.5 s)."""
+
+    def __init__(self, rclpy, state):
+        from geometry_msgs.msg import WrenchStamped
+        from nav_msgs.msg import Odometry
+        from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+        from trajectory_msgs.msg import MultiDOFJointTrajectory
+
+        from heol_usv_ros.control.reference import SampledReference
+
+        self.node = rclpy.create_node("driver")
+        self.Odometry = Odometry
+        self.pub = self.node.create_publisher(Odometry, "odom", 10)
+        self.cmd = {"surge": (0.0, -1.0), "yaw": (0.0, -1.0)}  # (value, wall time)
+        self.node.create_subscription(WrenchStamped, "cmd/surge_force",
+                                      lambda m: self._take("surge", m.wrench.force.x), 10)
+        self.node.create_subscription(WrenchStamped, "cmd/yaw_moment",
+                                      lambda m: self._take("yaw", m.wrench.torque.z), 10)
+        self.reference = None
+        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        self.node.create_subscription(
+            MultiDOFJointTrajectory, "reference/trajectory",
+            lambda m: setattr(self, "reference", SampledReference.from_msg(m)), latched)
+        self.state = list(state)
+        self.surge_seen: list[float] = []
+
+    def _take(self, which: str, value: float) -> None:
+        self.cmd[which] = (value, time.monotonic())
+        if which == "surge":
+            self.surge_seen.append(value)
+
+    def _applied(self, which: str) -> float:
+        value, at = self.cmd[which]
+        return value if time.monotonic() - at < 0.5 else 0.0
+
+    def run(self, executor, seconds: float, h: float = 0.01) -> float:
+        """Run for `seconds` of wall time; the position error to the reference at the end."""
+        t_next = time.monotonic()
+        end = t_next + seconds
+        while time.monotonic() < end:
+            t_next += h
+            while (left := t_next - time.monotonic()) > 0:
+                executor.spin_once(timeout_sec=left)
+            self._integrate(self._applied("surge"), self._applied("yaw"), h)
+            m = self.Odometry()
+            m.header.stamp = self.node.get_clock().now().to_msg()
+            m.header.frame_id, m.child_frame_id = "odom", "base_link"
+            x, y, psi, u, v, r = self.state
+            m.pose.pose.position.x, m.pose.pose.position.y = x, y
+            m.pose.pose.orientation.z = math.sin(psi / 2)
+            m.pose.pose.orientation.w = math.cos(psi / 2)
+            m.twist.twist.linear.x, m.twist.twist.linear.y = u, v
+            m.twist.twist.angular.z = r
+            self.pub.publish(m)
+        if self.reference is None:
+            return math.inf
+        ref = self.reference.sample(self.node.get_clock().now().nanoseconds * 1e-9)[0]
+        return abs(ref - complex(self.state[0], self.state[1]))
+
+    def _integrate(self, tau_u: float, tau_r: float, h: float, substeps: int = 10) -> None:
+        beta, gamma, wind = 10.0, 5.0, (0.0, -50.0)  # S1's hovercraft and wind
+        dt = h / substeps
+        for _ in range(substeps):
+            x, y, psi, u, v, r = self.state
+            c, s = math.cos(psi), math.sin(psi)
+            du = tau_u + v * r - beta * u + (wind[0] * c + wind[1] * s)
+            dv = -u * r - beta * v + (-wind[0] * s + wind[1] * c)
+            self.state = [x + dt * (u * c - v * s), y + dt * (u * s + v * c), psi + dt * r,
+                          u + dt * du, v + dt * dv, r + dt * (tau_r - gamma * r)]
+
+
+def _arm(node, executor, name: str) -> None:
+    from std_srvs.srv import SetBool
+
+    client = node.create_client(SetBool, f"/{name}/arm")
+    assert client.wait_for_service(timeout_sec=20), f"/{name}/arm never came"
+    fut = client.call_async(SetBool.Request(data=True))
+    deadline = time.monotonic() + 10
+    while not fut.done():
+        assert time.monotonic() < deadline, f"/{name}/arm did not answer"
+        executor.spin_once(timeout_sec=0.05)
+    assert fut.result().success, fut.result().message
+
+
+def test_boat_bringup_starts_disarmed_arms_tracks_and_stops_cleanly(ros_env, tmp_path):
+    import os
+
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+
+    from heol_usv_ros.tools.scenario import load_scenario
+
+    params = tmp_path / "boat.params.yaml"
+    subprocess.run(HEOL_USV + ["params", "s1_hovercraft_line", "--boat", "--out",
+                               str(params)], check=True, timeout=60, env=ros_env)
+    env = {**child_env(), **ros_env}
+    env["AMENT_PREFIX_PATH"] = os.pathsep.join([str(REPO / "install" / "heol_usv_ros"),
+                                                sys.prefix])
+    launch = subprocess.Popen([sys.executable, str(RUNNER), "heol_usv_ros", "boat.launch.py",
+                               f"params_file:={params}"], env=env, cwd=tmp_path,
+                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                              start_new_session=True)
+    rclpy.init(args=[])
+    try:
+        driver = StandInDriver(rclpy, load_scenario("s1_hovercraft_line").initial_state)
+        executor = SingleThreadedExecutor()
+        executor.add_node(driver.node)
+        deadline = time.monotonic() + 60
+        while not driver.surge_seen or driver.reference is None:
+            assert time.monotonic() < deadline, "the guidance never answered the driver"
+            driver.run(executor, 0.5)
+        driver.surge_seen.clear()
+        driver.run(executor, 2.0)
+        assert driver.surge_seen and set(driver.surge_seen) == {0.0}  # disarmed: zero
+        for name in ("guidance", "autopilot"):
+            _arm(driver.node, executor, name)
+        first = driver.run(executor, 1.0)
+        error = driver.run(executor, 20.0)
+        assert any(f != 0.0 for f in driver.surge_seen)
+        assert error < 0.05 and error < first, (first, error)
+    finally:
+        rclpy.try_shutdown()
+        os.killpg(launch.pid, signal.SIGINT)  # Ctrl-C in the terminal: the whole group
+        out = launch.communicate(timeout=60)[0]
+    assert launch.returncode == 0, out[-3000:]
+    assert "Traceback" not in out, out[-3000:]
+    assert out.count("process has finished cleanly") == 3, out[-3000:]  # guidance,
+    # autopilot, trajectory
