@@ -9,7 +9,8 @@ adapter (gnss_odometry, ned_odometry), the recorder and the viewer. The vessel's
 yours: it publishes `odom` (or what the adapter takes) and applies `cmd/surge_force` and
 `cmd/yaw_moment` (or the thrusts). Write the params file with `heol-usv params SCENARIO
 --boat` and your boat's numbers; the installed `config/boat_otter.params.yaml` is S3's
-Otter. The nodes start disarmed (lifecycle `inactive`, zero commands): arm them with
+Otter. The nodes start disarmed (lifecycle `inactive`, zero commands; `unconfigured` with
+`autostart:=false`, for a lifecycle manager to configure and activate): arm them with
 `ros2 service call /guidance/arm std_srvs/srv/SetBool "{data: true}"` (and the autopilot's),
 or activate them through the lifecycle (a manager sends `change_state` by id or label).
 Ctrl-C stops every process; the recorder closes its bag.
@@ -55,6 +56,7 @@ def _nodes(context):
     with_allocator = ("/**/allocator" in sections if allocator == "auto"
                       else _true(allocator))
     common = {"use_sim_time": _true(arg("use_sim_time"))}
+    managed = {"autostart": _true(arg("autostart"))}  # the lifecycle nodes
     namespace = arg("namespace") or None
 
     def node(executable: str, name: str, extra: dict | None = None) -> Node:
@@ -65,12 +67,12 @@ def _nodes(context):
 
     nodes = [node(GUIDANCE[guidance], "guidance" if guidance == "heol" else
                   {"flatness-pid": "flatness_pid_guidance", "los-pid": "los_guidance"}[
-                      guidance]),
-             node("autopilot", "autopilot")]
+                      guidance], managed),
+             node("autopilot", "autopilot", managed)]
     if _true(arg("trajectory")):
         nodes.append(node("trajectory", "trajectory"))
     if with_allocator:
-        nodes.append(node("allocator", "allocator"))
+        nodes.append(node("allocator", "allocator", managed))
     if adapter != "none":
         nodes.append(node(adapter, adapter))
     if _true(arg("record")):
@@ -89,6 +91,10 @@ def generate_launch_description():
                               description="namespace of the vessel's nodes and topics"),
         DeclareLaunchArgument("use_sim_time", default_value="false",
                               description="true only against a simulator publishing /clock"),
+        DeclareLaunchArgument("autostart", default_value="true",
+                              description="false: guidance, autopilot and allocator stay "
+                              "unconfigured until a lifecycle manager configures and "
+                              "activates them"),
         DeclareLaunchArgument("log_level", default_value="info",
                               description="debug, info, warn, error or fatal"),
         DeclareLaunchArgument("guidance", default_value="heol",

@@ -16,9 +16,14 @@ from heol_usv_ros.control.reference import SAMPLE_PERIOD_S
 from heol_usv_ros.declare import Param, params_of
 from heol_usv_ros.model.thrusters import TwinThrusters
 
+AUTOSTART = Param("autostart", True, "configure at start, and activate when armed (false: "
+                  "stay unconfigured, zero commands, until a lifecycle manager configures "
+                  "and activates the node, as Nav2's bringup with autostart false)",
+                  read_only=True)
 HEALTH = (
     Param("armed", False, "command the vessel (false: publish zero commands); also the "
           "~/arm service"),
+    AUTOSTART,
     Param("max_odom_age_s", 1.0, "odometry stamped longer ago than this on the node's "
           "clock is refused [s] (a driver without time sync, a replay on the wall clock)",
           0.01, 3600.0),
@@ -96,6 +101,7 @@ RECORDER = (
 )
 _TH = TwinThrusters()
 ALLOCATOR = (
+    AUTOSTART,
     Param("arm_m", _TH.arm_m, "lateral distance of each propeller from the centreline [m]",
           1e-3, 100.0),
     Param("thrust_max_n", _TH.thrust_max_n, "largest thrust ahead per propeller [N]",

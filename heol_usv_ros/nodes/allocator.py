@@ -75,7 +75,8 @@ class AllocatorNode(ArmedLifecycle):
         self.get_logger().info(f"propellers at +-{th.arm_m} m, thrust {th.thrust_min_n} .. "
                                f"{th.thrust_max_n} N each (|tau_r| <= "
                                f"{th.yaw_moment_max:.1f} N.m)")
-        self.start_lifecycle(True, None)  # no `armed`: active from the start
+        # No `armed`: active from the start, unless a manager is to drive it.
+        self.start_lifecycle(True, None, v["autostart"])
 
     @staticmethod
     def _thrusters(v: dict) -> TwinThrusters:

@@ -67,7 +67,7 @@ class AutopilotNode(ArmedLifecycle):
         p = self.core.params
         self.get_logger().info(f"{p.type} autopilot, k_psi {p.k_psi}, k_r {p.k_r}, "
                                f"gamma {p.gamma} 1/s, sync_heading {self.sync}")
-        self.start_lifecycle(values["armed"], self.health.set_armed)
+        self.start_lifecycle(values["armed"], self.health.set_armed, values["autostart"])
 
     def _on_set_parameters(self, params):
         refused = safety_refusal(params, self.health.armed)

@@ -134,7 +134,7 @@ class GuidanceNode(ArmedLifecycle):
                                  qos_profile_sensor_data, raw=True)
         self.get_logger().info(f"{self.core.guidance.describe()}; waiting for "
                                f"{topics.TRAJECTORY.name} and {topics.ODOM.name}")
-        self.start_lifecycle(values["armed"], self.health.set_armed)
+        self.start_lifecycle(values["armed"], self.health.set_armed, values["autostart"])
 
     def _on_set_parameters(self, params):
         refused = safety_refusal(params, self.health.armed)

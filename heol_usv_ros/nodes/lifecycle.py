@@ -56,8 +56,18 @@ class ArmedLifecycle(LifecycleNode):
     _in_transition = False
     _from_parameter = False  # inside the on-set callback: rclpy forbids setting parameters
 
-    def start_lifecycle(self, armed: bool, set_armed: Callable[[bool], None] | None) -> None:
+    def start_lifecycle(self, armed: bool, set_armed: Callable[[bool], None] | None,
+                        autostart: bool = True) -> None:
+        """Configure (and activate when armed); with `autostart` false stay unconfigured,
+        disarmed, until a manager moves the node (or `~/arm` does)."""
         self._set_armed = set_armed
+        if not autostart:
+            if armed and set_armed is not None:
+                set_armed(False)
+                self.set_parameters([Parameter("armed", value=False)])
+            self.get_logger().info("autostart false: unconfigured, zero commands, until "
+                                   "configured and activated")
+            return
         self.trigger_configure()
         if armed:
             self.trigger_activate()

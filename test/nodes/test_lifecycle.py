@@ -107,3 +107,46 @@ def test_a_transition_not_available_is_refused_and_the_node_lives(ros_env, which
         node.destroy_node()
     finally:
         rclpy.try_shutdown()
+
+
+@pytest.mark.parametrize("which", ["guidance", "autopilot", "allocator"])
+def test_autostart_false_stays_unconfigured_until_a_manager_moves_it(ros_env, which):
+    # Nav2's bringup with autostart false: the node waits unconfigured (zero commands, even
+    # if its params file says armed), then configure and activate by id, as the lifecycle
+    # manager sends them.
+    import rclpy
+    from lifecycle_msgs.msg import Transition
+    from lifecycle_msgs.srv import ChangeState
+
+    args = ["--ros-args", "-p", "autostart:=false"]
+    rclpy.init(args=args + (["-p", "armed:=true"] if which != "allocator" else []))
+    try:
+        if which == "guidance":
+            from heol_usv_ros.nodes.guidance import HEOL, GuidanceNode
+
+            node = GuidanceNode(HEOL)
+        elif which == "autopilot":
+            from heol_usv_ros.nodes.autopilot import AutopilotNode
+
+            node = AutopilotNode()
+        else:
+            from heol_usv_ros.nodes.allocator import AllocatorNode
+
+            node = AllocatorNode()
+        assert node.lifecycle_state == "unconfigured"
+        if which != "allocator":
+            assert not node.health.armed and not node.get_parameter("armed").value
+
+        def ask(tid):
+            req = ChangeState.Request()
+            req.transition.id = tid
+            return node._service_change_state.callback(req, ChangeState.Response()).success
+
+        assert not ask(Transition.TRANSITION_ACTIVATE)  # not from unconfigured: refused
+        assert ask(Transition.TRANSITION_CONFIGURE) and node.lifecycle_state == "inactive"
+        assert ask(Transition.TRANSITION_ACTIVATE) and node.lifecycle_state == "active"
+        if which != "allocator":
+            assert node.health.armed
+        node.destroy_node()
+    finally:
+        rclpy.try_shutdown()
