@@ -57,3 +57,15 @@ def rotated_covariance(cov_xy: np.ndarray, angle: float) -> np.ndarray:
     c, s = math.cos(angle), math.sin(angle)
     R = np.array([[c, -s], [s, c]])
     return R @ cov_xy @ R.T
+
+
+def base_of_antenna(east: float, north: float, v_east: float, v_north: float, psi: float,
+                    r: float, offset_x: float, offset_y: float
+                    ) -> tuple[float, float, float, float]:
+    """Position [m] and world velocity [m/s] (ENU) of `base_link` from the antenna's, the
+    antenna at (offset_x, offset_y) [m] in `base_link` (x forward, y left), for heading ψ
+    [rad] and yaw rate r [rad/s]: p = p_a − R(ψ) d, v = v_a − r k × R(ψ) d (a rigid body
+    in the plane; roll and pitch left out)."""
+    c, s = math.cos(psi), math.sin(psi)
+    dx, dy = c * offset_x - s * offset_y, s * offset_x + c * offset_y  # R(ψ) d, world
+    return east - dx, north - dy, v_east + r * dy, v_north - r * dx

@@ -136,6 +136,9 @@ GNSS_ODOMETRY = (
           "no odometry for that fix (ERROR)", 1e-3, 10.0),
     Param("velocity_window_s", 0.5, "without velocity_topic: fixes of the last this many "
           "seconds give the velocity [s] (lags about half of it)", 0.05, 10.0),
+    Param("antenna_offset_m", [0.0, 0.0], "GNSS antenna position in base_link [x forward, y "
+          "left] [m]: the odometry is base_link's (a WAM-V's antenna sits 0.3 m ahead)",
+          read_only=True),
     Param("frame_id", "odom", "world frame of the odometry (ENU at the datum)", read_only=True),
     Param("child_frame_id", "base_link", "body frame of the odometry twist", read_only=True),
 )

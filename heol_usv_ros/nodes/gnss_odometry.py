@@ -31,6 +31,7 @@ from sensor_msgs.msg import Imu, NavSatFix, NavSatStatus
 from heol_usv_ros.contract import parameters, topics
 from heol_usv_ros.contract.geodesy import (
     Datum,
+    base_of_antenna,
     body_velocity,
     enu_of_fix,
     fix_out_of_range,
@@ -100,6 +101,8 @@ class GnssOdometryNode(Node):
         self.pub = self.create_publisher(Odometry, topics.ODOM.name, QOS_PUB)
         stream_subscription(self, NavSatFix, v["fix_topic"], self._on_fix)
         stream_subscription(self, Imu, v["imu_topic"], self._on_imu)
+        if len(v["antenna_offset_m"]) != 2:
+            raise ConfigError("antenna_offset_m: expected [x, y] in base_link [m]")
         if v["velocity_type"] not in VELOCITY_TYPES:
             raise ConfigError(f"velocity_type: {v['velocity_type']!r} is not one of "
                               f"{', '.join(VELOCITY_TYPES)}")
@@ -231,6 +234,9 @@ class GnssOdometryNode(Node):
             v_e, v_n = s.real, s.imag
             cov_v = slope_covariance(fixes, msg.position_covariance,
                                      msg.position_covariance_type)
+        off = self.values["antenna_offset_m"]
+        if off[0] or off[1]:  # the antenna's position and velocity, not base_link's
+            e, n, v_e, v_n = base_of_antenna(e, n, v_e, v_n, psi, r, off[0], off[1])
         u_b, v_b = body_velocity(v_e, v_n, psi)
         out = Odometry()
         out.header.stamp = msg.header.stamp

@@ -137,3 +137,52 @@ def test_the_slope_covariance_is_the_fix_covariance_over_the_spread_of_times(mak
               for _ in range(20000)]
     assert math.isclose(np.var(slopes), sigma**2 / s_tt, rel_tol=0.05)
     assert not slope_covariance([(t, 0j) for t in times], [0.0] * 9, 0).any()  # unknown
+
+
+def test_base_of_antenna_inverts_the_rigid_body_motion():
+    import cmath
+
+    from heol_usv_ros.contract.geodesy import base_of_antenna
+
+    rng = np.random.default_rng(3)
+    for _ in range(100):
+        p, v = complex(*rng.normal(0, 50, 2)), complex(*rng.normal(0, 2, 2))
+        psi, r, d = rng.uniform(-4, 4), rng.normal(0, 0.5), complex(*rng.normal(0, 1, 2))
+        # Independent: the antenna at p + e^{jψ} d moves at v + j r e^{jψ} d.
+        p_a = p + cmath.exp(1j * psi) * d
+        v_a = v + 1j * r * cmath.exp(1j * psi) * d
+        got = base_of_antenna(p_a.real, p_a.imag, v_a.real, v_a.imag, psi, r, d.real, d.imag)
+        assert got == pytest.approx((p.real, p.imag, v.real, v.imag), abs=1e-9)
+
+
+def test_the_odometry_is_base_links_with_the_antenna_ahead(make_node):
+    # Reproduction: a WAM-V's antenna 0.3 m ahead was taken for base_link (ignored).
+    import cmath
+
+    from geometry_msgs.msg import TwistWithCovarianceStamped
+
+    from heol_usv_ros.contract.geodesy import Datum, fix_of_enu
+
+    node = make_node("velocity_topic:=gps/fix_velocity", "antenna_offset_m:=[0.3, 0.1]")
+    datum = Datum(DATUM[0], DATUM[1], 0.0)
+    d = complex(0.3, 0.1)
+    for k in range(20):  # turning on a circle: yaw rate 0.2 rad/s, 1 m/s
+        t = 0.1 * k
+        psi, r = 0.2 * t, 0.2
+        p = 5.0 * cmath.exp(1j * (psi - math.pi / 2))  # base_link on a 5 m circle
+        v = 1.0 * cmath.exp(1j * psi)
+        p_a, v_a = p + cmath.exp(1j * psi) * d, v + 1j * r * cmath.exp(1j * psi) * d
+        imu = _imu(t)
+        imu.orientation.z, imu.orientation.w = math.sin(psi / 2), math.cos(psi / 2)
+        imu.angular_velocity.z = r
+        node._on_imu(imu)
+        vel = TwistWithCovarianceStamped()
+        vel.twist.twist.linear.x, vel.twist.twist.linear.y = v_a.real, v_a.imag
+        node._on_velocity(_stamped(vel, t))
+        lat, lon, alt = fix_of_enu(p_a.real, p_a.imag, 0.0, datum)
+        node._on_fix(_fix(t, lat, lon))
+        out = node.out[-1]
+        pos = out.pose.pose.position
+        assert (pos.x, pos.y) == pytest.approx((p.real, p.imag), abs=1e-6)
+        tw = out.twist.twist.linear
+        assert (tw.x, tw.y) == pytest.approx((1.0, 0.0), abs=1e-9)  # u = 1, v = 0
