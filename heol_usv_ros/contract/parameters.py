@@ -136,6 +136,11 @@ GNSS_ODOMETRY = (
           "no odometry for that fix (ERROR)", 1e-3, 10.0),
     Param("velocity_window_s", 0.5, "without velocity_topic: fixes of the last this many "
           "seconds give the velocity [s] (lags about half of it)", 0.05, 10.0),
+    Param("publish_on", "fix", "fix: one odometry per fix; imu: one per IMU sample (the "
+          "heading loop at the IMU's rate), the last fix's position carried by the velocity "
+          "to its stamp", read_only=True),
+    Param("fix_timeout_s", 1.0, "publish_on imu: no fix for this long [s] around an IMU "
+          "sample: no odometry (ERROR)", 0.01, 60.0),
     Param("antenna_offset_m", [0.0, 0.0], "GNSS antenna position in base_link [x forward, y "
           "left] [m]: the odometry is base_link's (a WAM-V's antenna sits 0.3 m ahead)",
           read_only=True),

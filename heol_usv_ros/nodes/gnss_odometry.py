@@ -2,7 +2,9 @@
 
 For drivers that publish no nav_msgs/Odometry (VRX's WAM-V: `gps/fix` NavSatFix and
 `imu/data` Imu; u-blox receivers: `fix` and `fix_velocity`). One `odom` per fix, stamped
-with the fix: position in the local ENU frame `odom` anchored at the datum (the first fix
+with the fix (`publish_on: imu`: one per IMU sample, the last fix's position carried by
+the velocity to the sample's stamp, so that the heading loop runs at the IMU's rate):
+position in the local ENU frame `odom` anchored at the datum (the first fix
 by default; pymap3d's geodetic2enu), orientation from the IMU sample nearest the fix,
 twist in `base_link`: the world velocity (velocity topic, else the least-squares slope of
 the recent fixes) turned by −ψ, r from the IMU. The velocity topic's type is
@@ -96,11 +98,16 @@ class GnssOdometryNode(Node):
         self._imu: deque = deque(maxlen=400)  # (ns, quaternion, r, yaw var, r var)
         self._velocity = None  # (ns, v_east, v_north, 2x2 covariance)
         self._fixes: deque = deque()  # (t s, e + i n) for the velocity slope
+        #: the last fix: (ns, east, north, up, v_east, v_north, 2x2 velocity covariance,
+        #: 3x3 position covariance), the antenna's
+        self._fix_state: tuple | None = None
         self.published = self.skipped = 0
         self.problem: tuple[Status, str] | None = (WARN, "waiting for a fix and the IMU")
         self.pub = self.create_publisher(Odometry, topics.ODOM.name, QOS_PUB)
         stream_subscription(self, NavSatFix, v["fix_topic"], self._on_fix)
         stream_subscription(self, Imu, v["imu_topic"], self._on_imu)
+        if v["publish_on"] not in ("fix", "imu"):
+            raise ConfigError(f"publish_on: {v['publish_on']!r} is not fix or imu")
         if len(v["antenna_offset_m"]) != 2:
             raise ConfigError("antenna_offset_m: expected [x, y] in base_link [m]")
         if v["velocity_type"] not in VELOCITY_TYPES:
@@ -171,6 +178,8 @@ class GnssOdometryNode(Node):
             return
         self._imu.append((stamp_to_ns(msg.header.stamp), (q.x, q.y, q.z, q.w), w.z,
                           msg.orientation_covariance[8], msg.angular_velocity_covariance[8]))
+        if self.values["publish_on"] == "imu":
+            self._carry(msg)
 
     def _on_velocity(self, msg) -> None:
         """A world (ENU) velocity, TwistWithCovarianceStamped, TwistStamped or
@@ -222,7 +231,6 @@ class GnssOdometryNode(Node):
         while fixes and fixes[0][0] < t - self.values["velocity_window_s"]:
             fixes.popleft()
         _, quat, r, yaw_var, r_var = imu
-        psi = yaw_of_quaternion(*quat)
         vel = self._velocity
         if vel is not None and abs(vel[0] - ns) <= self.values["imu_timeout_s"] * 1e9:
             v_e, v_n, cov_v = vel[1], vel[2], vel[3]
@@ -234,19 +242,49 @@ class GnssOdometryNode(Node):
             v_e, v_n = s.real, s.imag
             cov_v = slope_covariance(fixes, msg.position_covariance,
                                      msg.position_covariance_type)
+        self._fix_state = (ns, e, n, u, v_e, v_n, cov_v,
+                           np.reshape(np.asarray(msg.position_covariance, dtype=float), (3, 3)))
+        if self.values["publish_on"] == "fix":
+            self._publish(msg.header.stamp, e, n, u, v_e, v_n, cov_v,
+                          self._fix_state[7], quat, r, yaw_var, r_var)
+
+    def _carry(self, msg: Imu) -> None:
+        """publish_on imu: odometry at this IMU sample, the position of the last fix
+        carried by its velocity to the sample's stamp."""
+        ns = stamp_to_ns(msg.header.stamp)
+        if self._fix_state is None:
+            return
+        t_fix, e, n, u, v_e, v_n, cov_v, pos_cov = self._fix_state
+        dt = (ns - t_fix) * 1e-9
+        if not abs(dt) <= self.values["fix_timeout_s"]:
+            self._skip_error(f"no fix within {self.values['fix_timeout_s']} s of the IMU "
+                             f"sample stamped {ns * 1e-9:.3f} s: no odometry")
+            return
+        q, w = msg.orientation, msg.angular_velocity
+        pos_cov = pos_cov.copy()
+        pos_cov[:2, :2] += cov_v * dt * dt  # the carried position is as good as v dt
+        self._publish(msg.header.stamp, e + v_e * dt, n + v_n * dt, u, v_e, v_n, cov_v,
+                      pos_cov, (q.x, q.y, q.z, q.w), w.z, msg.orientation_covariance[8],
+                      msg.angular_velocity_covariance[8])
+
+    def _publish(self, stamp, e: float, n: float, u: float, v_e: float, v_n: float,
+                 cov_v: np.ndarray, pos_cov: np.ndarray, quat, r: float, yaw_var: float,
+                 r_var: float) -> None:
+        """`odom` of the antenna's ENU position and world velocity, for base_link."""
+        psi = yaw_of_quaternion(*quat)
         off = self.values["antenna_offset_m"]
         if off[0] or off[1]:  # the antenna's position and velocity, not base_link's
             e, n, v_e, v_n = base_of_antenna(e, n, v_e, v_n, psi, r, off[0], off[1])
         u_b, v_b = body_velocity(v_e, v_n, psi)
         out = Odometry()
-        out.header.stamp = msg.header.stamp
+        out.header.stamp = stamp
         out.header.frame_id = self.values["frame_id"]
         out.child_frame_id = self.values["child_frame_id"]
         pose = out.pose.pose
         pose.position.x, pose.position.y, pose.position.z = e, n, u
         pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w = quat
         pc = np.zeros((6, 6))
-        pc[:3, :3] = np.reshape(msg.position_covariance, (3, 3))
+        pc[:3, :3] = pos_cov
         pc[5, 5] = yaw_var
         out.pose.covariance = pc.ravel().tolist()
         out.twist.twist.linear.x, out.twist.twist.linear.y = u_b, v_b

@@ -186,3 +186,39 @@ def test_the_odometry_is_base_links_with_the_antenna_ahead(make_node):
         assert (pos.x, pos.y) == pytest.approx((p.real, p.imag), abs=1e-6)
         tw = out.twist.twist.linear
         assert (tw.x, tw.y) == pytest.approx((1.0, 0.0), abs=1e-9)  # u = 1, v = 0
+
+
+def test_publish_on_imu_gives_odometry_at_the_imus_rate_carried_between_fixes(make_node):
+    # Reproduction: one odometry per fix, so the heading loop ran at 10 Hz though the IMU
+    # gave 50 Hz.
+    from geometry_msgs.msg import TwistWithCovarianceStamped
+
+    from heol_usv_ros.contract.geodesy import Datum, fix_of_enu
+
+    node = make_node("velocity_topic:=gps/fix_velocity", "publish_on:=imu")
+    datum = Datum(DATUM[0], DATUM[1], 0.0)
+    v = complex(1.2, -0.4)  # constant world velocity: carrying it is exact
+    stamps = []
+    for k in range(100):  # IMU at 50 Hz, fix and velocity at 10 Hz
+        t = 0.02 * k
+        if k % 5 == 0:
+            vel = TwistWithCovarianceStamped()
+            vel.twist.twist.linear.x, vel.twist.twist.linear.y = v.real, v.imag
+            node._on_velocity(_stamped(vel, t))
+            lat, lon, _ = fix_of_enu((v * t).real, (v * t).imag, 0.0, datum)
+            node._on_imu(_imu(t))
+            node._on_fix(_fix(t, lat, lon))
+        else:
+            node._on_imu(_imu(t))
+        if node.out:
+            m = node.out[-1]
+            stamps.append(m.header.stamp.sec + m.header.stamp.nanosec * 1e-9)
+            p = m.pose.pose.position
+            assert (p.x, p.y) == pytest.approx(((v * stamps[-1]).real, (v * stamps[-1]).imag),
+                                               abs=1e-6)
+    assert len(node.out) >= 95  # one per IMU sample once the first fix is in
+    assert np.allclose(np.diff(sorted(set(stamps))), 0.02)
+    # No fix for longer than fix_timeout_s: no odometry, ERROR.
+    n = len(node.out)
+    node._on_imu(_imu(2.0 + 1.5))
+    assert len(node.out) == n and "no fix within 1" in node._status()[1]
