@@ -222,3 +222,53 @@ def test_allocator_never_allocates_a_non_finite_command(rclpy_args, value):  # n
         assert all(math.isfinite(x) for x in out), out
     finally:
         node.destroy_node()
+
+
+HEADINGS = st.lists(st.tuples(st.booleans(), STAMPS, st.lists(FLOATS, min_size=7, max_size=7)),
+                    min_size=1, max_size=40)
+
+
+def test_autopilot_yaw_moment_is_finite_and_within_its_limit(rclpy_args):  # noqa: F811
+    # cmd/heading is the autopilot's own input (the graph test feeds it only what the
+    # guidance computes): any quaternion, any stamp, beside any odometry.
+    from geometry_msgs.msg import QuaternionStamped
+    from nav_msgs.msg import Odometry
+
+    from heol_usv_ros.nodes.autopilot import AutopilotNode
+
+    # Simulated time before any /clock: the stamp-age check waits for a clock, so every
+    # stamp reaches the law (the worst case for it).
+    rclpy_args("use_sim_time:=true", "armed:=true", "yaw_moment_max:=50.0")
+    node = AutopilotNode()
+    out = []
+    node.pub.publish = lambda m: out.append(m.wrench.torque.z)
+    try:
+        @SETTINGS
+        @given(HEADINGS)
+        def run(events):
+            out.clear()
+            for is_heading, ns, f in events:
+                if is_heading:
+                    m = QuaternionStamped()
+                    _stamp(m.header, ns)
+                    m.header.frame_id = "odom"
+                    q = m.quaternion
+                    q.x, q.y, q.z, q.w = f[:4]
+                    node._on_heading(m)
+                else:
+                    m = Odometry()
+                    _stamp(m.header, ns)
+                    m.header.frame_id, m.child_frame_id = "odom", "base_link"
+                    q = m.pose.pose.orientation
+                    q.z, q.w = f[0], f[1]
+                    m.pose.pose.position.x, m.pose.pose.position.y = f[2], f[3]
+                    m.twist.twist.linear.x, m.twist.twist.angular.z = f[4], f[5]
+                    node._on_odom(m)
+            assert all(math.isfinite(x) and abs(x) <= 50.0 for x in out), out
+            seen.append(len(out))
+
+        seen: list[int] = []
+        run()
+        assert sum(seen) > 0  # not vacuous: yaw moments were computed
+    finally:
+        node.destroy_node()
