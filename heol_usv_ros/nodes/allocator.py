@@ -39,11 +39,17 @@ PARAMS = parameters.ALLOCATOR
 
 
 class AllocatorNode(ArmedLifecycle):
-    #: its command callbacks read the MessageInfo (authority.CommandAuthority.in_sequence)
-    MESSAGE_INFO = True
+    """Surge force and yaw moment of one stamp in, the two propeller thrusts out.
 
-    def __init__(self, namespace: str | None = None) -> None:
+    `message_info`: the command callbacks read rclpy's MessageInfo, to drop a second
+    writer's messages by their sequence numbers (the process then runs the
+    SingleThreadedExecutor: the EventsExecutor cannot hand it over). False (the composed
+    executable, which keeps the EventsExecutor for its CPU): the graph is read per message
+    instead, by node name."""
+
+    def __init__(self, namespace: str | None = None, message_info: bool = True) -> None:
         super().__init__("allocator", namespace=namespace, **NODE_OPTIONS)
+        self.MESSAGE_INFO = message_info
         v = declare_all(self, PARAMS)
         try:
             self.thrusters = self._thrusters(v)
@@ -59,12 +65,18 @@ class AllocatorNode(ArmedLifecycle):
         self.count = 0
         self.pub_left = self.create_publisher(Float64, topics.THRUST_LEFT.name, QOS_PUB)
         self.pub_right = self.create_publisher(Float64, topics.THRUST_RIGHT.name, QOS_PUB)
-        stream_subscription(self, WrenchStamped, topics.SURGE_FORCE.name,
-                            lambda m, info: self._on_command("surge", m, m.wrench.force.x,
-                                                             info))
-        stream_subscription(self, WrenchStamped, topics.YAW_MOMENT.name,
-                            lambda m, info: self._on_command("yaw", m, m.wrench.torque.z,
-                                                             info))
+        if message_info:
+            stream_subscription(self, WrenchStamped, topics.SURGE_FORCE.name,
+                                lambda m, info: self._on_command("surge", m,
+                                                                 m.wrench.force.x, info))
+            stream_subscription(self, WrenchStamped, topics.YAW_MOMENT.name,
+                                lambda m, info: self._on_command("yaw", m,
+                                                                 m.wrench.torque.z, info))
+        else:
+            stream_subscription(self, WrenchStamped, topics.SURGE_FORCE.name,
+                                lambda m: self._on_command("surge", m, m.wrench.force.x))
+            stream_subscription(self, WrenchStamped, topics.YAW_MOMENT.name,
+                                lambda m: self._on_command("yaw", m, m.wrench.torque.z))
         self.authority = CommandAuthority(self, [topics.SURGE_FORCE.name,
                                                  topics.YAW_MOMENT.name])
         self._resolved = dict(zip(("surge", "yaw"), self.authority.topics))
@@ -102,7 +114,9 @@ class AllocatorNode(ArmedLifecycle):
 
     def _on_command(self, which: str, msg: WrenchStamped, value: float,
                     info: dict | None = None) -> None:
-        if not self.authority.in_sequence(self._resolved[which], info):
+        topic = self._resolved[which]
+        if not (self.authority.in_sequence(topic, info) if info is not None
+                else self.authority.single_writer(topic)):
             return  # a second writer: what the commanding one sent stands
         if not self.authority.allowed(self._resolved[which]):
             value = 0.0  # a second commanding node: nobody drives this axis

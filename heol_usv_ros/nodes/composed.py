@@ -32,7 +32,7 @@ def controller_nodes() -> list[Node]:
         nodes.append(GuidanceNode(HEOL, namespace=ns))
         nodes.append(AutopilotNode(namespace=ns))
         if values["allocator"]:
-            nodes.append(AllocatorNode(namespace=ns))
+            nodes.append(AllocatorNode(namespace=ns, message_info=False))
     container.get_logger().info(
         f"{len(nodes) - 1} nodes for {len(names)} vessel(s) in one process: "
         + ", ".join(n.get_fully_qualified_name() for n in nodes[1:]))

@@ -27,19 +27,25 @@ NOISE = {"position": 0.02, "heading": math.radians(0.3), "velocity": 0.03, "yaw_
 class VrxStandIn:
     """Publishes what VRX's WAM-V publishes, takes what it takes; stepped in lockstep."""
 
-    def __init__(self, rclpy, seed: int = 1):
-        from geometry_msgs.msg import TwistWithCovarianceStamped
+    def __init__(self, rclpy, seed: int = 1, fix_period_s: float = FIX_PERIOD_S,
+                 imu_period_s: float = IMU_PERIOD_S, vector3: bool = False,
+                 reply_per_imu: bool = False):
+        from geometry_msgs.msg import TwistWithCovarianceStamped, Vector3Stamped
         from rclpy.qos import qos_profile_sensor_data
         from sensor_msgs.msg import Imu, NavSatFix
         from std_msgs.msg import Float64
 
-        self.msgs = Imu, NavSatFix, TwistWithCovarianceStamped
+        self.fix_period_s, self.imu_period_s = fix_period_s, imu_period_s
+        self.vector3 = vector3  # VRX's gps/fix_velocity: Vector3Stamped, no covariance
+        self.reply_per_imu = reply_per_imu  # the adapter publishes odom per IMU sample
+        velocity_type = Vector3Stamped if vector3 else TwistWithCovarianceStamped
+        self.msgs = Imu, NavSatFix, velocity_type
         self.node = rclpy.create_node("vrx_stand_in")
         # Sensor-data QoS, as Gazebo bridges publish: best effort.
         self.pub_fix = self.node.create_publisher(NavSatFix, "gps/fix", qos_profile_sensor_data)
         self.pub_imu = self.node.create_publisher(Imu, "imu/data", qos_profile_sensor_data)
-        self.pub_vel = self.node.create_publisher(TwistWithCovarianceStamped,
-                                                  "gps/fix_velocity", qos_profile_sensor_data)
+        self.pub_vel = self.node.create_publisher(velocity_type, "gps/fix_velocity",
+                                                  qos_profile_sensor_data)
         # Gazebo's /clock: the nodes judge the stamps' age on the simulation's clock.
         from rosgraph_msgs.msg import Clock
 
@@ -91,14 +97,18 @@ class VrxStandIn:
         vel = Twist()
         vel.header.stamp = fix.header.stamp
         c, s = math.cos(psi), math.sin(psi)
-        vel.twist.twist.linear.x = u * c - v * s + NOISE["velocity"] * self.rng.standard_normal()
-        vel.twist.twist.linear.y = u * s + v * c + NOISE["velocity"] * self.rng.standard_normal()
-        vel.twist.covariance[0] = vel.twist.covariance[7] = NOISE["velocity"] ** 2
+        lin = vel.vector if self.vector3 else vel.twist.twist.linear
+        lin.x = u * c - v * s + NOISE["velocity"] * self.rng.standard_normal()
+        lin.y = u * s + v * c + NOISE["velocity"] * self.rng.standard_normal()
+        if not self.vector3:
+            vel.twist.covariance[0] = vel.twist.covariance[7] = NOISE["velocity"] ** 2
         self.pub_vel.publish(vel)
         self.pub_fix.publish(fix)
 
     def run(self, executor, seconds: float) -> list[tuple[float, float]]:
         """Errors (t, |ζ* − ζ|) of the true position, one per fix."""
+        if self.reply_per_imu:
+            return self._run_per_imu(executor, seconds)
         ref = self.scenario.reference
         errors = []
         steps = int(round(seconds / FIX_PERIOD_S))
@@ -123,6 +133,39 @@ class VrxStandIn:
                 self.sim.advance(t + j * IMU_PERIOD_S, cmd, 0.01, thrusters=True)
                 if j < per:
                     self.publish_imu(t + j * IMU_PERIOD_S)
+        return errors
+
+    def _wait_thrust(self, executor, seen, resend, first: bool, t: float) -> None:
+        t0 = t_resend = time.monotonic()
+        while not (len(self.thrust["left"]) > seen[0] and len(self.thrust["right"]) > seen[1]):
+            executor.spin_once(timeout_sec=0.005)
+            if time.monotonic() - t_resend > 0.5:  # best effort: ask again
+                t_resend = time.monotonic()
+                resend()
+            assert time.monotonic() - t0 < (60.0 if first else 5.0), f"no thrust at {t}"
+
+    def _run_per_imu(self, executor, seconds: float) -> list[tuple[float, float]]:
+        """Lockstep per IMU sample (the adapter's `publish_on: imu`): the fix and velocity
+        every fix period, the thrust of each IMU sample applied over the next one."""
+        ref = self.scenario.reference
+        errors = []
+        per = int(round(self.fix_period_s / self.imu_period_s))
+        for k in range(int(round(seconds / self.imu_period_s))):
+            t = k * self.imu_period_s
+            seen = (len(self.thrust["left"]), len(self.thrust["right"]))
+
+            def send(t=t, k=k):
+                if k % per == 0:
+                    self.publish_fix(t)
+                self.publish_imu(t)
+
+            send()
+            self._wait_thrust(executor, seen, send, k == 0, t)
+            if k % per == 0:
+                x, y = self.sim.state[:2]
+                errors.append((t, abs(ref.sample(t)[0] - complex(x, y))))
+            cmd = (self.thrust["left"][-1], self.thrust["right"][-1])
+            self.sim.advance(t + self.imu_period_s, cmd, 0.01, thrusters=True)
         return errors
 
 
@@ -159,3 +202,46 @@ def test_vrx_style_driver_through_the_adapter_tracks_s3(ros_env, installed):
     rms = float(np.sqrt(np.mean(errors[errors[:, 0] >= 60.0, 1] ** 2)))
     print(f"VRX-style stand-in, S3, 20 Hz fixes, RTK noise: RMS after 60 s {rms * 100:.2f} cm")
     assert rms < 0.05, rms
+
+
+def test_vrx_10_hz_fixes_50_hz_imu_vector3_velocity_odometry_at_the_imus_rate(ros_env,
+                                                                            installed):
+    """Issue 21's VRX-style case: NavSatFix 10 Hz, gps/fix_velocity as Vector3Stamped, Imu
+    50 Hz, RTK noise, with `velocity_type: vector3` and `publish_on: imu` (the guidance at
+    50 Hz). Prints the RMS; the bar is the issue's 3 cm (it reached 7.1 m with the
+    velocity topic unmatched and one odometry per fix)."""
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+
+    fix_s, imu_s = 0.1, 0.02
+    common = ["--ros-args", "--params-file", str(PARAMS_S3), "-p", "use_sim_time:=true"]
+    nodes = {
+        "gnss_odometry": ["-p", "velocity_topic:=gps/fix_velocity", "-p",
+                          "velocity_type:=vector3", "-p", "publish_on:=imu", "-p",
+                          "datum_from_first_fix:=false", "-p",
+                          f"datum_latitude_deg:={DATUM.lat_deg}", "-p",
+                          f"datum_longitude_deg:={DATUM.lon_deg}"],
+        "guidance": ["-p", f"period_s:={imu_s}", "-p", "position_std:=0.02"],
+        "autopilot": [],
+        "allocator": [],
+        "trajectory": [],
+    }
+    procs = [subprocess.Popen([str(installed(name)), *common, *extra], env=ros_env,
+                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+             for name, extra in nodes.items()]
+    rclpy.init(args=[])
+    try:
+        driver = VrxStandIn(rclpy, fix_period_s=fix_s, imu_period_s=imu_s, vector3=True,
+                            reply_per_imu=True)
+        executor = SingleThreadedExecutor()
+        executor.add_node(driver.node)
+        errors = np.array(driver.run(executor, 120.0))
+    finally:
+        rclpy.try_shutdown()
+        outs = stop_nodes(procs)
+    for p, out in zip(procs, outs):
+        assert p.returncode == 0, out[-2000:]
+    rms = float(np.sqrt(np.mean(errors[errors[:, 0] >= 60.0, 1] ** 2)))
+    print(f"VRX-style stand-in, S3, 10 Hz fixes + 50 Hz IMU, Vector3Stamped velocity, "
+          f"odometry per IMU sample, RTK noise: RMS after 60 s {rms * 100:.2f} cm")
+    assert rms < 0.03, rms
