@@ -128,7 +128,7 @@ class GuidanceNode(ArmedLifecycle):
         self.create_subscription(MultiDOFJointTrajectory, topics.TRAJECTORY.name,
                                  self._on_reference, QOS_LATCHED)
         stream_subscription(self, Odometry, topics.ODOM.name, self._on_odom)
-        self._yaw_seen = Stopwatch(self)  # since the last cmd/yaw_moment
+        self._yaw_seen = Stopwatch(self, self.health.clock)  # since the last cmd/yaw_moment
         # Liveness only: best effort, and raw (no deserialization at 100 Hz).
         self.create_subscription(WrenchStamped, topics.YAW_MOMENT.name, self._on_yaw_moment,
                                  qos_profile_sensor_data, raw=True)

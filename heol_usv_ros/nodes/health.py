@@ -25,7 +25,7 @@ from std_srvs.srv import SetBool
 
 from heol_usv_ros.contract.messages import odometry_problem, stamp_problem, stamp_to_s
 from heol_usv_ros.nodes.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, Status
-from heol_usv_ros.nodes.runtime import Stopwatch
+from heol_usv_ros.nodes.runtime import ClockProbe, Stopwatch
 
 
 class StampStats:
@@ -120,7 +120,8 @@ class Health:
         self.refused_reason: str | None = None  # the last input refused since the report
         self.repeats = 0
         self._frozen_ns: int | None = None  # stamp repeated since the last new one
-        self._last_odom = Stopwatch(node)  # since the last odometry with a new stamp
+        self.clock = ClockProbe(node)
+        self._last_odom = Stopwatch(node, self.clock)  # since the last new odometry stamp
         #: (timeout clock [s], wall time it last changed): simulated time standing still
         #: is reported (a lockstep pause, or the clock source is gone).
         self._clock_seen = (float("nan"), time.monotonic())

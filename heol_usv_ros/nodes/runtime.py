@@ -46,24 +46,39 @@ QOS_LATCHED = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
+class ClockProbe:
+    """Whether a /clock message has reached the node: a raw best-effort subscription that
+    only notes it (rclpy's TimeSource does not say; simulated time reads 0 both before the
+    first /clock and at a simulator's first step)."""
+
+    def __init__(self, node: Node):
+        from rosgraph_msgs.msg import Clock
+
+        self.seen = False
+        qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
+        self._sub = node.create_subscription(Clock, "/clock", self._on_clock, qos, raw=True)
+
+    def _on_clock(self, _msg: bytes) -> None:
+        self.seen = True
+
+
 class Stopwatch:
     """Time since `mark()` [s] on the clock a node judges its input timeouts on: simulated
     time under `use_sim_time` once a /clock has come (a lockstep simulator waiting for
     another vessel's reply is a pause, not silence: on the wall clock the other vessels
-    went stale and restarted their windows), the monotonic wall clock otherwise (before
-    the first /clock simulated time is 0 and no timeout could ever run out). A mark taken
-    on the other clock starts again from now."""
+    went stale and restarted their windows), the monotonic wall clock otherwise (a driver
+    on `use_sim_time` that publishes no /clock: simulated time stays 0 and no timeout
+    could ever run out). A mark taken on the other clock starts again from now."""
 
-    def __init__(self, node: Node):
+    def __init__(self, node: Node, probe: ClockProbe | None = None):
         self.node = node
+        self.probe = probe if probe is not None else ClockProbe(node)
         self._mark: tuple[bool, float] | None = None
 
     def now(self) -> tuple[bool, float]:
         """(simulated, time [s]) on the clock timeouts run on."""
-        if self.node.get_parameter("use_sim_time").value:
-            ns = self.node.get_clock().now().nanoseconds
-            if ns > 0:
-                return True, ns * 1e-9
+        if self.probe.seen and self.node.get_parameter("use_sim_time").value:
+            return True, self.node.get_clock().now().nanoseconds * 1e-9
         return False, time.monotonic()
 
     def mark(self) -> None:

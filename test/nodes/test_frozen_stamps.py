@@ -250,3 +250,33 @@ def test_allocator_zeroes_and_says_why_when_command_stamps_stop_advancing(rclpy_
         assert thrust[-1] > 10.0 and node._status()[0] == OK
     finally:
         node.destroy_node()
+
+
+def test_the_first_lockstep_step_at_time_zero_is_a_pause_too(rclpy_args):
+    # Reproduction (CI): a simulator's first step is stamped 0 with /clock at 0; its
+    # autopilot came up late, the step lasted over odom_timeout_s, and a guidance that took
+    # time 0 for "no clock yet" went stale on the wall clock and refused the re-sends: the
+    # simulator waited for its first commands for ever.
+    from rosgraph_msgs.msg import Clock
+
+    from heol_usv_ros.nodes.guidance import HEOL, GuidanceNode
+
+    rclpy_args("use_sim_time:=true")
+    node = GuidanceNode(HEOL)
+    try:
+        surge = []
+        node.pub_surge.publish = lambda m: surge.append(m.wrench.force.x)
+        node.pub_heading.publish = lambda m: None
+        node._on_reference(_reference())
+        clock = node.create_publisher(Clock, "/clock", 10)
+        first = _odom(0, 0.0, 3.0)
+
+        def resend():
+            clock.publish(Clock())  # time 0
+            node._on_odom(first)
+
+        _spin_for(node, 1.5, resend)
+        assert not node.health.stale
+        assert len(surge) > 50 and len(set(surge)) == 1 and surge[0] != 0.0
+    finally:
+        node.destroy_node()

@@ -303,7 +303,13 @@ def test_stale_odometry_zero_commands_error_then_recovery(ros_env, installed):
         # Back: the stamps jumped 0 s (the vessel's clock paused) and tracking goes on.
         after = vessel.run(executor, 8.0)
         assert after[-1][1] < 0.05 and after[-1][1] < max(e for _, e in after[:200])
-        assert diag.levels["/guidance"][-1] == 0
+        # The report that covers the fresh window says WARN (F_hat not live for its first
+        # samples); the next full period says OK. Wait for it, however fast the run went.
+        deadline, n = time.monotonic() + 20.0, len(diag.levels["/guidance"])
+        while (len(diag.levels["/guidance"]) < n + 2 or diag.levels["/guidance"][-1] != 0) \
+                and time.monotonic() < deadline:
+            vessel.run(executor, 0.5)
+        assert diag.levels["/guidance"][-1] == 0, diag.levels["/guidance"][-5:]
         # Disarmed: zero commands on every sample; armed again: tracking resumes.
         client = vessel.node.create_client(SetBool, "/guidance/arm")
         assert client.wait_for_service(timeout_sec=10)
