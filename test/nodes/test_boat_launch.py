@@ -14,6 +14,7 @@ import time
 
 from conftest import REPO
 from test_launch import RUNNER, pytestmark  # noqa: F401 - skipped where launch is absent
+from test_nodes import ContractVessel
 
 from heol_usv_ros.tools.run import child_env
 
@@ -57,6 +58,7 @@ class StandInDriver:
             lambda m: setattr(self, "reference", SampledReference.from_msg(m)), latched)
         self.state = list(state)
         self.surge_seen: list[float] = []
+        self._stamp_ns: int | None = None
 
     def _take(self, which: str, value: float) -> None:
         self.cmd[which] = (value, time.monotonic())
@@ -71,13 +73,18 @@ class StandInDriver:
         """Run for `seconds` of wall time; the position error to the reference at the end."""
         t_next = time.monotonic()
         end = t_next + seconds
+        if self._stamp_ns is None:
+            self._stamp_ns = self.node.get_clock().now().nanoseconds
         while time.monotonic() < end:
             t_next += h
             while (left := t_next - time.monotonic()) > 0:
                 executor.spin_once(timeout_sec=left)
             self._integrate(self._applied("surge"), self._applied("yaw"), h)
+            # Stamped on the tick schedule the plant is integrated on (a driver's clock
+            # ticks with its plant; the wall clock's jitter is not the vessel's).
+            self._stamp_ns += round(h * 1e9)
             m = self.Odometry()
-            m.header.stamp = self.node.get_clock().now().to_msg()
+            m.header.stamp.sec, m.header.stamp.nanosec = divmod(self._stamp_ns, 10**9)
             m.header.frame_id, m.child_frame_id = "odom", "base_link"
             x, y, psi, u, v, r = self.state
             m.pose.pose.position.x, m.pose.pose.position.y = x, y
@@ -88,19 +95,10 @@ class StandInDriver:
             self.pub.publish(m)
         if self.reference is None:
             return math.inf
-        ref = self.reference.sample(self.node.get_clock().now().nanoseconds * 1e-9)[0]
+        ref = self.reference.sample(self._stamp_ns * 1e-9)[0]
         return abs(ref - complex(self.state[0], self.state[1]))
 
-    def _integrate(self, tau_u: float, tau_r: float, h: float, substeps: int = 10) -> None:
-        beta, gamma, wind = 10.0, 5.0, (0.0, -50.0)  # S1's hovercraft and wind
-        dt = h / substeps
-        for _ in range(substeps):
-            x, y, psi, u, v, r = self.state
-            c, s = math.cos(psi), math.sin(psi)
-            du = tau_u + v * r - beta * u + (wind[0] * c + wind[1] * s)
-            dv = -u * r - beta * v + (-wind[0] * s + wind[1] * c)
-            self.state = [x + dt * (u * c - v * s), y + dt * (u * s + v * c), psi + dt * r,
-                          u + dt * du, v + dt * dv, r + dt * (tau_r - gamma * r)]
+    _integrate = ContractVessel.integrate  # S1's hovercraft and wind, as test_nodes has it
 
 
 def _arm(node, executor, name: str) -> None:
@@ -127,6 +125,13 @@ def test_boat_bringup_starts_disarmed_arms_tracks_and_stops_cleanly(ros_env, tmp
     params = tmp_path / "boat.params.yaml"
     subprocess.run(HEOL_USV + ["params", "s1_hovercraft_line", "--boat", "--out",
                                str(params)], check=True, timeout=60, env=ros_env)
+    # A mission longer than the test (S1's 30 s line would end mid-test and its stop is a
+    # step in the reference velocity).
+    import yaml
+
+    data = yaml.safe_load(params.read_text())
+    data["/**/trajectory"]["ros__parameters"]["duration_s"] = 600.0
+    params.write_text(yaml.safe_dump(data))
     env = {**child_env(), **ros_env}
     env["AMENT_PREFIX_PATH"] = os.pathsep.join([str(REPO / "install" / "heol_usv_ros"),
                                                 sys.prefix])
@@ -148,10 +153,15 @@ def test_boat_bringup_starts_disarmed_arms_tracks_and_stops_cleanly(ros_env, tmp
         assert driver.surge_seen and set(driver.surge_seen) == {0.0}  # disarmed: zero
         for name in ("guidance", "autopilot"):
             _arm(driver.node, executor, name)
+        # The reference started with its node and ran on while the boat sat disarmed (a
+        # mission that starts where the boat is: not yet): it catches up, then tracks.
         first = driver.run(executor, 1.0)
-        error = driver.run(executor, 20.0)
+        deadline, error = time.monotonic() + 90.0, first
+        while error >= 0.05 and time.monotonic() < deadline:
+            error = driver.run(executor, 5.0)
         assert any(f != 0.0 for f in driver.surge_seen)
         assert error < 0.05 and error < first, (first, error)
+        assert driver.run(executor, 5.0) < 0.05  # and stays on it
     finally:
         rclpy.try_shutdown()
         os.killpg(launch.pid, signal.SIGINT)  # Ctrl-C in the terminal: the whole group

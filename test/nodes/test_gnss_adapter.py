@@ -169,18 +169,20 @@ class VrxStandIn:
         return errors
 
 
-def test_vrx_style_driver_through_the_adapter_tracks_s3(ros_env, installed):
+def _rms_through_the_graph(ros_env, installed, adapter: list[str], period_s: float,
+                           **stand_in) -> float:
+    """The installed gnss_odometry (with `adapter`'s parameters), guidance (at period_s,
+    the receiver's noise declared), autopilot, allocator and trajectory behind a VRX-style
+    stand-in for 120 s: RMS of the true position's error after 60 s [m]."""
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
 
     common = ["--ros-args", "--params-file", str(PARAMS_S3), "-p", "use_sim_time:=true"]
+    datum = ["-p", "datum_from_first_fix:=false", "-p", f"datum_latitude_deg:={DATUM.lat_deg}",
+             "-p", f"datum_longitude_deg:={DATUM.lon_deg}"]
     nodes = {
-        "gnss_odometry": ["-p", "velocity_topic:=gps/fix_velocity", "-p",
-                          "datum_from_first_fix:=false", "-p",
-                          f"datum_latitude_deg:={DATUM.lat_deg}", "-p",
-                          f"datum_longitude_deg:={DATUM.lon_deg}"],
-        # The fix period, and the receiver's noise declared.
-        "guidance": ["-p", f"period_s:={FIX_PERIOD_S}", "-p", "position_std:=0.02"],
+        "gnss_odometry": ["-p", "velocity_topic:=gps/fix_velocity", *datum, *adapter],
+        "guidance": ["-p", f"period_s:={period_s}", "-p", "position_std:=0.02"],
         "autopilot": [],
         "allocator": [],
         "trajectory": [],
@@ -190,7 +192,7 @@ def test_vrx_style_driver_through_the_adapter_tracks_s3(ros_env, installed):
              for name, extra in nodes.items()]
     rclpy.init(args=[])
     try:
-        driver = VrxStandIn(rclpy)
+        driver = VrxStandIn(rclpy, **stand_in)
         executor = SingleThreadedExecutor()
         executor.add_node(driver.node)
         errors = np.array(driver.run(executor, 120.0))
@@ -199,7 +201,11 @@ def test_vrx_style_driver_through_the_adapter_tracks_s3(ros_env, installed):
         outs = stop_nodes(procs)
     for p, out in zip(procs, outs):
         assert p.returncode == 0, out[-2000:]
-    rms = float(np.sqrt(np.mean(errors[errors[:, 0] >= 60.0, 1] ** 2)))
+    return float(np.sqrt(np.mean(errors[errors[:, 0] >= 60.0, 1] ** 2)))
+
+
+def test_vrx_style_driver_through_the_adapter_tracks_s3(ros_env, installed):
+    rms = _rms_through_the_graph(ros_env, installed, [], FIX_PERIOD_S)
     print(f"VRX-style stand-in, S3, 20 Hz fixes, RTK noise: RMS after 60 s {rms * 100:.2f} cm")
     assert rms < 0.05, rms
 
@@ -211,38 +217,9 @@ def test_vrx_10_hz_fixes_50_hz_imu_vector3_velocity_odometry_at_the_imus_rate(ro
     50 Hz). Prints the RMS: 3.51 cm here (seed 1), short of the issue's 3 cm (it reached
     7.1 m with the velocity topic unmatched and one odometry per fix; 3.7 cm with the
     velocity relayed by hand and odometry at 10 Hz); the bar holds what it reaches."""
-    import rclpy
-    from rclpy.executors import SingleThreadedExecutor
-
-    fix_s, imu_s = 0.1, 0.02
-    common = ["--ros-args", "--params-file", str(PARAMS_S3), "-p", "use_sim_time:=true"]
-    nodes = {
-        "gnss_odometry": ["-p", "velocity_topic:=gps/fix_velocity", "-p",
-                          "velocity_type:=vector3", "-p", "publish_on:=imu", "-p",
-                          "datum_from_first_fix:=false", "-p",
-                          f"datum_latitude_deg:={DATUM.lat_deg}", "-p",
-                          f"datum_longitude_deg:={DATUM.lon_deg}"],
-        "guidance": ["-p", f"period_s:={imu_s}", "-p", "position_std:=0.02"],
-        "autopilot": [],
-        "allocator": [],
-        "trajectory": [],
-    }
-    procs = [subprocess.Popen([str(installed(name)), *common, *extra], env=ros_env,
-                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-             for name, extra in nodes.items()]
-    rclpy.init(args=[])
-    try:
-        driver = VrxStandIn(rclpy, fix_period_s=fix_s, imu_period_s=imu_s, vector3=True,
-                            reply_per_imu=True)
-        executor = SingleThreadedExecutor()
-        executor.add_node(driver.node)
-        errors = np.array(driver.run(executor, 120.0))
-    finally:
-        rclpy.try_shutdown()
-        outs = stop_nodes(procs)
-    for p, out in zip(procs, outs):
-        assert p.returncode == 0, out[-2000:]
-    rms = float(np.sqrt(np.mean(errors[errors[:, 0] >= 60.0, 1] ** 2)))
+    rms = _rms_through_the_graph(
+        ros_env, installed, ["-p", "velocity_type:=vector3", "-p", "publish_on:=imu"], 0.02,
+        fix_period_s=0.1, imu_period_s=0.02, vector3=True, reply_per_imu=True)
     print(f"VRX-style stand-in, S3, 10 Hz fixes + 50 Hz IMU, Vector3Stamped velocity, "
           f"odometry per IMU sample, RTK noise: RMS after 60 s {rms * 100:.2f} cm")
     assert rms < 0.04, rms

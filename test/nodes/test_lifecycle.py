@@ -68,6 +68,21 @@ def test_transitions_by_label_and_inactive_nodes_command_zero(ros_env, installed
         _end(rclpy, vessel, procs)
 
 
+def _controller_node(which: str):
+    """The guidance, autopilot or allocator node, in this process."""
+    if which == "guidance":
+        from heol_usv_ros.nodes.guidance import HEOL, GuidanceNode
+
+        return GuidanceNode(HEOL)
+    if which == "autopilot":
+        from heol_usv_ros.nodes.autopilot import AutopilotNode
+
+        return AutopilotNode()
+    from heol_usv_ros.nodes.allocator import AllocatorNode
+
+    return AllocatorNode()
+
+
 @pytest.mark.parametrize("which", ["guidance", "autopilot", "allocator"])
 def test_a_transition_not_available_is_refused_and_the_node_lives(ros_env, which):
     # rclpy#1209: ChangeState with an id invalid in the current state killed the node
@@ -78,18 +93,7 @@ def test_a_transition_not_available_is_refused_and_the_node_lives(ros_env, which
 
     rclpy.init(args=["--ros-args", "-p", "armed:=true"] if which != "allocator" else [])
     try:
-        if which == "guidance":
-            from heol_usv_ros.nodes.guidance import HEOL, GuidanceNode
-
-            node = GuidanceNode(HEOL)
-        elif which == "autopilot":
-            from heol_usv_ros.nodes.autopilot import AutopilotNode
-
-            node = AutopilotNode()
-        else:
-            from heol_usv_ros.nodes.allocator import AllocatorNode
-
-            node = AllocatorNode()
+        node = _controller_node(which)
         assert node.lifecycle_state == "active"
 
         def ask(tid=0, label=""):  # what the ~/change_state service runs
@@ -121,18 +125,7 @@ def test_autostart_false_stays_unconfigured_until_a_manager_moves_it(ros_env, wh
     args = ["--ros-args", "-p", "autostart:=false"]
     rclpy.init(args=args + (["-p", "armed:=true"] if which != "allocator" else []))
     try:
-        if which == "guidance":
-            from heol_usv_ros.nodes.guidance import HEOL, GuidanceNode
-
-            node = GuidanceNode(HEOL)
-        elif which == "autopilot":
-            from heol_usv_ros.nodes.autopilot import AutopilotNode
-
-            node = AutopilotNode()
-        else:
-            from heol_usv_ros.nodes.allocator import AllocatorNode
-
-            node = AllocatorNode()
+        node = _controller_node(which)
         assert node.lifecycle_state == "unconfigured"
         if which != "allocator":
             assert not node.health.armed and not node.get_parameter("armed").value
