@@ -73,8 +73,8 @@ class StandInDriver:
         """Run for `seconds` of wall time; the position error to the reference at the end."""
         t_next = time.monotonic()
         end = t_next + seconds
-        if self._stamp_ns is None:
-            self._stamp_ns = self.node.get_clock().now().nanoseconds
+        # Each run starts on the clock now (the driver was paused in between: a gap).
+        self._stamp_ns = max(self._stamp_ns or 0, self.node.get_clock().now().nanoseconds)
         while time.monotonic() < end:
             t_next += h
             while (left := t_next - time.monotonic()) > 0:
@@ -140,6 +140,7 @@ def test_boat_bringup_starts_disarmed_arms_tracks_and_stops_cleanly(ros_env, tmp
                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                               start_new_session=True)
     rclpy.init(args=[])
+    out = ""
     try:
         driver = StandInDriver(rclpy, load_scenario("s1_hovercraft_line").initial_state)
         executor = SingleThreadedExecutor()
@@ -162,10 +163,16 @@ def test_boat_bringup_starts_disarmed_arms_tracks_and_stops_cleanly(ros_env, tmp
         assert any(f != 0.0 for f in driver.surge_seen)
         assert error < 0.05 and error < first, (first, error)
         assert driver.run(executor, 5.0) < 0.05  # and stays on it
+    except AssertionError:
+        os.killpg(launch.pid, signal.SIGINT)
+        out = launch.communicate(timeout=60)[0]
+        raise AssertionError("\n".join(line for line in out.splitlines()
+                                       if "WARN" in line or "ERROR" in line)[-3000:]) from None
     finally:
         rclpy.try_shutdown()
-        os.killpg(launch.pid, signal.SIGINT)  # Ctrl-C in the terminal: the whole group
-        out = launch.communicate(timeout=60)[0]
+        if launch.poll() is None:
+            os.killpg(launch.pid, signal.SIGINT)  # Ctrl-C in the terminal: the whole group
+            out = launch.communicate(timeout=60)[0]
     assert launch.returncode == 0, out[-3000:]
     assert "Traceback" not in out, out[-3000:]
     assert out.count("process has finished cleanly") == 3, out[-3000:]  # guidance,
