@@ -279,7 +279,7 @@ class GuidanceNode(ArmedLifecycle):
             return None, str(exc)
         problem = reference_problem(
             msg.header.frame_id, len(msg.points), ref.times[0],
-            max(max(abs(p) for p in ref.p), 0.0), self.get_clock().now().nanoseconds * 1e-9,
+            max(abs(p) for p in ref.p), self.get_clock().now().nanoseconds * 1e-9,
             self.frame_id, self.get_parameter("max_reference_distance_m").value,
             self.get_parameter("max_reference_lead_s").value)
         return (None, problem) if problem is not None else (ref, None)
