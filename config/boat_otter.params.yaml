@@ -10,7 +10,8 @@
     surge_force_max: 239.4
     surge_force_min: -133.4
     velocity_feedforward: reference
-    heading_reach_rad: 0.3409919804024437
+    heading_reach_rad: 0.15
+    heading_lead_s: 0.8888888888888888
     actuator_lag_s: 0.1
     odom_latency_s: 0.0
     velocity_std: 0.03
@@ -25,17 +26,17 @@
 /**/autopilot:
   ros__parameters:
     use_sim_time: false
-    type: pd
+    type: pid
     k_psi: 5.0625
     k_r: 4.5
-    k_i: 0.0
+    k_i: 2.0
     lambda_s: 10.0
     k_s: 5.0
     phi_s: 0.5
     gamma: 1.0
     I_r: 42.65145019531249
     yaw_moment_max: 73.628
-    integral_limit: 1.0
+    integral_limit: 0.21578398759842143
     heading_error_max: 0.3409919804024437
     odom_latency_s: 0.0
     actuator_lag_s: 0.1
@@ -63,7 +64,8 @@
     surge_force_max: 239.4
     surge_force_min: -133.4
     velocity_feedforward: reference
-    heading_reach_rad: 0.3409919804024437
+    heading_reach_rad: 0.15
+    heading_lead_s: 0.8888888888888888
     actuator_lag_s: 0.1
     odom_latency_s: 0.0
     velocity_std: 0.03

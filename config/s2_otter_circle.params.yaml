@@ -13,6 +13,7 @@
     q_min: 0.001
     m_u: 1.0
     velocity_feedforward: reference
+    heading_lead_s: 0.0
     actuator_lag_s: 0.0
     odom_latency_s: 0.0
     velocity_std: 0.0
@@ -61,6 +62,7 @@
     q_min: 0.001
     m_u: 1.0
     velocity_feedforward: reference
+    heading_lead_s: 0.0
     actuator_lag_s: 0.0
     odom_latency_s: 0.0
     velocity_std: 0.0

@@ -37,7 +37,11 @@ controller:
   # is not read as disturbance (control/defaults.py derives all three from the limits).
   actuator_lag_s: 0.1            # the propellers' time constant: F_hat sees what they deliver
 autopilot:
-  type: pd
-  k_psi: 5.0625                  # double pole at -2.25 rad/s: faster than the outer loop (-1),
-  k_r: 4.5                       # slow enough that RTK-grade noise on psi* keeps the
-                                 # propellers off their limits (-3: a quarter of the lap)
+  type: pid                      # issue 19: the integral carries the yaw the model misses
+  k_psi: 5.0625                  # (I_r, the yaw damping told x0.5-x2); PD part a double pole
+  k_r: 4.5                       # at -2.25 rad/s: faster than the outer loop (-1), slow
+                                 # enough that RTK-grade noise on psi* keeps the propellers
+                                 # off their limits (-3: a quarter of the lap)
+  k_i: 2.0                       # poles -3.06, -0.72 +- 0.37j; integral_limit from the yaw
+                                 # limit (a quarter of it), and the guidance sends psi* ahead
+                                 # by k_r/k_psi times the turn rate (control/defaults.py)

@@ -54,15 +54,49 @@ def heading_bound(autopilot: AutopilotParams) -> float:
     return autopilot.yaw_moment_max / (autopilot.I_r * autopilot.k_psi)
 
 
+# The heading error [rad] the estimator leaves to F̂ (the loop's tracking noise and the
+# lag the lead does not remove): one angle for every vessel, not a share of the yaw bound,
+# which grows when I_r is told too small and lets F̂ chase the slowed loop (issue 19:
+# chosen on seeds 4 and 5 of S3 + RTK, reported on seeds 1 to 3).
+HEADING_REACH_RAD = 0.15
+# The share of the yaw moment the heading integral may hold (the rest stays for the PD).
+INTEGRAL_SHARE = 0.25
+
+
+def heading_lead(autopilot: AutopilotParams) -> float:
+    """The steady lag [s] of the PD heading loop behind a turn, k_r / k_ψ: its law acts on
+    the yaw rate r, not on the rate error, so a turn at ψ̇* leaves ψ̃ = (k_r/k_ψ) ψ̇*."""
+    return autopilot.k_r / autopilot.k_psi
+
+
+def integral_bound(autopilot: AutopilotParams) -> float:
+    """The heading integral's bound [rad·s] at which k_i ∫ψ̃ asks INTEGRAL_SHARE of the
+    yaw moment, yaw_moment_max / (4 I_r k_i)."""
+    return INTEGRAL_SHARE * autopilot.yaw_moment_max / (autopilot.I_r * autopilot.k_i)
+
+
 def with_declared_bounds(controller: ControllerConfig, autopilot: AutopilotParams,
                          given_controller: set[str], given_autopilot: set[str]
                          ) -> tuple[ControllerConfig, AutopilotParams]:
-    """The autopilot's heading_error_max and the guidance's heading_reach_rad from the
-    declared yaw limit (`heading_bound`), where the configuration does not set them."""
+    """For a vessel with a declared yaw limit, where the configuration does not set them:
+    the autopilot's heading_error_max (`heading_bound`) and integral_limit
+    (`integral_bound`, pid), the guidance's heading_reach_rad (the smaller of that bound
+    and HEADING_REACH_RAD) and heading_lead_s (`heading_lead`). A vessel without one
+    (S1, S2) runs SPEC's law as written."""
     if "heading_error_max" not in given_autopilot:
         autopilot = replace(autopilot, heading_error_max=heading_bound(autopilot)).validated()
+    if not math.isfinite(autopilot.yaw_moment_max):
+        if "heading_reach_rad" not in given_controller:
+            controller = controller.updated(heading_reach_rad=autopilot.heading_error_max)
+        return controller, autopilot
+    if (autopilot.type == "pid" and autopilot.k_i > 0.0
+            and "integral_limit" not in given_autopilot):
+        autopilot = replace(autopilot, integral_limit=integral_bound(autopilot)).validated()
     if "heading_reach_rad" not in given_controller:
-        controller = controller.updated(heading_reach_rad=autopilot.heading_error_max)
+        controller = controller.updated(
+            heading_reach_rad=min(autopilot.heading_error_max, HEADING_REACH_RAD))
+    if "heading_lead_s" not in given_controller and autopilot.type in ("pd", "pid"):
+        controller = controller.updated(heading_lead_s=heading_lead(autopilot))
     return controller, autopilot
 
 
@@ -76,5 +110,6 @@ def los_defaults(vessel: VesselParams, guidance: GuidanceParams) -> LosParams:
 
 
 def los_autopilot(autopilot: AutopilotParams) -> AutopilotParams:
-    """The handbook's heading loop for the LOS baseline: the scenario's PD plus an integral."""
+    """The handbook's heading loop for the LOS baseline: the scenario's PD plus an integral
+    (the scenario's PID as it is)."""
     return replace(autopilot, type="pid", k_i=max(autopilot.k_i, 1.0))

@@ -25,6 +25,13 @@ def heading_of(q: complex) -> float:
     return math.atan2(q.imag, q.real)
 
 
+def heading_rate_of(q: complex, q_dot: complex) -> float:
+    """d/dt atan2(q_y, q_x) = Im(q̇ q̄) / |q|² [rad/s]: how fast the heading that aligns the
+    surge force with q turns, from q [m/s²] and its rate q̇ [m/s³] (0 where q = 0)."""
+    n2 = q.real * q.real + q.imag * q.imag
+    return (q_dot * q.conjugate()).imag / n2 if n2 > 0.0 else 0.0
+
+
 def surge_of(q: complex, psi: float) -> float:
     """F_u = q_x cosψ + q_y sinψ [m/s²]: q projected on the heading ψ."""
     return q.real * math.cos(psi) + q.imag * math.sin(psi)

@@ -15,6 +15,7 @@ from heol_usv_ros.control.command import GuidanceCommand
 from heol_usv_ros.control.flatness import (
     HeadingSetpoint,
     flat_input_of,
+    heading_rate_of,
     q_vector,
     surge_of,
     wrap_angle,
@@ -54,6 +55,11 @@ class GuidanceParams:
         "the estimator is told only what q gives along a heading at the edge of the reach "
         "(a turn still to come is not a disturbance; F_hat cannot run away chasing psi*); "
         "inf: w as computed (SPEC)", 0.0, math.inf)
+    heading_lead_s: float = declared(
+        0.0, "lead of psi* on the turn [s]: psi* is sent ahead by heading_lead_s times the "
+        "rate at which q turns, the steady lag k_r / k_psi of a PD heading loop behind a "
+        "turn, so that the estimator need not read that lag as a disturbance (0: none, "
+        "SPEC)", 0.0, 10.0)
     actuator_lag_s: float = declared(
         0.0, "first-order lag of the thrusters [s] (0: none); the estimator is fed the w "
         "they deliver (Fossen's Otter: 0.1)", 0.0, 10.0)
@@ -78,12 +84,13 @@ class GuidanceParams:
             )
         require_numbers(self, ("beta", "period_s", "q_min", "m_u", "surge_force_max",
                                "surge_force_min", "actuator_lag_s", "odom_latency_s",
-                               "velocity_std", "position_std", "heading_reach_rad"))
+                               "velocity_std", "position_std", "heading_reach_rad",
+                               "heading_lead_s"))
         if not self.heading_reach_rad > 0.0:
             raise ConfigError(f"heading_reach_rad: must be > 0 rad (inf: no reach), got "
                               f"{self.heading_reach_rad}")
         for name in ("beta", "q_min", "actuator_lag_s", "odom_latency_s", "velocity_std",
-                     "position_std"):
+                     "position_std", "heading_lead_s"):
             if getattr(self, name) < 0.0 or math.isinf(getattr(self, name)):
                 raise ConfigError(f"{name}: must be finite and >= 0, got {getattr(self, name)}")
         if self.position_std > 0.0 and not self.velocity_std > 0.0:
@@ -101,6 +108,39 @@ class GuidanceParams:
         return self
 
 
+# F̂ drifts on the outer loop's time scale (K_d / K_p = 2 s at the shipped gains): its part
+# of q's rate is read through a first-order filter that slow, not from sample-to-sample noise.
+FHAT_DRIFT_S = 2.0
+# A lead is a small angle: a q that turns fast (|q| near q_min) does not swing ψ* round.
+LEAD_MAX_RAD = math.pi / 4
+
+
+class TurnRate:
+    """The rate [rad/s] at which ψ* = arg q turns, for the heading lead: q's reference part
+    ζ̈* + β ζ̇* differenced between steps (noise-free), less F̂'s slow drift."""
+
+    def __init__(self) -> None:
+        self.reset()
+
+    def reset(self) -> None:
+        self._t: float | None = None
+        self._q_ref = 0j
+        self._F_slow = 0j
+
+    def update(self, t: float, q: complex, q_ref: complex, F_hat: complex) -> float:
+        """ψ̇* [rad/s] at the step stamped t [s], from q and its reference part q_ref
+        [m/s²] and the estimate F̂ [m/s²]; 0 on the first step and when time goes back."""
+        last, q_ref_last, F_slow = self._t, self._q_ref, self._F_slow
+        self._t, self._q_ref = t, q_ref
+        if last is None or not t > last:
+            self._F_slow = F_hat
+            return 0.0
+        dt = t - last
+        self._F_slow = F_slow + (F_hat - F_slow) * min(1.0, dt / FHAT_DRIFT_S)
+        q_dot = (q_ref - q_ref_last) / dt - (F_hat - self._F_slow) / FHAT_DRIFT_S
+        return heading_rate_of(q, q_dot)
+
+
 class FlatnessGuidance:
     """Outer loop of SPEC §4 for one vessel with a given law; `step` once per sample."""
 
@@ -111,6 +151,7 @@ class FlatnessGuidance:
         self._heading = HeadingSetpoint(params.q_min)
         self._position = PositionFilter(params.position_std, params.velocity_std)
         self._predictor = Predictor(params.odom_latency_s, params.actuator_lag_s)
+        self._turn = TurnRate()
         self.refused = 0  # samples refused as implausible
         self._limits(params)
 
@@ -125,6 +166,7 @@ class FlatnessGuidance:
         self.law.reset()
         self._predictor.reset()
         self._heading.reset()
+        self._turn.reset()
 
     def reference_time(self, t: float) -> float:
         """When the command computed from the sample stamped t acts [s]: where to
@@ -232,6 +274,13 @@ class FlatnessGuidance:
                 w = flat_input_of(surge_of(q, edge), edge, v_ff, p.beta)
         law.applied(t + L, w)
         self._predictor.applied(t + L, w)
+        if p.heading_lead_s > 0.0:
+            # The heading loop lags a turn by about k_r/k_psi × the turn rate: ψ* is sent
+            # that far ahead, so the loop has the heading q needs when the force acts.
+            rate = self._turn.update(t, q, ref_acceleration + p.beta * ref_velocity, F_hat)
+            if abs(q) >= p.q_min:
+                lead = p.heading_lead_s * rate
+                psi_ref += max(-LEAD_MAX_RAD, min(LEAD_MAX_RAD, lead))
         return GuidanceCommand(t, F_u, p.m_u * F_u, psi_ref, F_hat, w, e, saturated, event,
                                law.live, None, beyond)
 

@@ -1,5 +1,6 @@
 """Flatness of the hovercraft: round trips, the exact identity, unwrapping and the hold."""
 
+import cmath
 import math
 
 import numpy as np
@@ -78,3 +79,25 @@ def test_heading_setpoint_unwraps_and_holds():
     assert held == out[-1]
     fresh = HeadingSetpoint(1e-3)
     assert fresh.update(0j, 0.42) == 0.42  # nothing yet: hold the measured heading
+
+
+def test_heading_rate_of_a_rotating_q_is_its_angular_rate():
+    from heol_usv_ros.control.flatness import heading_rate_of
+
+    for omega in (0.3, -1.7):
+        for t in (0.0, 1.3, 5.0):
+            q = 2.5 * cmath.exp(1j * omega * t)
+            assert heading_rate_of(q, 1j * omega * q) == pytest.approx(omega, rel=1e-12)
+    assert heading_rate_of(0j, 1 + 1j) == 0.0
+
+
+def test_heading_rate_of_a_linear_q_is_the_derivative_of_atan2():
+    # q = a + b t: d/dt atan2(q) = (a_x b_y − a_y b_x) / |q|², against a central difference.
+    from heol_usv_ros.control.flatness import heading_rate_of
+
+    a, b, t, h = 1.0 - 2.0j, 0.4 + 0.9j, 0.7, 1e-6
+    q = a + b * t
+    exact = (a.real * b.imag - a.imag * b.real) / abs(q) ** 2
+    numeric = (cmath.phase(a + b * (t + h)) - cmath.phase(a + b * (t - h))) / (2 * h)
+    assert heading_rate_of(q, b) == pytest.approx(exact, rel=1e-12)
+    assert heading_rate_of(q, b) == pytest.approx(numeric, rel=1e-7)

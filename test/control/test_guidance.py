@@ -227,3 +227,41 @@ def test_fhat_stays_within_the_thrust_authority():
 def test_a_reach_must_be_positive():
     with pytest.raises(ConfigError, match="heading_reach_rad"):
         make_guidance("heol", heading_reach_rad=0.0)
+
+
+def test_the_heading_lead_adds_lead_times_the_turn_rate_of_q_and_changes_nothing_else():
+    # On a circle at ω, on the reference and without an estimate, q = ζ̈* + β ζ̇* turns at
+    # ω; differenced over a step h, TurnRate reads sin(ωh)/h (the chord's angle) exactly.
+    R, omega, h, beta, lead = 20.0, 0.1, 0.01, 2.0, 0.7
+    kw = dict(beta=beta, velocity_feedforward="reference")
+    plain, led = make_guidance("pd", **kw), make_guidance("pd", heading_lead_s=lead, **kw)
+    for k in range(50):
+        t = k * h
+        z = R * complex(math.cos(omega * t), math.sin(omega * t))
+        v, a = 1j * omega * z, -omega**2 * z
+        psi = math.atan2(v.imag, v.real)
+        x, y, _, u, vv = _state_from(z, v, psi)
+        c0 = plain.step(t, x, y, psi, u, vv, z, v, a)
+        c1 = led.step(t, x, y, psi, u, vv, z, v, a)
+        assert (c1.F_u, c1.w, c1.F_hat) == (c0.F_u, c0.w, c0.F_hat)
+        expected = 0.0 if k == 0 else lead * math.sin(omega * h) / h
+        assert c1.psi_ref - c0.psi_ref == pytest.approx(expected, abs=1e-12)
+
+
+def test_the_heading_lead_is_bounded_and_refused_when_not_finite():
+    from heol_usv_ros.control.guidance import LEAD_MAX_RAD
+
+    g = make_guidance("pd", beta=1.0, heading_lead_s=10.0)
+    cmds = []
+    for k in range(3):  # q swings by ~90° per step: the lead would be ~1500 rad
+        t = 0.01 * k
+        ref = 1j ** k
+        cmds.append(g.step(t, 0.0, 0.0, 0.0, 0.0, 0.0, 0j, ref, 0j))
+    base = make_guidance("pd", beta=1.0)
+    plain = [base.step(0.01 * k, 0.0, 0.0, 0.0, 0.0, 0.0, 0j, 1j ** k, 0j) for k in range(3)]
+    for c, p in zip(cmds[1:], plain[1:]):
+        assert abs(c.psi_ref - p.psi_ref) == pytest.approx(LEAD_MAX_RAD)
+    with pytest.raises(ConfigError, match="heading_lead_s"):
+        make_guidance("pd", heading_lead_s=float("inf"))
+    with pytest.raises(ConfigError, match="heading_lead_s"):
+        make_guidance("pd", heading_lead_s=-1.0)

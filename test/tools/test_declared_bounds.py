@@ -1,6 +1,8 @@
 """The bounds that protect HEOL follow from the declared limits, the same rule for every
 scenario (no number read off a run): the heading bound yaw_moment_max / (I_r k_ψ), the
-estimator's heading reach equal to it, F̂ within surge_force_max / m_u."""
+estimator's heading reach the smaller of it and one fixed angle, F̂ within
+surge_force_max / m_u, the heading integral within a quarter of the yaw moment, ψ* led by
+the PD loop's lag k_r / k_ψ."""
 
 from __future__ import annotations
 
@@ -8,7 +10,12 @@ import math
 
 import pytest
 
-from heol_usv_ros.control.defaults import heading_bound
+from heol_usv_ros.control.defaults import (
+    HEADING_REACH_RAD,
+    INTEGRAL_SHARE,
+    heading_bound,
+    heading_lead,
+)
 from heol_usv_ros.tools.scenario import load_scenario, scenario_from_dict
 
 
@@ -18,7 +25,12 @@ def test_otter_scenarios_ship_the_rule(name):
     ap, g = s.autopilot, s.controller.guidance
     assert ap.heading_error_max == pytest.approx(ap.yaw_moment_max / (ap.I_r * ap.k_psi))
     assert 0.3 < ap.heading_error_max < 0.4  # the Otter: 73.6 N m over 42.65 kg m^2 x 5.06
-    assert g.heading_reach_rad == ap.heading_error_max
+    assert g.heading_reach_rad == HEADING_REACH_RAD < ap.heading_error_max
+    assert ap.type == "pid"
+    # k_i ∫ψ̃ at its bound asks a quarter of the yaw moment, whatever k_i and I_r.
+    assert ap.k_i * ap.integral_limit * ap.I_r == pytest.approx(
+        INTEGRAL_SHARE * ap.yaw_moment_max)
+    assert g.heading_lead_s == pytest.approx(ap.k_r / ap.k_psi) == heading_lead(ap)
     guidance = s.controller.make()
     assert guidance.law.authority == pytest.approx(g.surge_force_max / g.m_u)  # 2.8 m/s^2
     assert s.controller.params_of().fhat_max == math.inf  # nothing tuned on top
@@ -29,6 +41,7 @@ def test_without_declared_limits_there_is_no_bound(name):
     s = load_scenario(name)
     assert s.autopilot.heading_error_max == math.inf
     assert s.controller.guidance.heading_reach_rad == math.inf
+    assert s.controller.guidance.heading_lead_s == 0.0  # SPEC's law as written
     assert s.controller.make().law.authority == math.inf
 
 
@@ -44,3 +57,24 @@ def test_the_rule_follows_what_the_user_tells_and_an_explicit_value_wins():
     s = scenario_from_dict(given)
     assert s.autopilot.heading_error_max == 0.5
     assert s.controller.guidance.heading_reach_rad == 0.2
+
+
+def test_told_a_smaller_inertia_the_reach_stays_one_angle_and_the_integral_follows():
+    # Issue 19: the yaw bound doubles when I_r is told x0.5; a reach tied to it let F̂ chase
+    # the slowed heading loop (8.6 cm). The reach stays HEADING_REACH_RAD; the integral's
+    # bound is still a quarter of the yaw moment at the inertia told.
+    base = {"duration_s": 10.0, "vessel": {"model": "otter_fossen"},
+            "reference": {"type": "line", "start": [0, 0], "velocity": [1, 0]},
+            "controller": {"law": "heol"}, "autopilot": {"type": "pid", "k_i": 2.0}}
+    base["autopilot"].update(k_psi=5.0625, k_r=4.5)  # S3's: the yaw bound 0.34 rad
+    right = scenario_from_dict(base)
+    told = scenario_from_dict(dict(base, autopilot={**base["autopilot"],
+                                                    "I_r": 0.5 * right.autopilot.I_r}))
+    assert told.autopilot.heading_error_max == pytest.approx(
+        2 * right.autopilot.heading_error_max)
+    assert told.controller.guidance.heading_reach_rad == HEADING_REACH_RAD
+    assert told.autopilot.integral_limit == pytest.approx(2 * right.autopilot.integral_limit)
+    given = dict(base, autopilot={**base["autopilot"], "integral_limit": 0.3},
+                 controller={"law": "heol", "heading_lead_s": 0.0})
+    s = scenario_from_dict(given)
+    assert s.autopilot.integral_limit == 0.3 and s.controller.guidance.heading_lead_s == 0.0

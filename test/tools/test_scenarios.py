@@ -3,6 +3,7 @@
 import json
 import subprocess
 import sys
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -152,7 +153,12 @@ def test_s3_needs_the_actuator_lag_in_the_estimator():
     # Without it, F̂ and w chase each other through the 0.1 s propeller lag (SPEC's
     # position estimator; the velocity one integrates the lag exactly, the same need).
     # The heading reach keeps the chase from running away: 8.9x (4.1 cm), 24x without it.
-    s = load_scenario("s3_otter_figure8").with_controller(estimator="position", window_s=0.1)
+    # SPEC's heading loop (§5's PD, no lead, the reach at the yaw bound), as this was run
+    # before issue 19's heading loop.
+    s = load_scenario("s3_otter_figure8")
+    s = replace(s, autopilot=replace(s.autopilot, type="pd")).with_controller(
+        estimator="position", window_s=0.1, heading_lead_s=0.0,
+        heading_reach_rad=s.autopilot.heading_error_max)
     rms = {}
     for lag in (0.0, 0.1):
         s_lag = s.with_controller(actuator_lag_s=lag)
