@@ -20,9 +20,9 @@ PARAMS = (
           "and i+1",
           read_only=True),
     Param("reply_timeout_s", 2.0, "lockstep: wall time to wait for the commands of a step [s]",
-          0.001, 3600.0),
+          0.001, 60.0),
     Param("cmd_timeout_s", 0.5, "commands older than this (simulated time) are zeroed [s]",
-          0.0, 3600.0),
+          0.01, 60.0),
     Param("wait_for_subscribers", 2, "odometry subscribers per vessel to wait for before the "
           "first step (0: start at once)", 0, 100, read_only=True),
     Param("wait_for_recorder", False, "also wait for a subscriber on every other topic of "

@@ -1,5 +1,5 @@
 """The generated tables of doc/parameters.md (topics, node parameters):
-`python -m heol_usv_ros.tools.docs`.
+`python -m heol_usv_ros.tools.docs` prints them, `--write` puts them in the file.
 
 A test checks that doc/parameters.md holds exactly this output, so the tables cannot drift. Made
 from the declarations alone (`contract/parameters.py`, `sim_node/parameters.py`): no node
@@ -7,6 +7,9 @@ is imported.
 """
 
 from __future__ import annotations
+
+import argparse
+from pathlib import Path
 
 from heol_usv_ros.contract import parameters
 from heol_usv_ros.contract.topics import markdown_table
@@ -37,7 +40,37 @@ def parameter_tables() -> str:
     return "\n".join(out).rstrip()
 
 
-def main() -> None:
+DOC = Path(__file__).resolve().parents[2] / "doc" / "parameters.md"
+
+
+def _table_end(text: str, start: int) -> int:
+    """Index just past the markdown table that starts at or after `start`."""
+    at = text.index("\n|", start) + 1
+    while at < len(text) and text.startswith("|", at):
+        nl = text.find("\n", at)
+        at = len(text) if nl < 0 else nl + 1
+    return at
+
+
+def regenerated(text: str) -> str:
+    """`text` (doc/parameters.md) with its topic table and node tables as generated."""
+    topics = text.index("| topic |")
+    text = text[:topics] + markdown_table() + "\n" + text[_table_end(text, topics):]
+    first = text.index(f"#### `{NODES[0][0]}`")
+    last = text.index(f"#### `{NODES[-1][0]}`")
+    return text[:first] + parameter_tables() + "\n" + text[_table_end(text, last):]
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(prog="python -m heol_usv_ros.tools.docs",
+                                     description=__doc__.splitlines()[0])
+    parser.add_argument("--write", action="store_true",
+                        help=f"regenerate the tables in place in {DOC}")
+    args = parser.parse_args(argv)
+    if args.write:
+        DOC.write_text(regenerated(DOC.read_text()))
+        print(f"wrote {DOC}")
+        return
     print(markdown_table())
     print()
     print(parameter_tables())

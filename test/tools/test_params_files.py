@@ -37,4 +37,14 @@ def test_doc_tables_are_the_generated_ones():
 
     doc = (REPO / "doc" / "parameters.md").read_text()
     assert markdown_table() in doc and parameter_tables() in doc, \
-        "regenerate the tables of doc/parameters.md: python -m heol_usv_ros.tools.docs"
+        "regenerate the tables of doc/parameters.md: python -m heol_usv_ros.tools.docs --write"
+
+
+def test_docs_write_regenerates_stale_tables_and_keeps_the_prose():
+    from heol_usv_ros.tools.docs import regenerated
+
+    doc = (REPO / "doc" / "parameters.md").read_text()
+    assert regenerated(doc) == doc  # the shipped file is the generated one
+    stale = doc.replace("| `odom_timeout_s` | `0.5` |", "| `odom_timeout_s` | `9.9` |", 1)
+    stale = stale.replace("| `odom` | nav_msgs/Odometry |", "| `odom` | nav_msgs/Old |", 1)
+    assert stale != doc and regenerated(stale) == doc
