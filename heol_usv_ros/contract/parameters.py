@@ -62,8 +62,12 @@ AUTOPILOT = (
     FRAME,
     *HEALTH,
 )
+#: A mission waypoint further than this from the origin of its frame is refused [m] (the
+#: guidance's default max_reference_distance_m: it would refuse the reference anyway).
+MAX_MISSION_DISTANCE_M = 5e4
 TRAJECTORY = (
-    Param("type", "circle", "reference: line, circle, figure8 or waypoints"),
+    Param("type", "circle", "reference: line, circle, figure8, waypoints, or mission (nothing "
+          "until a mission arrives on the mission topic)"),
     Param("start", [0.0, 0.0], "line: position at the start time [x, y] [m]"),
     Param("velocity", [1.0, 0.0], "line: velocity [vx, vy] [m/s]"),
     Param("centre", [0.0, 0.0], "circle, figure8: centre [x, y] [m]"),
@@ -83,6 +87,15 @@ TRAJECTORY = (
     Param("start_time_s", 0.0, "start time [s] on the node's clock when start_now is false",
           0.0, 1e10),
     Param("frame_id", "odom", "world frame of the reference"),
+    Param("mission_speed_mps", 1.0, "missions: cruise speed along the path [m/s]", 0.01, 20.0),
+    Param("mission_accel_mps2", 0.1, "missions: peak acceleration of each change of speed "
+          "[m/s^2] (joining from rest to 1 m/s takes 1.875 / this seconds)", 1e-3, 10.0),
+    Param("datum_from_adapter", True, "missions in wgs84: take the datum gnss/datum carries "
+          "(false: datum_latitude_deg, datum_longitude_deg, datum_altitude_m; a different "
+          "one on gnss/datum is an ERROR naming both)"),
+    Param("datum_latitude_deg", 0.0, "declared datum latitude [deg], WGS-84", -90.0, 90.0),
+    Param("datum_longitude_deg", 0.0, "declared datum longitude [deg], WGS-84", -180.0, 180.0),
+    Param("datum_altitude_m", 0.0, "declared datum ellipsoidal altitude [m]", -1e4, 1e5),
 )
 RECORDER = (
     Param("topics", [t.name for t in topics.ALL], "topics to record (relative names resolve "

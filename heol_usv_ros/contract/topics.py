@@ -30,6 +30,14 @@ TRAJECTORY = Topic("reference/trajectory", "trajectory_msgs/msg/MultiDOFJointTra
                    "trajectory -> guidance: time-stamped position, velocity, acceleration")
 PATH = Topic("reference/path", "nav_msgs/msg/Path", True,
              "trajectory -> viewers: the same reference, for display")
+MISSION = Topic("mission", "nav_msgs/msg/Path", False,
+                "operator -> trajectory: waypoints in odom [m], or in wgs84 (position.x = "
+                "longitude, y = latitude [deg]); the reference starts where the boat is when "
+                "it arrives and ends holding the last waypoint; an empty path holds the boat "
+                "where it is")
+DATUM = Topic("gnss/datum", "sensor_msgs/msg/NavSatFix", True,
+              "gnss_odometry -> trajectory, viewers: the WGS-84 origin of odom (ENU), once "
+              "known")
 # Twin-thruster vessels (issue 6): the allocator between the controllers and the vessel.
 THRUST_LEFT = Topic("thrusters/left/thrust", "std_msgs/msg/Float64", False,
                     "allocator -> vessel: left propeller thrust [N] (+ ahead)")
@@ -56,8 +64,8 @@ DIAGNOSTICS = Topic("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", False
 
 CONTRACT = (ODOM, SURGE_FORCE, HEADING, YAW_MOMENT, TRAJECTORY, PATH, THRUST_LEFT,
             THRUST_RIGHT)
-EXTRAS = (F_HAT, TRACKING_ERROR, GROUND_TRUTH, TRUE_DISTURBANCE, APPLIED_WRENCH, CLOCK,
-          DIAGNOSTICS)
+EXTRAS = (MISSION, DATUM, F_HAT, TRACKING_ERROR, GROUND_TRUTH, TRUE_DISTURBANCE,
+          APPLIED_WRENCH, CLOCK, DIAGNOSTICS)
 ALL = CONTRACT + EXTRAS
 BY_NAME = {t.name: t for t in ALL}
 

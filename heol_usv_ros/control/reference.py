@@ -119,22 +119,33 @@ class WaypointPath:
         self._lam_end = lam_end
         self.duration_s = length / self.speed
 
-    def sample(self, t: float) -> tuple[complex, complex, complex]:
-        # It starts (t = 0) and arrives (t = duration) moving: a sample there is the
-        # moving one, so that an interpolation of samples does not start from rest.
-        if t < 0.0 or t > self.duration_s:
-            lam = 0.0 if t < 0.0 else self._lam_end
-            p = self._spline(lam)
-            return complex(p[0], p[1]), 0j, 0j
-        lam = float(self._lam_of_s(self.speed * t)[0])
+    def kinematics(self, s: float, s_dot: float, s_ddot: float
+                   ) -> tuple[complex, complex, complex]:
+        """(ζ, ζ̇, ζ̈) travelling the path at arc length s ∈ [0, length] [m] with speed
+        s_dot [m/s] and acceleration s_ddot [m/s²] along it."""
+        lam = float(self._lam_of_s(s)[0])
         p, d1, d2 = self._spline(lam), self._d1(lam), self._d2(lam)
         dp = complex(d1[0], d1[1])
         ddp = complex(d2[0], d2[1])
         n2 = abs(dp) ** 2
-        lam_dot = self.speed / math.sqrt(n2)
-        # λ̈ = −V² (p'·p'')/|p'|⁴ keeps |ζ̇| = V.
-        lam_ddot = -self.speed**2 * (dp.real * ddp.real + dp.imag * ddp.imag) / (n2 * n2)
+        lam_dot = s_dot / math.sqrt(n2)
+        # λ̈ = s̈/|p'| − ṡ² (p'·p'')/|p'|⁴ keeps |ζ̇| = ṡ.
+        lam_ddot = -s_dot**2 * (dp.real * ddp.real + dp.imag * ddp.imag) / (n2 * n2)
+        if s_ddot:
+            lam_ddot += s_ddot / math.sqrt(n2)
         return complex(p[0], p[1]), dp * lam_dot, ddp * lam_dot**2 + dp * lam_ddot
+
+    def end_point(self, at_end: bool) -> complex:
+        """The first (False) or last (True) waypoint [m]."""
+        p = self._spline(self._lam_end if at_end else 0.0)
+        return complex(p[0], p[1])
+
+    def sample(self, t: float) -> tuple[complex, complex, complex]:
+        # It starts (t = 0) and arrives (t = duration) moving: a sample there is the
+        # moving one, so that an interpolation of samples does not start from rest.
+        if t < 0.0 or t > self.duration_s:
+            return self.end_point(t > 0.0), 0j, 0j
+        return self.kinematics(self.speed * t, self.speed, 0.0)
 
 
 def _gauss_length(d1, lo: float, hi: float) -> float:

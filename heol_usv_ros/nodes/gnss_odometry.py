@@ -47,6 +47,7 @@ from heol_usv_ros.contract.messages import (
 from heol_usv_ros.nodes.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, Status
 from heol_usv_ros.nodes.runtime import (
     NODE_OPTIONS,
+    QOS_LATCHED,
     QOS_PUB,
     declare_all,
     run_node,
@@ -104,6 +105,10 @@ class GnssOdometryNode(Node):
         self.published = self.skipped = 0
         self.problem: tuple[Status, str] | None = (WARN, "waiting for a fix and the IMU")
         self.pub = self.create_publisher(Odometry, topics.ODOM.name, QOS_PUB)
+        # The origin of odom, for missions in WGS-84 and viewers (latched: once known).
+        self.pub_datum = self.create_publisher(NavSatFix, topics.DATUM.name, QOS_LATCHED)
+        if self.datum is not None:
+            self._publish_datum()
         stream_subscription(self, NavSatFix, v["fix_topic"], self._on_fix)
         stream_subscription(self, Imu, v["imu_topic"], self._on_imu)
         if v["publish_on"] not in ("fix", "imu"):
@@ -125,6 +130,14 @@ class GnssOdometryNode(Node):
             + (f" + {self.resolve_topic_name(v['velocity_topic'])}" if v["velocity_topic"]
                else " (velocity from the fixes)")
             + f" -> {self.pub.topic_name}, ENU datum at {where}")
+
+    def _publish_datum(self) -> None:
+        fix = NavSatFix()
+        fix.header.stamp = self.get_clock().now().to_msg()
+        fix.header.frame_id = self.values["frame_id"]
+        fix.latitude, fix.longitude, fix.altitude = self.datum
+        fix.position_covariance_type = NavSatFix.COVARIANCE_TYPE_UNKNOWN
+        self.pub_datum.publish(fix)
 
     def _status(self) -> Status:
         values = {"published": str(self.published), "skipped_fixes": str(self.skipped),
@@ -222,6 +235,7 @@ class GnssOdometryNode(Node):
         if self.datum is None:
             self.datum = Datum(msg.latitude, msg.longitude, msg.altitude)
             self.get_logger().info(f"ENU datum: first fix {tuple(self.datum)}")
+            self._publish_datum()
         e, n, u = enu_of_fix(msg.latitude, msg.longitude, msg.altitude, self.datum)
         t = ns * 1e-9
         fixes = self._fixes

@@ -1,0 +1,138 @@
+"""Missions: waypoints become a timed reference that starts where the boat is.
+
+A mission that arrives at t0 [s] while the boat is at ζ0 [m] moving at ζ̇0 [m/s] is the
+C² path through ζ0 and the waypoints (`WaypointPath`'s geometry), travelled along its arc
+length s(t): from the boat's speed along the path to the cruise speed, then to rest at
+the last waypoint, each change of speed a quintic smoothstep whose peak acceleration is
+`accel_max`, so the boat is never asked for a full-thrust chase. The rest of the boat's
+velocity (a drift across or against the path) is carried at first and taken out within
+the same acceleration (`DriftBlend`): the reference does not leave a drifting boat behind
+while it turns. After the last waypoint the reference holds it: station keeping, where
+ψ* = arg q points into the weather (F̂'s way). Planar vectors are complex x + iy in the
+world frame `odom` (ENU).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from heol_usv_ros.control.reference import WaypointPath
+
+#: Peak acceleration of a quintic smoothstep S(x) = 10x³ − 15x⁴ + 6x⁵ over Δv in T:
+#: S'(1/2) Δv / T = 1.875 Δv / T.
+SMOOTHSTEP_PEAK = 1.875
+#: Waypoints closer than this to the previous point [m] are dropped (the boat is there).
+MIN_SPACING_M = 0.05
+
+
+@dataclass(frozen=True)
+class _Phase:
+    t0: float  # start [s], from the mission's start
+    s0: float  # arc length at the start [m]
+    v_a: float  # speed at the start [m/s]
+    v_b: float  # speed at the end [m/s]
+    T: float  # duration [s]
+
+
+class SpeedProfile:
+    """Arc length s(t) [m] from speed v0 to `cruise` and to rest after `length` [m], each
+    speed change a quintic smoothstep peaking at `accel_max` [m/s²]. The cruise speed is
+    lowered when the path is too short to reach it; a boat too fast to stop within the path
+    decelerates over the whole of it (then harder than accel_max)."""
+
+    def __init__(self, v0: float, cruise: float, length: float, accel_max: float):
+        if not (cruise > 0.0 and length > 0.0 and accel_max > 0.0 and v0 >= 0.0):
+            raise ValueError("speed profile: need cruise, length, accel_max > 0, v0 >= 0")
+        k = SMOOTHSTEP_PEAK / accel_max  # [s²/m]: T = k |Δv|, distance (v_a + v_b) T / 2
+        stop = 0.5 * k * v0 * v0
+        if stop >= length:  # no room to speed up: slow down over the whole path
+            self.phases = [_Phase(0.0, 0.0, v0, 0.0, 2.0 * length / v0)]
+        else:
+            V = cruise
+            if V >= v0 and k * (V * V - 0.5 * v0 * v0) > length:
+                V = ((length / k) + 0.5 * v0 * v0) ** 0.5  # peak speed the path allows
+            d1 = 0.5 * (v0 + V) * k * abs(V - v0)
+            d3 = 0.5 * V * k * V
+            T1, T3 = k * abs(V - v0), k * V
+            T2 = max(0.0, length - d1 - d3) / V
+            self.phases = [_Phase(0.0, 0.0, v0, V, T1), _Phase(T1, d1, V, V, T2),
+                           _Phase(T1 + T2, length - d3, V, 0.0, T3)]
+        self.length = length
+        last = self.phases[-1]
+        self.duration_s = last.t0 + last.T
+
+    def __call__(self, t: float) -> tuple[float, float, float]:
+        """(s [m], ṡ [m/s], s̈ [m/s²]) at t [s] from the start (rest at the ends)."""
+        if t <= 0.0:
+            p = self.phases[0]
+            return 0.0, p.v_a, 0.0
+        if t >= self.duration_s:
+            return self.length, 0.0, 0.0
+        p = next(ph for ph in reversed(self.phases) if t >= ph.t0)
+        tau = t - p.t0
+        if p.T <= 0.0 or p.v_a == p.v_b:
+            return p.s0 + p.v_a * tau, p.v_a, 0.0
+        x = tau / p.T
+        dv = p.v_b - p.v_a
+        S = x * x * x * (10.0 + x * (-15.0 + 6.0 * x))
+        dS = 30.0 * x * x * (1.0 - x) ** 2
+        integral = x**4 * (2.5 + x * (-3.0 + x))  # ∫₀ˣ S
+        return p.s0 + p.v_a * tau + dv * p.T * integral, p.v_a + dv * S, dv * dS / p.T
+
+
+class DriftBlend:
+    """δ(τ) = Δv g(τ), g = τ (1 − τ/T)³ on [0, T], 0 after [m]: starts at 0 with rate Δv
+    [m/s] (the boat's velocity the path does not have) and ends at rest with g = g' = g''
+    = 0; T = 6 |Δv| / accel_max bounds |δ̈| (its largest, at τ = 0) by accel_max."""
+
+    def __init__(self, dv: complex, accel_max: float):
+        self.dv = dv
+        self.T = 6.0 * abs(dv) / accel_max
+
+    def __call__(self, tau: float) -> tuple[complex, complex, complex]:
+        T = self.T
+        if not 0.0 <= tau < T:
+            return 0j, 0j, 0j
+        x = tau / T
+        u = 1.0 - x
+        g = tau * u**3
+        dg = u**3 - 3.0 * x * u * u
+        ddg = (-6.0 * u * u + 6.0 * x * u) / T
+        return self.dv * g, self.dv * dg, self.dv * ddg
+
+
+class Mission:
+    """The timed reference of a mission (a `Reference`): `sample(t)` on the node's clock."""
+
+    def __init__(self, waypoints: Sequence[complex], t0: float, position: complex,
+                 velocity: complex, cruise: float, accel_max: float):
+        pts = [complex(position)]
+        for w in waypoints:
+            if abs(complex(w) - pts[-1]) > MIN_SPACING_M:
+                pts.append(complex(w))
+        self.t0 = t0
+        self.goal = pts[-1]
+        if len(pts) < 2:  # already there: hold it (the drift taken out first)
+            self.path = None
+            self.drift = DriftBlend(complex(velocity), accel_max)
+            self.duration_s = self.drift.T
+            return
+        self.path = WaypointPath(pts, 1.0)
+        _, tangent, _ = self.path.kinematics(0.0, 1.0, 0.0)
+        along = max(0.0, (velocity * tangent.conjugate()).real)  # boat's speed along it
+        self.profile = SpeedProfile(along, cruise, self.path.length, accel_max)
+        self.drift = DriftBlend(complex(velocity) - along * tangent, accel_max)
+        self.duration_s = max(self.profile.duration_s, self.drift.T)
+
+    def sample(self, t: float) -> tuple[complex, complex, complex]:
+        """(ζ*, ζ̇*, ζ̈*) at t [s]; the start point before t0, the goal once arrived."""
+        tau = t - self.t0
+        if tau >= self.duration_s:
+            return self.goal, 0j, 0j
+        d, d_dot, d_ddot = self.drift(max(tau, 0.0))
+        if self.path is None:
+            return self.goal + d, d_dot, d_ddot
+        s, s_dot, s_ddot = self.profile(tau)
+        p, v, a = self.path.kinematics(min(max(s, 0.0), self.path.length), s_dot, s_ddot)
+        return p + d, v + d_dot, a + d_ddot

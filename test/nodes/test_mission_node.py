@@ -1,0 +1,124 @@
+"""Missions on the trajectory node: the reference starts where the boat is when a mission
+arrives, in odom metres or WGS-84 through the one datum; a mismatched datum is an ERROR."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+from test_frozen_stamps import rclpy_args  # noqa: F401 - the fixture
+
+from heol_usv_ros.contract.geodesy import Datum, enu_of_fix
+from heol_usv_ros.nodes.diagnostics import ERROR, OK, WARN
+
+
+def _odom(x: float, y: float, psi: float, u: float, t: float = 0.0):
+    from nav_msgs.msg import Odometry
+
+    m = Odometry()
+    m.header.frame_id, m.child_frame_id = "odom", "base_link"
+    m.header.stamp.sec = int(t)
+    m.pose.pose.position.x, m.pose.pose.position.y = x, y
+    m.pose.pose.orientation.z, m.pose.pose.orientation.w = math.sin(psi / 2), math.cos(psi / 2)
+    m.twist.twist.linear.x = u
+    return m
+
+
+def _path(frame: str, points):
+    from geometry_msgs.msg import PoseStamped
+    from nav_msgs.msg import Path
+
+    msg = Path()
+    msg.header.frame_id = frame
+    for x, y in points:
+        ps = PoseStamped()
+        ps.pose.position.x, ps.pose.position.y = float(x), float(y)
+        msg.poses.append(ps)
+    return msg
+
+
+def _fix(lat: float, lon: float, alt: float = 0.0):
+    from sensor_msgs.msg import NavSatFix
+
+    f = NavSatFix()
+    f.latitude, f.longitude, f.altitude = lat, lon, alt
+    return f
+
+
+@pytest.fixture
+def node(rclpy_args):  # noqa: F811
+    from heol_usv_ros.nodes.trajectory import TrajectoryNode
+
+    rclpy_args("type:=mission", "mission_speed_mps:=1.0", "mission_accel_mps2:=0.1")
+    n = TrajectoryNode()
+    n.sent = []
+    n.pub_traj.publish = n.sent.append
+    yield n
+    n.destroy_node()
+
+
+def _points(msg):
+    return [complex(p.transforms[0].translation.x, p.transforms[0].translation.y)
+            for p in msg.points]
+
+
+def _speeds(msg):
+    return [math.hypot(p.velocities[0].linear.x, p.velocities[0].linear.y) for p in msg.points]
+
+
+def test_a_mission_starts_where_the_boat_is_and_replaces_the_last_one(node):
+    assert node.sent == [] and node._status()[0] == OK  # waiting for a mission
+    node._on_mission(_path("odom", [(10, 0)]))  # before any odometry: refused, with why
+    assert node.sent == [] and "no odometry yet" in node._mission_problem
+    node._on_odom(_odom(3.0, -4.0, 0.0, 0.0))
+    node._on_mission(_path("odom", [(10, 0), (20, 10)]))
+    first = node.sent[-1]
+    pts = _points(first)
+    assert abs(pts[0] - (3 - 4j)) < 1e-9 and abs(pts[-1] - (20 + 10j)) < 1e-6
+    assert max(_speeds(first)) == pytest.approx(1.0, abs=1e-3)  # cruises at 1 m/s
+    assert _speeds(first)[0] == 0.0  # from rest, no full-thrust chase
+    # A second mission mid-run: it starts from where the boat is now, moving at 0.8 m/s.
+    node._on_odom(_odom(12.0, 1.0, 0.5, 0.8, t=30.0))
+    node._on_mission(_path("odom", [(0, 0)]))
+    second = node.sent[-1]
+    assert abs(_points(second)[0] - (12 + 1j)) < 1e-9 and node.missions == 2
+    assert _speeds(second)[0] == pytest.approx(0.8)  # it starts with the boat's velocity
+    # An empty mission holds the boat where it is (its 0.8 m/s taken out first).
+    node._on_mission(_path("odom", []))
+    hold = _points(node.sent[-1])
+    assert abs(hold[0] - (12 + 1j)) < 1e-9 and abs(hold[-1] - (12 + 1j)) < 1e-9
+    assert _speeds(node.sent[-1])[-1] == 0.0
+
+
+def test_waypoints_in_wgs84_go_through_the_adapters_datum(node):
+    node._on_odom(_odom(0.0, 0.0, 0.0, 0.0))
+    node._on_mission(_path("wgs84", [(-4.49, 48.38)]))  # no datum yet
+    assert node.sent == [] and "no datum yet" in node._mission_problem
+    datum = Datum(48.38, -4.49, 0.0)
+    node._on_datum(_fix(*datum))
+    node._on_mission(_path("wgs84", [(-4.4895, 48.3805)]))
+    e, n, _ = enu_of_fix(48.3805, -4.4895, 0.0, datum)
+    assert abs(_points(node.sent[-1])[-1] - complex(e, n)) < 1e-6
+    assert 30 < e < 40 and 50 < n < 60  # about 37 m east, 56 m north
+    node._on_mission(_path("map_ned", [(1, 1)]))
+    assert "neither" in node._mission_problem and node._status()[0] == WARN
+    node._on_mission(_path("wgs84", [(-4.49, 123.0)]))
+    assert "latitude" in node._mission_problem
+
+
+def test_a_declared_datum_that_differs_from_the_adapters_is_an_error_naming_both(node):
+    from rclpy.parameter import Parameter
+
+    node.set_parameters([Parameter("datum_from_adapter", value=False),
+                         Parameter("datum_latitude_deg", value=48.38),
+                         Parameter("datum_longitude_deg", value=-4.49)])
+    node._on_odom(_odom(0.0, 0.0, 0.0, 0.0))
+    node._on_datum(_fix(48.39, -4.49))
+    level, message, _ = node._status()
+    assert level == ERROR and "(48.38, -4.49, 0.0)" in message and "(48.39, -4.49, 0.0)" in message
+    node._on_mission(_path("wgs84", [(-4.4895, 48.3805)]))
+    assert node.sent == [] and "datum mismatch" in node._mission_problem
+    node._on_datum(_fix(48.38, -4.49))  # the adapter agrees now
+    assert node._status()[0] != ERROR
+    node._on_mission(_path("wgs84", [(-4.4895, 48.3805)]))
+    assert len(node.sent) == 1

@@ -1,0 +1,55 @@
+"""A mission, then a second one mid-run, flown by the shipped S3 controller on its Otter with
+RTK-grade odometry (issue 21's acceptance, offline: the node builds the second mission from
+the boat's odometry; here from the first reference at that time, which the boat tracks
+within centimetres). Each is within 5 cm 30 s after it came, and tracked within 5 cm RMS
+to its end; the second joins without a full-thrust chase (surge below 80 % of its limit).
+The first, from rest with the bow 45° off the path and the current from behind, does not:
+the boat turns round against the current (4 m behind at worst) and catches up at full
+thrust; measured, not asserted (doc/real-vessel.md)."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from heol_usv_ros.control.mission import Mission
+from heol_usv_ros.tools.scenario import load_scenario
+from heol_usv_ros.tools.simulate import run_offline
+from sim_node.environment import Noise
+
+T_SECOND = 90.0
+
+
+class _TwoMissions:
+    """Mission A from the boat's start at t = 0; at T_SECOND, mission B from where A's
+    reference is then (position and velocity)."""
+
+    def __init__(self, start: complex):
+        self.a = Mission([30 + 0j, 30 + 30j], 0.0, start, 0j, cruise=1.0, accel_max=0.1)
+        p, v, _ = self.a.sample(T_SECOND)
+        self.b = Mission([0j, -10 + 5j], T_SECOND, p, v, cruise=1.0, accel_max=0.1)
+
+    def sample(self, t: float):
+        return self.a.sample(t) if t < T_SECOND else self.b.sample(t)
+
+
+def test_two_missions_join_gently_and_track_within_5_cm():
+    s = load_scenario("s3_otter_figure8")
+    start = complex(*s.initial_state[:2])
+    noise = Noise(position_std=0.02, heading_std=np.radians(0.3), velocity_std=0.03,
+                  yaw_rate_std=0.01, seed=11)
+    s = replace(s, reference=_TwoMissions(start)).with_plant(
+        environment=replace(s.environment, noise=noise))
+    s = s.with_plant(duration_s=T_SECOND + 80.0)
+    log = run_offline(s)
+    err = np.abs(log.position - log.reference)
+    limit = s.limits.surge_force_max
+    missions = s.reference.a, s.reference.b
+    for m in missions:
+        at_30 = np.searchsorted(log.t, m.t0 + 30.0)
+        after = (log.t >= m.t0 + 30.0) & (log.t < m.t0 + m.duration_s)
+        assert err[at_30] < 0.05, (m.t0, err[at_30])
+        assert np.sqrt(np.mean(err[after] ** 2)) < 0.05, (m.t0, np.sqrt(np.mean(err[after]**2)))
+    joining = (log.t >= T_SECOND) & (log.t < T_SECOND + 30.0)
+    assert np.max(log.tau_u[joining]) < 0.8 * limit, np.max(log.tau_u[joining])
