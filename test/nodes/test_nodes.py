@@ -41,11 +41,13 @@ class ContractVessel:
         self.node.create_subscription(WrenchStamped, "cmd/yaw_moment", lambda m: self.yaw.
                                       __setitem__(self._ns(m.header.stamp), m.wrench.torque.z),
                                       reliable)
-        # Reference x* = 2t, y* = 0 for 40 s, one point every 0.1 s.
+        # Reference x* = 2t, y* = 0 for 200 s, one point every 0.1 s: long enough for any
+        # wait on /diagnostics (the vessel's time runs on while a test waits for a report,
+        # faster than the wall clock; 40 s ran out once and the boat passed the end).
         ref = MultiDOFJointTrajectory()
         ref.header.frame_id = "odom"
         ref.joint_names = ["base_link"]
-        for k in range(401):
+        for k in range(2001):
             t = 0.1 * k
             tf, vel, acc = Transform(), Twist(), Twist()
             tf.translation.x = 2.0 * t
