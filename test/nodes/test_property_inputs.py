@@ -240,9 +240,9 @@ def test_autopilot_yaw_moment_is_finite_and_within_its_limit(rclpy_args):  # noq
     # stamp reaches the law (the worst case for it).
     rclpy_args("use_sim_time:=true", "armed:=true", "yaw_moment_max:=50.0")
     node = AutopilotNode()
-    # Whatever clock reaches the node (a /clock left on the domain by another process made
-    # every random stamp "too old" once, in CI: nothing reached the law), no stamp is
-    # refused for its age here: the law itself gets every stamp.
+    # Whatever clock reaches the node, no stamp is refused for its age here: the law itself
+    # gets every stamp (in CI once nothing reached it; a /clock reaching the node would
+    # make every random stamp "too old", the likely cause).
     node.health.max_age_s = node.health.max_lead_s = math.inf
     out = []
     node.pub.publish = lambda m: out.append(m.wrench.torque.z)
