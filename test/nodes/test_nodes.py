@@ -291,7 +291,13 @@ def test_stale_odometry_zero_commands_error_then_recovery(ros_env, installed):
         executor = SingleThreadedExecutor()
         executor.add_node(vessel.node)
         vessel.run(executor, 12.0)
-        assert diag.levels.get("/guidance") and diag.levels["/guidance"][-1] == 0  # OK
+        # OK once a report covers a period of live estimates: wait for it on the wall clock
+        # (the vessel's 12 s may take less: CI once had only the start-up reports, WARN).
+        deadline = time.monotonic() + 20.0
+        while not (diag.levels.get("/guidance") and diag.levels["/guidance"][-1] == 0) \
+                and time.monotonic() < deadline:
+            vessel.run(executor, 0.5)
+        assert diag.levels.get("/guidance") and diag.levels["/guidance"][-1] == 0, diag.levels
         # Odometry stops for 2 s: both nodes publish one zero command and report ERROR.
         vessel.surge.clear()
         vessel.yaw.clear()
