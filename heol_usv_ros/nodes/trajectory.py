@@ -36,6 +36,9 @@ PARAMS = parameters.TRAJECTORY
 #: A datum on gnss/datum further than this from the declared one [deg] is a mismatch.
 DATUM_TOLERANCE_DEG = 1e-7
 WGS84 = "wgs84"
+#: A mission is refused when the boat's last odometry is older than this on the node's
+#: clock [s] (its position would be where the boat was).
+MAX_ODOM_AGE_S = 1.0
 
 
 def _pair(values, key: str) -> list[float]:
@@ -195,13 +198,17 @@ class TrajectoryNode(Node):
             if self._boat is None:
                 raise ConfigError(f"no odometry yet on {topics.ODOM.name}: a mission starts "
                                   "where the boat is")
+            now = self.get_clock().now().nanoseconds * 1e-9
+            age = now - self._boat[0]
+            if now > 0.0 and age > MAX_ODOM_AGE_S:
+                raise ConfigError(f"the last odometry is {age:.1f} s old (more than "
+                                  f"{MAX_ODOM_AGE_S:g} s): a mission starts where the boat is")
         except ConfigError as exc:
             self._mission_problem = str(exc)
             log.error(f"mission refused: {exc}")
             return
         _, position, velocity = self._boat
         v = self.values
-        now = self.get_clock().now().nanoseconds * 1e-9
         mission = Mission(waypoints, 0.0, position, velocity, v["mission_speed_mps"],
                           v["mission_accel_mps2"])
         sampled = sample_reference(mission, mission.duration_s + v["duration_s"],

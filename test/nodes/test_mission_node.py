@@ -17,7 +17,7 @@ def _odom(x: float, y: float, psi: float, u: float, t: float = 0.0):
 
     m = Odometry()
     m.header.frame_id, m.child_frame_id = "odom", "base_link"
-    m.header.stamp.sec = int(t)
+    m.header.stamp.sec, m.header.stamp.nanosec = int(t), int((t - int(t)) * 1e9)
     m.pose.pose.position.x, m.pose.pose.position.y = x, y
     m.pose.pose.orientation.z, m.pose.pose.orientation.w = math.sin(psi / 2), math.cos(psi / 2)
     m.twist.twist.linear.x = u
@@ -88,6 +88,25 @@ def test_a_mission_starts_where_the_boat_is_and_replaces_the_last_one(node):
     hold = _points(node.sent[-1])
     assert abs(hold[0] - (12 + 1j)) < 1e-9 and abs(hold[-1] - (12 + 1j)) < 1e-9
     assert _speeds(node.sent[-1])[-1] == 0.0
+
+
+def test_a_mission_is_refused_when_the_boats_odometry_is_old(rclpy_args):  # noqa: F811
+    from heol_usv_ros.nodes.trajectory import TrajectoryNode
+
+    rclpy_args("type:=mission", "use_sim_time:=false")
+    n = TrajectoryNode()
+    try:
+        n.sent = []
+        n.pub_traj.publish = n.sent.append
+        now = n.get_clock().now().nanoseconds * 1e-9
+        n._on_odom(_odom(0.0, 0.0, 0.0, 0.0, t=now - 5.0))
+        n._on_mission(_path("odom", [(10, 0)]))
+        assert n.sent == [] and "5." in n._mission_problem and "old" in n._mission_problem
+        n._on_odom(_odom(1.0, 0.0, 0.0, 0.0, t=now))
+        n._on_mission(_path("odom", [(10, 0)]))
+        assert len(n.sent) == 1
+    finally:
+        n.destroy_node()
 
 
 def test_waypoints_in_wgs84_go_through_the_adapters_datum(node):
