@@ -5,7 +5,8 @@ within centimetres). Each is within 5 cm 30 s after it came, and tracked within 
 to its end; the second joins without a full-thrust chase (surge below 80 % of its limit).
 The first, from rest with the bow 45° off the path and the current from behind, does not:
 the boat turns round against the current (4 m behind at worst) and catches up at full
-thrust; measured, not asserted (doc/real-vessel.md)."""
+thrust; measured, not asserted (doc/real-vessel.md). Sent to a boat drifting with the
+current, as after power-on, it joins within 80 % too (the last test)."""
 
 from __future__ import annotations
 
@@ -22,11 +23,12 @@ T_SECOND = 90.0
 
 
 class _TwoMissions:
-    """Mission A from the boat's start at t = 0; at T_SECOND, mission B from where A's
-    reference is then (position and velocity)."""
+    """Mission A from the boat's start at t = 0 (position, world velocity); at T_SECOND,
+    mission B from where A's reference is then (position and velocity)."""
 
-    def __init__(self, start: complex):
-        self.a = Mission([30 + 0j, 30 + 30j], 0.0, start, 0j, cruise=1.0, accel_max=0.1)
+    def __init__(self, start: complex, velocity: complex = 0j):
+        self.a = Mission([30 + 0j, 30 + 30j], 0.0, start, velocity, cruise=1.0,
+                         accel_max=0.1)
         p, v, _ = self.a.sample(T_SECOND)
         self.b = Mission([0j, -10 + 5j], T_SECOND, p, v, cruise=1.0, accel_max=0.1)
 
@@ -53,3 +55,25 @@ def test_two_missions_join_gently_and_track_within_5_cm():
         assert np.sqrt(np.mean(err[after] ** 2)) < 0.05, (m.t0, np.sqrt(np.mean(err[after]**2)))
     joining = (log.t >= T_SECOND) & (log.t < T_SECOND + 30.0)
     assert np.max(log.tau_u[joining]) < 0.8 * limit, np.max(log.tau_u[joining])
+
+
+def test_a_mission_sent_to_a_drifting_boat_joins_without_a_chase():
+    # Powered on and left alone, the boat drifts with the current (S3's: 0.3 m/s toward
+    # 30°, from behind the path): the mission comes then. It starts with the boat's
+    # velocity and never slows below the drift along the path, so the boat need not turn
+    # round against the current as it does from rest.
+    s = load_scenario("s3_otter_figure8")
+    x, y, psi = s.initial_state[:3]
+    drift = complex(s.environment.current)
+    body = drift * complex(np.cos(psi), -np.sin(psi))
+    noise = Noise(position_std=0.02, heading_std=np.radians(0.3), velocity_std=0.03,
+                  yaw_rate_std=0.01, seed=13)
+    s = s.with_plant(initial_state=(x, y, psi, body.real, body.imag, 0.0),
+                     environment=replace(s.environment, noise=noise), duration_s=80.0)
+    s = replace(s, reference=_TwoMissions(complex(x, y), drift))
+    log = run_offline(s)
+    err = np.abs(log.position - log.reference)
+    joining = log.t < 30.0
+    assert np.max(log.tau_u[joining]) < 0.8 * s.limits.surge_force_max, np.max(log.tau_u)
+    assert err[np.searchsorted(log.t, 30.0)] < 0.05
+    assert np.max(err[joining]) < 0.5, np.max(err[joining])
