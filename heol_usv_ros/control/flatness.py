@@ -62,4 +62,3 @@ class HeadingSetpoint:
         else:
             self.psi_ref = last + wrap_angle(heading_of(q) - last)
         return self.psi_ref
-

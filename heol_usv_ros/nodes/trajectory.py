@@ -24,7 +24,7 @@ from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 from heol_usv_ros.contract import parameters, topics
 from heol_usv_ros.contract.geodesy import Datum, enu_of_fix, fix_out_of_range
-from heol_usv_ros.contract.messages import stamp_to_s
+from heol_usv_ros.contract.messages import stamp_to_s, yaw_of_quaternion
 from heol_usv_ros.control.mission import Mission
 from heol_usv_ros.control.reference import Offset, reference_from_dict, sample_reference
 from heol_usv_ros.nodes.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, Status
@@ -39,6 +39,11 @@ WGS84 = "wgs84"
 #: A mission is refused when the boat's last odometry is older than this on the node's
 #: clock [s] (its position would be where the boat was).
 MAX_ODOM_AGE_S = 1.0
+#: More waypoints than this in one mission is refused (before a spline is built of them).
+MAX_MISSION_WAYPOINTS = 10_000
+#: Parameters that shape missions only: changing them does not republish the reference.
+MISSION_KEYS = frozenset({"mission_speed_mps", "mission_accel_mps2", "datum_from_adapter",
+                          "datum_latitude_deg", "datum_longitude_deg", "datum_altitude_m"})
 
 
 def _pair(values, key: str) -> list[float]:
@@ -150,7 +155,7 @@ class TrajectoryNode(Node):
 
     def _on_odom(self, msg: Odometry) -> None:
         p, q, tw = msg.pose.pose.position, msg.pose.pose.orientation, msg.twist.twist.linear
-        psi = math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+        psi = yaw_of_quaternion(q.x, q.y, q.z, q.w)
         body = complex(tw.x, tw.y)
         values = (p.x, p.y, psi, tw.x, tw.y)
         if msg.header.frame_id != self.values["frame_id"] or not all(map(math.isfinite, values)):
@@ -161,6 +166,8 @@ class TrajectoryNode(Node):
     def _waypoints(self, msg: Path) -> list[complex]:
         """The mission's waypoints in the world frame [m], or ConfigError naming why not."""
         frame = msg.header.frame_id
+        if len(msg.poses) > MAX_MISSION_WAYPOINTS:
+            raise ConfigError(f"{len(msg.poses)} waypoints (more than {MAX_MISSION_WAYPOINTS})")
         pts = [(ps.pose.position.x, ps.pose.position.y) for ps in msg.poses]
         if not all(math.isfinite(a) and math.isfinite(b) for a, b in pts):
             raise ConfigError("a waypoint is not finite")
@@ -203,16 +210,16 @@ class TrajectoryNode(Node):
             if now > 0.0 and age > MAX_ODOM_AGE_S:
                 raise ConfigError(f"the last odometry is {age:.1f} s old (more than "
                                   f"{MAX_ODOM_AGE_S:g} s): a mission starts where the boat is")
-        except ConfigError as exc:
+            _, position, velocity = self._boat
+            v = self.values
+            mission = Mission(waypoints, 0.0, position, velocity, v["mission_speed_mps"],
+                              v["mission_accel_mps2"])
+            sampled = sample_reference(mission, mission.duration_s + v["duration_s"],
+                                       v["sample_period_s"], now)
+        except (ConfigError, ValueError) as exc:  # a path the spline cannot be built of
             self._mission_problem = str(exc)
             log.error(f"mission refused: {exc}")
             return
-        _, position, velocity = self._boat
-        v = self.values
-        mission = Mission(waypoints, 0.0, position, velocity, v["mission_speed_mps"],
-                          v["mission_accel_mps2"])
-        sampled = sample_reference(mission, mission.duration_s + v["duration_s"],
-                                   v["sample_period_s"], now)
         self._mission_problem = None
         self.missions += 1
         self._send(sampled, v["frame_id"])
@@ -247,9 +254,7 @@ class TrajectoryNode(Node):
     def _on_set_parameters(self, params):
         values = dict(self.values)
         values.update({p.name: p.value for p in params})
-        reference_keys = {p.name for p in params} - {
-            "mission_speed_mps", "mission_accel_mps2", "datum_from_adapter",
-            "datum_latitude_deg", "datum_longitude_deg", "datum_altitude_m"}
+        reference_keys = {p.name for p in params} - MISSION_KEYS
         try:
             if reference_keys and values["type"] != "mission":
                 self._publish(values)

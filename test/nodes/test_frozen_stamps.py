@@ -80,6 +80,25 @@ def _spin_for(node, seconds: float, each=None) -> None:
         executor.remove_node(node)
 
 
+def _guidance_with_reference():
+    """A guidance node holding the S1 reference: (the node, the surge forces it publishes;
+    the wall time of each in node.published_at), ψ* dropped."""
+    from heol_usv_ros.nodes.guidance import HEOL, GuidanceNode
+
+    node = GuidanceNode(HEOL)
+    surge: list[float] = []
+    node.published_at = []
+
+    def publish(m):
+        surge.append(m.wrench.force.x)
+        node.published_at.append(time.monotonic())
+
+    node.pub_surge.publish = publish
+    node.pub_heading.publish = lambda m: None
+    node._on_reference(_reference())
+    return node, surge
+
+
 def _guidance_3m_off_then_frozen(use_sim_time: bool, stamp0_ns: int | None,
                                  sim_clock: float | None = None):
     """Guidance on S1, the vessel 3 m off the line: 20 samples from stamp0_ns (None: the
@@ -89,22 +108,11 @@ def _guidance_3m_off_then_frozen(use_sim_time: bool, stamp0_ns: int | None,
     published while frozen)."""
     from rosgraph_msgs.msg import Clock
 
-    from heol_usv_ros.nodes.guidance import HEOL, GuidanceNode
     from heol_usv_ros.nodes.runtime import ns_to_stamp
 
-    node = GuidanceNode(HEOL)
+    node, surge = _guidance_with_reference()
     if stamp0_ns is None:
         stamp0_ns = node.get_clock().now().nanoseconds
-    surge = []
-    node.published_at = []  # wall time of each surge force
-
-    def publish(m):
-        surge.append(m.wrench.force.x)
-        node.published_at.append(time.monotonic())
-
-    node.pub_surge.publish = publish
-    node.pub_heading.publish = lambda m: None
-    node._on_reference(_reference())
     for k in range(20):
         node._on_odom(_odom(stamp0_ns + k * 10_000_000, 0.02 * k, 3.0))
     assert surge and abs(surge[-1]) > 1.0  # commanding: 3 m off track
@@ -140,14 +148,9 @@ def test_frozen_stamps_on_the_wall_clock_never_get_the_last_command_again(rclpy_
 
 def test_stamp_zero_on_the_wall_clock_is_refused_from_the_first_sample(rclpy_args):
     # Reproduction: stamp 0 repeated gave -133.4 N; it is 56 years old on the wall clock.
-    from heol_usv_ros.nodes.guidance import HEOL, GuidanceNode
-
     rclpy_args("use_sim_time:=false")
-    node = GuidanceNode(HEOL)
+    node, surge = _guidance_with_reference()
     try:
-        surge = []
-        node.pub_surge.publish = lambda m: surge.append(m.wrench.force.x)
-        node._on_reference(_reference())
         for _ in range(20):
             node._on_odom(_odom(0, 0.0, 3.0))
         assert surge == [] and "s old" in node.health._status()[1]
@@ -259,15 +262,9 @@ def test_the_first_lockstep_step_at_time_zero_is_a_pause_too(rclpy_args):
     # simulator waited for its first commands for ever.
     from rosgraph_msgs.msg import Clock
 
-    from heol_usv_ros.nodes.guidance import HEOL, GuidanceNode
-
     rclpy_args("use_sim_time:=true")
-    node = GuidanceNode(HEOL)
+    node, surge = _guidance_with_reference()
     try:
-        surge = []
-        node.pub_surge.publish = lambda m: surge.append(m.wrench.force.x)
-        node.pub_heading.publish = lambda m: None
-        node._on_reference(_reference())
         clock = node.create_publisher(Clock, "/clock", 10)
         first = _odom(0, 0.0, 3.0)
 

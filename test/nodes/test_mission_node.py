@@ -141,3 +141,11 @@ def test_a_declared_datum_that_differs_from_the_adapters_is_an_error_naming_both
     assert node._status()[0] != ERROR
     node._on_mission(_path("wgs84", [(-4.4895, 48.3805)]))
     assert len(node.sent) == 1
+
+
+def test_a_mission_of_too_many_waypoints_is_refused_before_any_spline(node):
+    from heol_usv_ros.nodes.trajectory import MAX_MISSION_WAYPOINTS
+
+    node._on_odom(_odom(0.0, 0.0, 0.0, 0.0))
+    node._on_mission(_path("odom", [(k, 0) for k in range(MAX_MISSION_WAYPOINTS + 1)]))
+    assert node.sent == [] and "more than" in node._mission_problem
