@@ -191,14 +191,20 @@ def _rms_through_the_graph(ros_env, installed, adapter: list[str], period_s: flo
                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
              for name, extra in nodes.items()]
     rclpy.init(args=[])
+    failure = None
     try:
         driver = VrxStandIn(rclpy, **stand_in)
         executor = SingleThreadedExecutor()
         executor.add_node(driver.node)
         errors = np.array(driver.run(executor, 120.0))
+    except AssertionError as e:
+        failure = e
     finally:
         rclpy.try_shutdown()
         outs = stop_nodes(procs)
+    if failure is not None:  # name what each node said, not only "no thrust"
+        said = "\n".join(f"--- {name}:\n{out[-1500:]}" for name, out in zip(nodes, outs))
+        raise AssertionError(f"{failure}\n{said}")
     for p, out in zip(procs, outs):
         assert p.returncode == 0, out[-2000:]
     return float(np.sqrt(np.mean(errors[errors[:, 0] >= 60.0, 1] ** 2)))
