@@ -102,6 +102,9 @@ class HeadingAutopilot:
         self._t_prev: float | None = None
         self.saturated = False
         self.clipped = False  # the last step's heading error was beyond heading_error_max
+        #: the last step's heading integral was held at ±integral_limit (pid): the loop's
+        #: steady correction is as large as it is allowed to be
+        self.integral_held = False
 
     def _new_predictor(self) -> HeadingPredictor:
         p = self.params
@@ -125,7 +128,7 @@ class HeadingAutopilot:
         p = self.params
         if not all(map(math.isfinite, (t, psi, r, psi_ref, psi_ref_rate, psi_ref_acc))):
             self.reset()
-            self.saturated = self.clipped = False
+            self.saturated = self.clipped = self.integral_held = False
             return 0.0
         psi, r = self._predictor.predict(t, psi, r)
         # Wrap each first: two huge unwrapped angles would overflow their difference.
@@ -148,6 +151,7 @@ class HeadingAutopilot:
                     lim = p.integral_limit
                     acc = self._integral + (t - self._t_prev) * psi_err
                     self._integral = max(-lim, min(lim, acc))
+                    self.integral_held = abs(acc) >= lim
                 self._t_prev = t
                 Gamma -= p.k_i * self._integral
         tau = p.I_r * Gamma

@@ -60,7 +60,7 @@ class AutopilotNode(ArmedLifecycle):
         self._psi_ref_ns: int | None = None
         self._done: int | None = None
         self._last_msg: WrenchStamped | None = None
-        self._since = SinceReport("saturated", "clipped")
+        self._since = SinceReport("saturated", "clipped", "integral_held")
         self.pub = self.create_publisher(WrenchStamped, topics.YAW_MOMENT.name, QOS_PUB)
         stream_subscription(self, Odometry, topics.ODOM.name, self._on_odom)
         stream_subscription(self, QuaternionStamped, topics.HEADING.name, self._on_heading)
@@ -96,7 +96,9 @@ class AutopilotNode(ArmedLifecycle):
         for key, what in (("saturated", f"yaw moment at its limit (yaw_moment_max "
                                         f"{p.yaw_moment_max:g} N.m)"),
                           ("clipped", f"heading error beyond heading_error_max "
-                                      f"({p.heading_error_max:.3g} rad)")):
+                                      f"({p.heading_error_max:.3g} rad)"),
+                          ("integral_held", f"heading integral held at integral_limit "
+                                            f"({p.integral_limit:.3g} rad.s)")):
             share = SinceReport.share_over(n, key)
             if share is not None:
                 problems.append(f"{what} in {share:.0f} % of the steps")
@@ -179,7 +181,8 @@ class AutopilotNode(ArmedLifecycle):
         stamp, psi, r, child = self._odom[ns]
         t = ns / 1e9
         tau_r = self.core.step(t, psi, r, self._psi_ref)
-        self._since.add(saturated=self.core.saturated, clipped=self.core.clipped)
+        self._since.add(saturated=self.core.saturated, clipped=self.core.clipped,
+                        integral_held=self.core.integral_held)
         out = WrenchStamped()
         out.header.stamp = stamp
         out.header.frame_id = child or "base_link"

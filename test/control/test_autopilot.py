@@ -96,3 +96,25 @@ def test_heading_error_bound_must_be_positive():
         AutopilotParams(heading_error_max=0.0).validated()
     with pytest.raises(ConfigError, match="heading_error_max"):
         AutopilotParams(heading_error_max=float("nan")).validated()
+
+
+def test_integral_held_at_its_limit_is_reported_and_bounds_the_moment():
+    # A constant heading error e integrates to e·t; with integral_limit L the integral stops
+    # at L after L / e seconds, and from then on the moment is the PD part less k_i·L.
+    p = AutopilotParams(type="pid", k_psi=4.0, k_r=1.0, k_i=2.0, I_r=1.0, integral_limit=0.05,
+                        heading_error_max=1.0)
+    ap = HeadingAutopilot(p)
+    e, h = 0.1, 0.01  # ψ − ψ* [rad], period [s]
+    held_from = None
+    for k in range(101):
+        tau = ap.step(k * h, e, 0.0, 0.0)
+        if ap.integral_held and held_from is None:
+            held_from = k * h
+        if k * h < 0.5 - 1e-9:  # ∫ = e·t < L: not held, and the moment says so
+            assert not ap.integral_held
+            assert tau == pytest.approx(-4.0 * e - 2.0 * e * k * h, rel=1e-12)
+    assert held_from == pytest.approx(0.5, abs=h + 1e-9)
+    assert ap.integral_held and tau == pytest.approx(-4.0 * e - 2.0 * 0.05, rel=1e-12)
+    # Back inside the bound (the error turns round): no longer held.
+    ap.step(1.01, -e, 0.0, 0.0)
+    assert not ap.integral_held

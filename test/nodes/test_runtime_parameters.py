@@ -77,9 +77,11 @@ def test_autopilot_diagnostics_warn_while_the_heading_loop_works_at_its_limits(r
     try:
         node.pub.publish = lambda msg: None
 
-        def sample(k: int, psi_ref: float) -> None:
+        def sample(k: float, psi_ref: float) -> None:
             odom, heading = Odometry(), QuaternionStamped()
-            odom.header.stamp.sec = heading.header.stamp.sec = k
+            ns = round(k * 1e9)
+            odom.header.stamp.sec = heading.header.stamp.sec = ns // 10**9
+            odom.header.stamp.nanosec = heading.header.stamp.nanosec = ns % 10**9
             odom.header.frame_id = "odom"
             odom.pose.pose.orientation.w = 1.0  # ψ = 0
             heading.quaternion.z = math.sin(psi_ref / 2)
@@ -104,6 +106,13 @@ def test_autopilot_diagnostics_warn_while_the_heading_loop_works_at_its_limits(r
         for k in range(20, 30):
             sample(k, 0.5)
         assert problems() == []
+        # A PID whose integral stops at its bound (0.5 rad off for 5 s, bound 0.1 rad.s).
+        node.core.set_params(replace(node.core.params, type="pid", k_i=2.0,
+                                     integral_limit=0.1))
+        for j in range(10):
+            sample(30 + 0.5 * j, 0.5)
+        assert problems() == ["heading integral held at integral_limit (0.1 rad.s) in 90 % "
+                              "of the steps"]
     finally:
         node.destroy_node()
         rclpy.try_shutdown()
