@@ -105,8 +105,21 @@ class VrxStandIn:
         self.pub_vel.publish(vel)
         self.pub_fix.publish(fix)
 
+    def wait_for_graph(self, executor, timeout_s: float = 60.0) -> None:
+        """Until the allocator's thrust topics have a publisher and the sensor topics a
+        subscriber, as the simulator node waits: the allocator answers a stamp once (a
+        re-send of it is not allocated again), so a first thrust published before this
+        node has discovered the allocator would be lost and the lockstep would stall."""
+        node, t0 = self.node, time.monotonic()
+        while not (all(node.count_publishers(f"thrusters/{s}/thrust") for s in self.thrust)
+                   and all(node.count_subscribers(p.topic_name) for p in
+                           (self.pub_fix, self.pub_imu, self.pub_vel))):
+            executor.spin_once(timeout_sec=0.05)
+            assert time.monotonic() - t0 < timeout_s, "the nodes never appeared on the graph"
+
     def run(self, executor, seconds: float) -> list[tuple[float, float]]:
         """Errors (t, |ζ* − ζ|) of the true position, one per fix."""
+        self.wait_for_graph(executor)
         if self.reply_per_imu:
             return self._run_per_imu(executor, seconds)
         ref = self.scenario.reference
