@@ -105,40 +105,46 @@ class VrxStandIn:
         self.pub_vel.publish(vel)
         self.pub_fix.publish(fix)
 
-    def wait_for_graph(self, executor, timeout_s: float = 60.0) -> None:
-        """Until the allocator's thrust topics have a publisher and the sensor topics a
-        subscriber, as the simulator node waits: the allocator answers a stamp once (a
-        re-send of it is not allocated again), so a first thrust published before this
-        node has discovered the allocator would be lost and the lockstep would stall."""
-        node, t0 = self.node, time.monotonic()
-        while not (all(node.count_publishers(f"thrusters/{s}/thrust") for s in self.thrust)
-                   and all(node.count_subscribers(p.topic_name) for p in
-                           (self.pub_fix, self.pub_imu, self.pub_vel))):
-            executor.spin_once(timeout_sec=0.05)
-            assert time.monotonic() - t0 < timeout_s, "the nodes never appeared on the graph"
+    def first_sample(self, executor, send_at) -> float:
+        """Step 0 of the lockstep: `send_at(t)` publishes the first sample at t = 0, again
+        every 0.5 s, until a thrust comes back; the stamp it answered [s]. The allocator
+        answers a stamp once (a re-send is not allocated again), so a first thrust sent
+        before the allocator has matched this node's subscription is lost for good: after
+        2 s without one the sample goes again 1 ms later (a new stamp; the boat is at rest)."""
+        t_start = time.monotonic()
+        for attempt in range(100):
+            t = attempt * 1e-3
+            seen = (len(self.thrust["left"]), len(self.thrust["right"]))
+            send_at(t)
+            t0 = t_resend = time.monotonic()
+            while time.monotonic() - t0 < 2.0:
+                executor.spin_once(timeout_sec=0.005)
+                if len(self.thrust["left"]) > seen[0] and len(self.thrust["right"]) > seen[1]:
+                    return t
+                if time.monotonic() - t_resend > 0.5:  # best effort: ask again
+                    t_resend = time.monotonic()
+                    send_at(t)
+            assert time.monotonic() - t_start < 60.0, "no thrust for the first sample"
+        raise AssertionError("no thrust for the first sample")
 
     def run(self, executor, seconds: float) -> list[tuple[float, float]]:
         """Errors (t, |ζ* − ζ|) of the true position, one per fix."""
-        self.wait_for_graph(executor)
         if self.reply_per_imu:
             return self._run_per_imu(executor, seconds)
         ref = self.scenario.reference
         errors = []
         steps = int(round(seconds / FIX_PERIOD_S))
         per = int(round(FIX_PERIOD_S / IMU_PERIOD_S))
+        t_first = self.first_sample(executor, lambda t: (self.publish_imu(t),
+                                                         self.publish_fix(t)))
         for k in range(steps):
-            t = k * FIX_PERIOD_S
-            seen = (len(self.thrust["left"]), len(self.thrust["right"]))
-            self.publish_imu(t)
-            self.publish_fix(t)
-            t0 = t_resend = time.monotonic()
-            while not (len(self.thrust["left"]) > seen[0] and len(self.thrust["right"]) > seen[1]):
-                executor.spin_once(timeout_sec=0.005)
-                if time.monotonic() - t_resend > 0.5:  # best effort: ask again
-                    t_resend = time.monotonic()
-                    self.publish_imu(t)
-                    self.publish_fix(t)
-                assert time.monotonic() - t0 < (60.0 if k == 0 else 5.0), f"no thrust at {t}"
+            t = t_first + k * FIX_PERIOD_S
+            if k:
+                seen = (len(self.thrust["left"]), len(self.thrust["right"]))
+                self.publish_imu(t)
+                self.publish_fix(t)
+                self._wait_thrust(executor, seen, lambda t=t: (self.publish_imu(t),
+                                                               self.publish_fix(t)), t)
             x, y = self.sim.state[:2]
             errors.append((t, abs(ref.sample(t)[0] - complex(x, y))))
             cmd = (self.thrust["left"][-1], self.thrust["right"][-1])
@@ -148,14 +154,14 @@ class VrxStandIn:
                     self.publish_imu(t + j * IMU_PERIOD_S)
         return errors
 
-    def _wait_thrust(self, executor, seen, resend, first: bool, t: float) -> None:
+    def _wait_thrust(self, executor, seen, resend, t: float) -> None:
         t0 = t_resend = time.monotonic()
         while not (len(self.thrust["left"]) > seen[0] and len(self.thrust["right"]) > seen[1]):
             executor.spin_once(timeout_sec=0.005)
             if time.monotonic() - t_resend > 0.5:  # best effort: ask again
                 t_resend = time.monotonic()
                 resend()
-            assert time.monotonic() - t0 < (60.0 if first else 5.0), f"no thrust at {t}"
+            assert time.monotonic() - t0 < 5.0, f"no thrust at {t}"
 
     def _run_per_imu(self, executor, seconds: float) -> list[tuple[float, float]]:
         """Lockstep per IMU sample (the adapter's `publish_on: imu`): the fix and velocity
@@ -163,17 +169,19 @@ class VrxStandIn:
         ref = self.scenario.reference
         errors = []
         per = int(round(self.fix_period_s / self.imu_period_s))
+
+        def send(t: float, k: int) -> None:
+            if k % per == 0:
+                self.publish_fix(t)
+            self.publish_imu(t)
+
+        t_first = self.first_sample(executor, lambda t: send(t, 0))
         for k in range(int(round(seconds / self.imu_period_s))):
-            t = k * self.imu_period_s
-            seen = (len(self.thrust["left"]), len(self.thrust["right"]))
-
-            def send(t=t, k=k):
-                if k % per == 0:
-                    self.publish_fix(t)
-                self.publish_imu(t)
-
-            send()
-            self._wait_thrust(executor, seen, send, k == 0, t)
+            t = t_first + k * self.imu_period_s
+            if k:
+                seen = (len(self.thrust["left"]), len(self.thrust["right"]))
+                send(t, k)
+                self._wait_thrust(executor, seen, lambda t=t, k=k: send(t, k), t)
             if k % per == 0:
                 x, y = self.sim.state[:2]
                 errors.append((t, abs(ref.sample(t)[0] - complex(x, y))))
