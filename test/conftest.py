@@ -66,8 +66,23 @@ def processes_mentioning(text: str) -> list[str]:
 
 
 def stop_nodes(procs) -> list[str]:
-    """SIGINT every node process (as Ctrl-C does) and return their outputs."""
+    """SIGINT every node process (as Ctrl-C does) and return their outputs; one still
+    alive after 20 s is asked for its stacks (SIGUSR1, faulthandler), then killed, and its
+    output says where it was stuck."""
+    import signal
+    import subprocess
+    import time
+
     for p in procs:
-        p.send_signal(2)
-    return [p.communicate(timeout=20)[0] for p in procs]
+        p.send_signal(signal.SIGINT)
+    outs = []
+    for p in procs:
+        try:
+            outs.append(p.communicate(timeout=20)[0])
+        except subprocess.TimeoutExpired:
+            p.send_signal(signal.SIGUSR1)
+            time.sleep(1.0)
+            p.kill()
+            outs.append(f"{p.communicate()[0]}\n[test: no exit 20 s after SIGINT: killed]")
+    return outs
 

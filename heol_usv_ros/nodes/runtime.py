@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import difflib
+import faulthandler
 import gc
 import math
 import signal
@@ -267,7 +268,14 @@ def running() -> bool:
     return not STOP.is_set() and rclpy.ok()
 
 
+#: [s] after a stop request, a process still alive prints every thread's stack (where it
+#: is stuck: a middleware call that never returns) and exits with code 1.
+SHUTDOWN_GRACE_S = 10.0
+
+
 def _ask_stop(signum, frame) -> None:
+    if not STOP.is_set():
+        faulthandler.dump_traceback_later(SHUTDOWN_GRACE_S, exit=True)
     STOP.set()
 
 
@@ -313,6 +321,9 @@ def run_nodes(make_nodes: Callable[[], list[Node]], args: list[str] | None = Non
     # the executor is doing when the signal comes.
     signal.signal(signal.SIGINT, _ask_stop)
     signal.signal(signal.SIGTERM, _ask_stop)
+    # `kill -USR1 PID`: every thread's stack on stderr, the node running on (C-level: it
+    # answers even when the interpreter is blocked in a middleware call).
+    faulthandler.register(signal.SIGUSR1, all_threads=True)
     try:
         check_params_files(args)
         rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)

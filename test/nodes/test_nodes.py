@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import signal
 import subprocess
 import time
 
@@ -123,8 +124,11 @@ def _stop(procs):
     for p in procs:
         try:
             p.wait(timeout=15)
-        except subprocess.TimeoutExpired:
+        except subprocess.TimeoutExpired:  # where it is stuck (faulthandler), then kill
+            p.send_signal(signal.SIGUSR1)
+            time.sleep(1.0)
             p.kill()
+            p.wait()
 
 
 def _end(rclpy, vessel, procs) -> None:
@@ -483,3 +487,18 @@ def test_qos_of_the_odometry_subscription_is_overridable(ros_env, installed, tmp
                  "    qos_overrides./odom.subscription.reliability: reliable\n")
     assert _odom_reliability(installed, ros_env, ["--params-file", str(f)]) == \
         ReliabilityPolicy.RELIABLE
+
+
+def test_a_process_stuck_after_a_stop_request_says_where_and_exits():
+    # SIGINT/SIGTERM arm faulthandler: a node still alive SHUTDOWN_GRACE_S after a stop
+    # request prints every thread's stack and exits 1 (here with the grace made short).
+    import sys
+
+    code = ("import time, heol_usv_ros.nodes.runtime as r; r.SHUTDOWN_GRACE_S = 0.5; "
+            "r._ask_stop(2, None); time.sleep(30)")
+    t0 = time.monotonic()
+    done = subprocess.run([sys.executable, "-c", code], cwd=REPO, capture_output=True,
+                          text=True, timeout=20)
+    assert done.returncode == 1 and time.monotonic() - t0 < 15.0
+    assert "Timeout" in done.stderr
+    assert "line 1 in <module>" in done.stderr  # where it was stuck
