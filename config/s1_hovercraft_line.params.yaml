@@ -14,6 +14,7 @@
     m_u: 1.0
     velocity_feedforward: reference
     heading_lead_s: 0.0
+    cg_x_m: 0.0
     actuator_lag_s: 0.0
     odom_latency_s: 0.0
     velocity_std: 0.0
@@ -64,6 +65,7 @@
     m_u: 1.0
     velocity_feedforward: reference
     heading_lead_s: 0.0
+    cg_x_m: 0.0
     actuator_lag_s: 0.0
     odom_latency_s: 0.0
     velocity_std: 0.0

@@ -90,7 +90,7 @@ class FullOtter:
         self.m_total = m + mp
         self.mp = mp
         self.r_p = np.array([0.05, 0.0, -0.35])
-        r_g = (m * np.array([0.2, 0.0, -0.2]) + mp * self.r_p) / (m + mp)
+        r_g = self.r_g = (m * np.array([0.2, 0.0, -0.2]) + mp * self.r_p) / (m + mp)
         self.H_g = transform_h(r_g)
         self.S_p = skew(self.r_p)
         L, B = self.L, 1.08

@@ -31,6 +31,7 @@ def guidance_defaults(vessel: VesselParams, limits: ActuatorLimits,
     th = vessel.thrusters
     guidance = GuidanceParams(beta=vessel.beta_u, period_s=period_s, m_u=vessel.m_u,
                               actuator_lag_s=th.time_constant_s if th else 0.0,
+                              cg_x_m=vessel.cg_x_m,
                               surge_force_max=limits.surge_force_max,
                               surge_force_min=_surge_min(limits))
     return ControllerConfig(guidance=guidance)

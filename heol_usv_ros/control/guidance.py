@@ -60,6 +60,12 @@ class GuidanceParams:
         "rate at which q turns, the steady lag k_r / k_psi of a PD heading loop behind a "
         "turn, so that the estimator need not read that lag as a disturbance (0: none, "
         "SPEC)", 0.0, 10.0)
+    cg_x_m: float = declared(
+        0.0, "distance of the centre of gravity ahead of base_link [m] (behind: < 0). The "
+        "estimator reads the motion of that point, which a yaw moment does not push "
+        "sideways; at base_link it would read the heading loop's own sway (x_g times the "
+        "yaw acceleration) as disturbance and chase it (0: base_link, SPEC; Fossen's Otter "
+        "with a 25 kg payload: 0.153)", -10.0, 10.0)
     actuator_lag_s: float = declared(
         0.0, "first-order lag of the thrusters [s] (0: none); the estimator is fed the w "
         "they deliver (Fossen's Otter: 0.1)", 0.0, 10.0)
@@ -85,7 +91,7 @@ class GuidanceParams:
         require_numbers(self, ("beta", "period_s", "q_min", "m_u", "surge_force_max",
                                "surge_force_min", "actuator_lag_s", "odom_latency_s",
                                "velocity_std", "position_std", "heading_reach_rad",
-                               "heading_lead_s"))
+                               "heading_lead_s", "cg_x_m"))
         if not self.heading_reach_rad > 0.0:
             raise ConfigError(f"heading_reach_rad: must be > 0 rad (inf: no reach), got "
                               f"{self.heading_reach_rad}")
@@ -99,6 +105,8 @@ class GuidanceParams:
         if not (self.period_s > 0.0 and math.isfinite(self.period_s)):
             raise ConfigError(f"period_s: must be a positive number of seconds, got "
                               f"{self.period_s}")
+        if not abs(self.cg_x_m) <= 10.0:
+            raise ConfigError(f"cg_x_m: must be within 10 m of base_link, got {self.cg_x_m}")
         if not (self.m_u > 0.0 and math.isfinite(self.m_u)):
             raise ConfigError(f"m_u: must be a positive mass in kg, got {self.m_u}")
         if not self.surge_force_max > 0.0:
@@ -229,6 +237,9 @@ class FlatnessGuidance:
         c, s = math.cos(psi), math.sin(psi)
         velocity = complex(u * c - v * s, u * s + v * c)
         zeta = self._position.update(t, complex(x, y), velocity)
+        # The estimator watches the centre of gravity: base_link's sway under a yaw moment
+        # (−x_g ṙ) is the heading loop's doing, not the water's.
+        lever = p.cg_x_m * complex(c, s)
         law = self.law
         L = p.odom_latency_s
         if L > 0.0:
@@ -243,8 +254,8 @@ class FlatnessGuidance:
         else:
             zeta_p, velocity_p = zeta, velocity
         e = ref_position - zeta_p
-        w, event = law.command(t, zeta, velocity, e, ref_velocity - velocity_p,
-                               ref_acceleration)
+        w, event = law.command(t, zeta + lever, velocity + 1j * r * lever, e,
+                               ref_velocity - velocity_p, ref_acceleration)
         F_hat = law.F_hat
 
         v_ff = ref_velocity if p.velocity_feedforward == "reference" else velocity_p

@@ -44,6 +44,10 @@ class VesselParams:
     dynamics: str = "3dof"
     driver: str = "yaw_first"
     payload_kg: float = 0.0  # the Otter's payload [kg] (the full Otter's CG and mass)
+    #: the centre of gravity's distance ahead of base_link [m]: 0 where the equations above
+    #: hold at base_link (the 3-DOF models), x_g for Fossen's full Otter (its couplings
+    #: m x_g push base_link sideways under a yaw moment)
+    cg_x_m: float = 0.0
 
     @property
     def through_allocator(self) -> bool:
@@ -79,6 +83,17 @@ def from_physical(
     )
 
 
+OTTER_HULL_CG_M = (0.2, 0.0, -0.2)  # the hull's CG from CO [m] (otter.py)
+OTTER_PAYLOAD_AT_M = (0.05, 0.0, -0.35)  # where otter.py puts the payload [m]
+
+
+def otter_cg_x(payload_kg: float, m_hull: float = 55.0) -> float:
+    """x_g [m]: the Otter's centre of gravity ahead of CO with its payload (otter.py's
+    r_g = (m r_hull + m_p r_p) / (m + m_p)): 0.153 m with 25 kg."""
+    return (m_hull * OTTER_HULL_CG_M[0] + payload_kg * OTTER_PAYLOAD_AT_M[0]) / (
+        m_hull + payload_kg)
+
+
 def otter_fossen(payload_kg: float = 25.0) -> VesselParams:
     """Fossen's Otter USV (MSS toolbox, `otter.py`) reduced to the diagonal 3-DOF model.
 
@@ -92,7 +107,7 @@ def otter_fossen(payload_kg: float = 25.0) -> VesselParams:
     if not (0.0 <= payload_kg <= 45.0):
         raise ValueError(f"payload_kg: the Otter carries 0 to 45 kg, got {payload_kg}")
     m_hull, L = 55.0, 2.0
-    r_hull, r_pay = (0.2, 0.0, -0.2), (0.05, 0.0, -0.35)
+    r_hull, r_pay = OTTER_HULL_CG_M, OTTER_PAYLOAD_AT_M
     m = m_hull + payload_kg
     r_g = [(m_hull * a + payload_kg * b) / m for a, b in zip(r_hull, r_pay)]
     # Fossen: Ig = m_hull R66² − m_hull S(r_g)² − m_p S(r_p)² (z-z entry), then MRB at CO.
@@ -124,9 +139,10 @@ def vessel_from_dict(data: Mapping[str, Any], prefix: str = "vessel.") -> Vessel
         reject_unknown(data, {"model", "payload_kg", "driver"}, prefix)
         payload = number(data, "payload_kg", prefix, default=25.0, lo=0.0, hi=45.0)
         driver = choice(data, "driver", DRIVERS, prefix, default="yaw_first")
-        dynamics = "otter_6dof" if model == "otter_fossen_6dof" else "3dof"
-        return replace(otter_fossen(payload), dynamics=dynamics, driver=driver,
-                       payload_kg=payload)
+        full = model == "otter_fossen_6dof"
+        return replace(otter_fossen(payload), dynamics="otter_6dof" if full else "3dof",
+                       driver=driver, payload_kg=payload,
+                       cg_x_m=otter_cg_x(payload) if full else 0.0)
     if model == "reduced":
         reject_unknown(data, _REDUCED, prefix)
         a = number(data, "a", prefix, lo=0.0, lo_open=True)

@@ -15,6 +15,7 @@ import yaml
 
 from heol_usv_ros.control.defaults import los_defaults
 from heol_usv_ros.control.reference import END_MARGIN_S, SAMPLE_PERIOD_S
+from heol_usv_ros.model.vessel import otter_cg_x
 from heol_usv_ros.tools.scenario import Scenario
 
 
@@ -47,6 +48,13 @@ def scenario_params(scenario: Scenario, scenario_ref: str, mode: str = "lockstep
     armed = not boat
     ctrl = scenario.controller
     guidance = {"law": ctrl.law, **_finite(ctrl.node_values()), "armed": armed}
+    vessel = scenario.vessel
+    declared = {}
+    if boat and vessel.dynamics == "3dof" and vessel.payload_kg > 0.0 and \
+            not guidance.get("cg_x_m"):
+        # An Otter scenario's 3-DOF plant leaves the CG couplings out; the boat has them.
+        declared = {"cg_x_m": otter_cg_x(vessel.payload_kg)}
+    guidance.update(declared)
     autopilot = {**_finite(asdict(scenario.autopilot)), "armed": armed}
     trajectory = reference_params(dict(scenario.reference_spec))
     if boat:
@@ -60,7 +68,8 @@ def scenario_params(scenario: Scenario, scenario_ref: str, mode: str = "lockstep
     sections = {
         "sim": sim, "guidance": guidance, "autopilot": autopilot, "trajectory": trajectory,
         # The baselines, for `guidance_flatness_pid` and `guidance_los` on the same vessel.
-        "flatness_pid_guidance": {**_finite(ctrl.node_values("pid")), "armed": armed},
+        "flatness_pid_guidance": {**_finite(ctrl.node_values("pid")), **declared,
+                                  "armed": armed},
         "los_guidance": {**_finite(asdict(los_defaults(scenario.vessel, ctrl.guidance))),
                          "armed": armed},
         "recorder": {},

@@ -265,3 +265,42 @@ def test_the_heading_lead_is_bounded_and_refused_when_not_finite():
         make_guidance("pd", heading_lead_s=float("inf"))
     with pytest.raises(ConfigError, match="heading_lead_s"):
         make_guidance("pd", heading_lead_s=-1.0)
+
+
+@pytest.mark.parametrize("estimator", ["velocity", "position"])
+def test_the_estimator_watches_the_centre_of_gravity(estimator):
+    # A body whose CG follows a quadratic path while it turns with ψ(t) quadratic; base_link
+    # sits d behind the CG. From base_link's odometry (position, body velocities, r) the
+    # estimator must be handed the CG's own position and velocity, to rounding.
+    d = 0.153
+    g = make_guidance("heol", m_u=85.5, beta=0.9, estimator=estimator, window_s=0.3,
+                      cg_x_m=d)
+    seen = []
+    command = g.law.command
+    g.law.command = lambda t, zeta, zeta_dot, *rest: (seen.append((zeta, zeta_dot)),
+                                                      command(t, zeta, zeta_dot, *rest))[1]
+    for k in range(50):
+        t = 0.01 * k
+        zeta_g, vel_g = complex(1.0 + 0.5 * t + 0.1 * t * t, -2.0 + 0.3 * t * t), \
+            complex(0.5 + 0.2 * t, 0.6 * t)
+        psi, r = 0.3 + 0.4 * t + 0.25 * t * t, 0.4 + 0.5 * t
+        lever = d * complex(math.cos(psi), math.sin(psi))
+        zeta_b, vel_b = zeta_g - lever, vel_g - 1j * r * lever  # rigid body
+        g.step(t, *_state_from(zeta_b, vel_b, psi), complex(t, 0.0), 1.0 + 0j, 0j, r)
+        assert seen[-1][0] == pytest.approx(zeta_g, abs=1e-12)
+        assert seen[-1][1] == pytest.approx(vel_g, abs=1e-12)
+
+
+def test_a_cg_at_base_link_changes_nothing_and_a_far_one_is_refused():
+    kw = dict(m_u=85.5, beta=0.9, estimator="velocity", window_s=0.3)
+    a, b = make_guidance("heol", **kw), make_guidance("heol", cg_x_m=0.0, **kw)
+    zeta, vel, psi = 0j, 1.0 + 0j, 0.0
+    for k in range(100):
+        t = 0.01 * k
+        ref = (complex(t, 0.2), 1.0 + 0j, 0j)
+        assert a.step(t, *_state_from(zeta, vel, psi), *ref, 0.1) == \
+            b.step(t, *_state_from(zeta, vel, psi), *ref, 0.1)
+        zeta, psi = zeta + 0.01 * vel, psi + 0.001
+    for bad in (11.0, math.nan, math.inf):
+        with pytest.raises(ConfigError, match="cg_x_m"):
+            make_guidance("heol", cg_x_m=bad, **kw)

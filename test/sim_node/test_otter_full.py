@@ -170,3 +170,16 @@ def test_the_simulator_takes_the_wrench_as_a_plain_driver_does():
     yaw_first.step(230.0, 40.0, 0.01)
     assert yaw_first.applied_wrench[1] == pytest.approx(40.0)
     assert plain.applied_wrench[1] < 0.8 * 40.0
+
+
+@pytest.mark.parametrize("payload", [0.0, 25.0, 45.0])
+def test_the_declared_cg_is_the_plants_and_zero_on_the_reduction(payload):
+    # The vessel's cg_x_m (what the controller is told by default) is the x of the plant's
+    # own r_g, computed there from otter.py's masses; the 3-DOF reduction holds at base_link.
+    from heol_usv_ros.model.vessel import vessel_from_dict
+
+    full = vessel_from_dict({"model": "otter_fossen_6dof", "payload_kg": payload})
+    assert full.cg_x_m == pytest.approx(FullOtter(payload).r_g[0], rel=1e-12)
+    assert vessel_from_dict({"model": "otter_fossen", "payload_kg": payload}).cg_x_m == 0.0
+    if payload == 25.0:
+        assert full.cg_x_m == pytest.approx((55 * 0.2 + 25 * 0.05) / 80, rel=1e-12)
