@@ -1,6 +1,7 @@
 # The axes of s3_boat_and_site.yaml on Fossen's full 6-DOF Otter (MSS otter.py: CG offset
 # and payload couplings, cross-flow drag), driven through a plain allocation (no yaw
-# priority, the propellers' own thrust curve); HEOL is told the diagonal 3-DOF reduction.
+# priority, the propellers' own thrust curve); HEOL is told the diagonal 3-DOF reduction
+# and the boat's CG (vessel.cg_x_m).
 # 450 runs; the 6-DOF plant costs about 30 s a run: about 2 h on 2 cores
 # (resumable: run the same command again after an interruption):
 #   heol-usv sweep config/campaigns/s3_boat_and_site_full_otter.yaml
