@@ -17,6 +17,7 @@ from heol_usv_ros.control.estimator import AlgebraicEstimator, estimate_naive
 from heol_usv_ros.tools.metrics import tracking_metrics
 from heol_usv_ros.tools.scenario import load_scenario
 from heol_usv_ros.tools.simulate import run_offline
+from heol_usv_ros.validation import ConfigError
 
 
 class NaiveEstimator(AlgebraicEstimator):
@@ -64,7 +65,11 @@ def main() -> None:
     s = load_scenario(args.scenario)
     rows = []
     for law in ("heol", "heol-riachy"):
-        sc = s.with_law(law)
+        try:
+            sc = s.with_law(law)
+        except ConfigError as exc:  # Riachy's variant on a velocity-estimator scenario
+            print(f"{law}: not run on {s.name} ({exc})")
+            continue
 
         def tapped(sc=sc):
             return sc.controller.make()
@@ -75,7 +80,13 @@ def main() -> None:
             g.law.estimator = NaiveEstimator(lp.window_s, sc.period_s)
             return g
 
-        for label, make in (("taps (shipped)", tapped), ("naive per-sample", naive)):
+        lp = sc.controller.params_of()
+        # The naive baseline is SPEC's position kernel at a fixed window; a scenario with the
+        # velocity estimator or an automatic window (S3, S4) is timed as shipped only.
+        variants = [("taps (shipped)", tapped)]
+        if lp.estimator == "position" and lp.window_s > 0.0:
+            variants.append(("naive per-sample", naive))
+        for label, make in variants:
             wall, log = timed(sc, make, args.repeat)
             m = tracking_metrics(log, sc.settle_after_s, sc.name, law)
             rows.append((law, label, wall, s.duration_s / wall, m["rms_error_m"]))
@@ -84,9 +95,10 @@ def main() -> None:
     print(f"{'law':<12} {'estimator':<18} {'wall [s]':>9} {'x real time':>12} {'RMS [m]':>10}")
     for law, label, wall, rtf, rms in rows:
         print(f"{law:<12} {label:<18} {wall:9.3f} {rtf:12.0f} {rms:10.5f}")
-    for i in range(0, len(rows), 2):
-        print(f"{rows[i][0]}: taps are {rows[i + 1][2] / rows[i][2]:.1f}x faster than naive; "
-              f"RMS differs by {abs(rows[i][4] - rows[i + 1][4]):.2e} m")
+    for a, b in zip(rows, rows[1:]):
+        if a[0] == b[0]:  # a law timed both ways
+            print(f"{a[0]}: taps are {b[2] / a[2]:.1f}x faster than naive; "
+                  f"RMS differs by {abs(a[4] - b[4]):.2e} m")
     print("target: >= 500x real time")
 
 
