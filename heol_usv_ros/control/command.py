@@ -32,3 +32,4 @@ class GuidanceCommand(NamedTuple):
     estimate_live: bool = False
     refused: str | None = None
     beyond_reach: bool = False
+    lead_clipped: bool = False

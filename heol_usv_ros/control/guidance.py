@@ -285,15 +285,17 @@ class FlatnessGuidance:
                 w = flat_input_of(surge_of(q, edge), edge, v_ff, p.beta)
         law.applied(t + L, w)
         self._predictor.applied(t + L, w)
+        clipped = False
         if p.heading_lead_s > 0.0:
             # The heading loop lags a turn by about k_r/k_psi × the turn rate: ψ* is sent
             # that far ahead, so the loop has the heading q needs when the force acts.
             rate = self._turn.update(t, q, ref_acceleration + p.beta * ref_velocity, F_hat)
             if abs(q) >= p.q_min:
                 lead = p.heading_lead_s * rate
+                clipped = abs(lead) > LEAD_MAX_RAD
                 psi_ref += max(-LEAD_MAX_RAD, min(LEAD_MAX_RAD, lead))
         return GuidanceCommand(t, F_u, p.m_u * F_u, psi_ref, F_hat, w, e, saturated, event,
-                               law.live, None, beyond)
+                               law.live, None, beyond, clipped)
 
     def _refuse(self, t: float, psi: float, reason: str) -> GuidanceCommand:
         """Zero surge force, heading held; the past is dropped (a fresh window follows)."""

@@ -31,7 +31,7 @@ from heol_usv_ros.contract.messages import (
     stamp_to_ns,
 )
 from heol_usv_ros.control.controller import make_guidance, update_guidance
-from heol_usv_ros.control.guidance import GuidanceParams
+from heol_usv_ros.control.guidance import LEAD_MAX_RAD, GuidanceParams
 from heol_usv_ros.control.interface import Guidance
 from heol_usv_ros.control.laws import LAWS
 from heol_usv_ros.control.los import LosGuidance, LosParams
@@ -110,7 +110,7 @@ class GuidanceNode(ArmedLifecycle):
         self.health.max_lead_s = values["max_odom_lead_s"]
         self.timing = StampStats()
         self._since = SinceReport("saturated", "not_live", "restarts", "bounded",
-                                  "beyond_reach")
+                                  "beyond_reach", "lead_clipped")
         self._restarts_seen = 0
         self._bounded_seen = 0
         self._last_cmd = None
@@ -206,6 +206,11 @@ class GuidanceNode(ArmedLifecycle):
             out.append(f"psi* beyond the heading loop's reach (heading_reach_rad "
                        f"{self.core.guidance.params.heading_reach_rad:.3g} rad) in "
                        f"{share:.0f} % of the samples: the yaw moment limit holds the turn")
+        share = SinceReport.share_over(n, "lead_clipped")
+        if share is not None:
+            out.append(f"heading lead held at its bound ({LEAD_MAX_RAD:.3g} rad) in "
+                       f"{share:.0f} % of the samples: the turn is faster than heading_lead_s "
+                       "can lead")
         age = self.timing.age_s
         declared = self.core.guidance.odom_latency_s
         # An age of seconds or more means stamps on another clock (a replay, a driver without
@@ -367,7 +372,7 @@ class GuidanceNode(ArmedLifecycle):
         self._last_cmd = cmd
         _, restarts, bounded = core.estimate_counts()
         self._since.add(saturated=cmd.saturated, not_live=not cmd.estimate_live,
-                        beyond_reach=cmd.beyond_reach,
+                        beyond_reach=cmd.beyond_reach, lead_clipped=cmd.lead_clipped,
                         bounded=max(0, bounded - self._bounded_seen),  # a new law counts from 0
                         restarts=restarts - self._restarts_seen)
         self._bounded_seen, self._restarts_seen = bounded, restarts

@@ -261,6 +261,8 @@ def test_the_heading_lead_is_bounded_and_refused_when_not_finite():
     plain = [base.step(0.01 * k, 0.0, 0.0, 0.0, 0.0, 0.0, 0j, 1j ** k, 0j) for k in range(3)]
     for c, p in zip(cmds[1:], plain[1:]):
         assert abs(c.psi_ref - p.psi_ref) == pytest.approx(LEAD_MAX_RAD)
+        assert c.lead_clipped and not p.lead_clipped  # reported, for /diagnostics
+    assert not cmds[0].lead_clipped  # no turn rate yet: no lead
     with pytest.raises(ConfigError, match="heading_lead_s"):
         make_guidance("pd", heading_lead_s=float("inf"))
     with pytest.raises(ConfigError, match="heading_lead_s"):

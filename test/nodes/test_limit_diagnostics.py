@@ -38,6 +38,33 @@ def test_guidance_names_the_surge_limit_and_the_heading_reach(rclpy_args):  # no
         node.destroy_node()
 
 
+def test_guidance_names_a_heading_lead_held_at_its_bound(rclpy_args):  # noqa: F811
+    # A circle turning at 0.5 rad/s with heading_lead_s 5 s: a lead of 2.5 rad, held at
+    # LEAD_MAX_RAD every sample.
+    from heol_usv_ros.control.reference import reference_from_dict, sample_reference
+    from heol_usv_ros.nodes.guidance import HEOL, GuidanceNode
+    from heol_usv_ros.nodes.reference_msgs import trajectory_msg
+
+    rclpy_args("use_sim_time:=false", "heading_lead_s:=5.0")
+    node = GuidanceNode(HEOL)
+    try:
+        node.pub_surge.publish = lambda m: None
+        node.pub_heading.publish = lambda m: None
+        t0 = node.get_clock().now().nanoseconds
+        circle = reference_from_dict({"type": "circle", "centre": [0.0, 0.0], "radius": 5.0,
+                                      "omega": 0.5, "phase": 0.0})
+        node._on_reference(trajectory_msg(sample_reference(circle, 40.0, 0.1, t0 * 1e-9)))
+        for k in range(40):
+            t = 0.01 * k
+            msg = _odom(t0 + k * 10_000_000, 5.0 * math.cos(0.5 * t), 5.0 * math.sin(0.5 * t))
+            node._on_odom(msg)
+        problems = node._blind()
+        assert any("heading lead held at its bound (0.785 rad) in" in p for p in problems), \
+            problems
+    finally:
+        node.destroy_node()
+
+
 def test_allocator_warns_while_a_propeller_sits_at_its_thrust_limit(rclpy_args):  # noqa: F811
     from geometry_msgs.msg import WrenchStamped
 

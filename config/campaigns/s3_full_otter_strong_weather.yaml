@@ -1,0 +1,25 @@
+# The strong-weather levels of s3_boat_and_site_full_otter.yaml alone (a current of 0.4 m/s
+# and a mean wind of 30 N, each toward 8 directions), HEOL against flatness + PID, on
+# Fossen's full 6-DOF Otter through a plain driver, RTK block, seeds 1-3. HEOL is told the
+# diagonal 3-DOF reduction and the boat's CG (vessel.cg_x_m). 102 runs, about 20 min on
+# 2 cores (resumable):
+#   heol-usv sweep config/campaigns/s3_full_otter_strong_weather.yaml --out doc/campaigns/s3_full_otter_strong_weather
+name: s3_full_otter_strong_weather
+design: one_at_a_time
+scenarios:
+  - name: s3_full_otter_plain_driver
+    scenario: s3_otter_figure8
+    set: {vessel.model: otter_fossen_6dof, vessel.driver: plain}
+controllers: [heol, flatness-pid]
+seeds: [1, 2, 3]
+set:
+  disturbances.noise.position_std: 0.02
+  disturbances.noise.heading_std: 0.005236
+  disturbances.noise.velocity_std: 0.03
+  disturbances.noise.yaw_rate_std: 0.01
+axes:
+  disturbances.current: {norm: [0.4], toward_deg: [0, 45, 90, 135, 180, 225, 270, 315]}
+  disturbances.wind.mean: {norm: [30.0], toward_deg: [0, 45, 90, 135, 180, 225, 270, 315]}
+metrics: [rms_error_m, rms_cross_track_m, limit_share]
+thresholds: {rms_error_m: 0.05}
+timeout_s: 900
