@@ -27,6 +27,16 @@ def test_the_shipped_boat_params_file_is_what_the_generator_writes():
     assert (REPO / "config" / "boat_otter.params.yaml").read_text() == out
     assert "use_sim_time: true" not in out and "armed: true" not in out
     assert "/**/sim:" not in out and "start_now: true" in out
+    # The boat is the whole Otter: its CG (0.153 m ahead of base_link, from otter.py's
+    # masses), which S3's 3-DOF plant leaves out (cg_x_m 0 in the simulated params file).
+    import yaml
+
+    from heol_usv_ros.model.vessel import otter_cg_x
+
+    boat = yaml.safe_load(out)["/**/guidance"]["ros__parameters"]
+    assert boat["cg_x_m"] == otter_cg_x(25.0) == 0.153125
+    sim = yaml.safe_load((REPO / "config" / "s3_otter_figure8.params.yaml").read_text())
+    assert sim["/**/guidance"]["ros__parameters"]["cg_x_m"] == 0.0
 
 
 class StandInDriver:
