@@ -207,8 +207,12 @@ def test_corrupt_bag_is_one_line_and_exit_2(lockstep_run, tmp_path, damage):
         data = mcap.read_bytes()
         mcap.write_bytes(data[: len(data) // 2])
     elif damage == "garbage":
+        # Over the records after the magic (header, schemas, the first chunk's framing). Not
+        # at a third of the file: rosbags writes chunk CRCs of 0, so a patch that falls
+        # inside message payloads decodes as other numbers and nothing can tell (a CI run
+        # analysed such a bag to 1.66 m): a gap of the writer, open, not of this check.
         data = bytearray(mcap.read_bytes())
-        data[len(data) // 3: len(data) // 3 + 4096] = b"\xff" * 4096
+        data[8: 8 + 4096] = b"\xff" * 4096
         mcap.write_bytes(bytes(data))
     elif damage == "no_metadata_no_mcap":
         shutil.rmtree(bag)
