@@ -74,13 +74,13 @@ def main() -> None:
         def tapped(sc=sc):
             return sc.controller.make()
 
-        def naive(sc=sc):
+        lp = sc.controller.params_of()
+
+        def naive(sc=sc, lp=lp):
             g = sc.controller.make()
-            lp = sc.controller.params_of()
             g.law.estimator = NaiveEstimator(lp.window_s, sc.period_s)
             return g
 
-        lp = sc.controller.params_of()
         # The naive baseline is SPEC's position kernel at a fixed window; a scenario with the
         # velocity estimator or an automatic window (S3, S4) is timed as shipped only.
         variants = [("taps (shipped)", tapped)]

@@ -87,11 +87,16 @@ OTTER_HULL_CG_M = (0.2, 0.0, -0.2)  # the hull's CG from CO [m] (otter.py)
 OTTER_PAYLOAD_AT_M = (0.05, 0.0, -0.35)  # where otter.py puts the payload [m]
 
 
-def otter_cg_x(payload_kg: float, m_hull: float = 55.0) -> float:
-    """x_g [m]: the Otter's centre of gravity ahead of CO with its payload (otter.py's
-    r_g = (m r_hull + m_p r_p) / (m + m_p)): 0.153 m with 25 kg."""
-    return (m_hull * OTTER_HULL_CG_M[0] + payload_kg * OTTER_PAYLOAD_AT_M[0]) / (
-        m_hull + payload_kg)
+def otter_cg(payload_kg: float, m_hull: float = 55.0) -> list[float]:
+    """r_g [m]: the Otter's centre of gravity from CO with its payload (otter.py's
+    r_g = (m r_hull + m_p r_p) / (m + m_p))."""
+    return [(m_hull * a + payload_kg * b) / (m_hull + payload_kg)
+            for a, b in zip(OTTER_HULL_CG_M, OTTER_PAYLOAD_AT_M)]
+
+
+def otter_cg_x(payload_kg: float) -> float:
+    """x_g [m]: how far the Otter's CG sits ahead of CO (0.153 m with 25 kg)."""
+    return otter_cg(payload_kg)[0]
 
 
 def otter_fossen(payload_kg: float = 25.0) -> VesselParams:
@@ -107,9 +112,9 @@ def otter_fossen(payload_kg: float = 25.0) -> VesselParams:
     if not (0.0 <= payload_kg <= 45.0):
         raise ValueError(f"payload_kg: the Otter carries 0 to 45 kg, got {payload_kg}")
     m_hull, L = 55.0, 2.0
-    r_hull, r_pay = OTTER_HULL_CG_M, OTTER_PAYLOAD_AT_M
+    r_pay = OTTER_PAYLOAD_AT_M
     m = m_hull + payload_kg
-    r_g = [(m_hull * a + payload_kg * b) / m for a, b in zip(r_hull, r_pay)]
+    r_g = otter_cg(payload_kg, m_hull)
     # Fossen: Ig = m_hull R66² − m_hull S(r_g)² − m_p S(r_p)² (z-z entry), then MRB at CO.
     I_g = (m_hull * (0.25 * L) ** 2 + m_hull * (r_g[0] ** 2 + r_g[1] ** 2)
            + payload_kg * (r_pay[0] ** 2 + r_pay[1] ** 2))
