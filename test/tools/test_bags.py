@@ -53,18 +53,30 @@ def test_bag_opens_with_rosbags_and_mcap_and_counts_agree(lockstep_run):
     assert meta["version"] == 9 and meta["storage_identifier"] == "mcap"
     declared = {t["topic_metadata"]["name"]: t["message_count"]
                 for t in meta["topics_with_message_count"]}
+    stamps: dict[str, list[int]] = {}
     with AnyReader([bag]) as reader:
         counted = {c.topic: 0 for c in reader.connections}
-        for conn, _, _raw in reader.messages():
+        watched = [c for c in reader.connections
+                   if c.topic in ("/odom", "/cmd/yaw_moment", "/cmd/surge_force")]
+        for conn, _, raw in reader.messages():
             counted[conn.topic] += 1
+            if conn in watched:
+                h = reader.deserialize(raw, conn.msgtype).header.stamp
+                stamps.setdefault(conn.topic, []).append(h.sec * 10**9 + h.nanosec)
         odom = next(c for c in reader.connections if c.topic == "/odom")
         first = reader.deserialize(next(reader.messages(connections=[odom]))[2], odom.msgtype)
         assert first.child_frame_id == "base_link"
     assert counted == declared
-    assert declared["/odom"] == 12001
+    # One odometry per step of 40 s at 100 Hz; a loaded machine may make the lockstep
+    # simulator send a sample again (same stamp, counted in its resent_odometry), which
+    # the recorder rightly records and the guidance answers again.
+    assert len(set(stamps["/odom"])) == 12001
+    resent = declared["/odom"] - 12001
+    assert 0 <= resent <= 10, resent
     # One command per step, plus at most the watchdog's zero once the simulator has stopped.
     for topic in ("/cmd/yaw_moment", "/cmd/surge_force"):
-        assert 12001 <= declared[topic] <= 12002, (topic, declared[topic])
+        assert 12001 <= len(set(stamps[topic])) <= 12002, (topic, len(set(stamps[topic])))
+        assert declared[topic] <= len(set(stamps[topic])) + resent, (topic, declared[topic])
     # Type hashes as rclpy advertises them, and the publishers' QoS.
     topic_meta = {t["topic_metadata"]["name"]: t["topic_metadata"]
                   for t in meta["topics_with_message_count"]}
