@@ -10,6 +10,8 @@ a SIGKILL loses at most the last second; `heol-usv analyze` and `replay` rebuild
 from __future__ import annotations
 
 import datetime
+import struct
+from binascii import crc32
 from pathlib import Path
 
 from rclpy.clock import Clock, ClockType
@@ -33,6 +35,33 @@ from heol_usv_ros.validation import ConfigError
 
 PARAMS = parameters.RECORDER
 FLUSH_PERIOD_S = 1.0  # [s] at most this much of a run is lost to a SIGKILL
+
+
+#: Offset of a Chunk record's uncompressed_crc from the record's start (MCAP: opcode 1 B,
+#: length 8 B, message_start_time, message_end_time, uncompressed_size 8 B each).
+CHUNK_CRC_OFFSET = 1 + 8 + 3 * 8
+
+
+def checksum_chunks(storage) -> None:
+    """Make rosbags' MCAP writer (`storage`, its McapWriter) give every chunk its CRC-32.
+
+    rosbags writes `uncompressed_crc` 0 ("not computed"), so damage inside a chunk's
+    messages decodes as other numbers; with the CRC, rosbags' and mcap's readers refuse
+    the chunk. Each chunk is closed by the writer as before, then its CRC field is filled
+    in place (the file is written sequentially; the field lies behind the write position).
+    """
+    close_chunk = storage.close_chunk
+
+    def close_chunk_with_crc() -> None:
+        crc = crc32(storage.chunk.bio.getbuffer())
+        start = storage.bio.tell()
+        close_chunk()
+        end = storage.bio.tell()
+        storage.bio.seek(start + CHUNK_CRC_OFFSET)
+        storage.bio.write(struct.pack("<I", crc))
+        storage.bio.seek(end)
+
+    storage.close_chunk = close_chunk_with_crc
 
 
 #: Samples a recorded stream may queue while this node is busy: samples beyond it are
@@ -169,6 +198,7 @@ class RecorderNode(Node):
         self._writer = Writer(path, version=Writer.VERSION_LATEST,
                               storage_plugin=StoragePlugin.MCAP)
         self._writer.open()
+        checksum_chunks(self._writer.storage)
         self._conns = {}
 
     def _connection(self, topic: str):

@@ -208,7 +208,38 @@ def test_a_bag_written_as_ros2_bag_record_would_is_analysed(tmp_path):
     np.testing.assert_allclose(back.position, log.position, atol=1e-12)
 
 
-@pytest.mark.parametrize("damage", ["truncate", "garbage", "no_metadata_no_mcap", "missing"])
+def _chunks(data: bytes) -> list[tuple[int, int]]:
+    """(start, end) of every Chunk record (opcode 0x06) of an MCAP file."""
+    import struct
+
+    out, i = [], 8
+    while i + 9 <= len(data) - 8:
+        op, n = data[i], struct.unpack("<Q", data[i + 1:i + 9])[0]
+        if op == 0x06:
+            out.append((i, i + 9 + n))
+        i += 9 + n
+    return out
+
+
+def test_the_recorder_writes_every_chunk_with_its_crc(lockstep_run):
+    import struct
+    from binascii import crc32
+
+    data = next((lockstep_run / "bag").glob("*.mcap")).read_bytes()
+    chunks = _chunks(data)
+    assert len(chunks) > 1
+    for start, _end in chunks:
+        # Chunk: start, end time, uncompressed size, crc, compression, records.
+        size, crc = struct.unpack("<QI", data[start + 25:start + 37])
+        (n,) = struct.unpack("<I", data[start + 37:start + 41])
+        compression = data[start + 41:start + 41 + n]
+        assert compression == b""  # uncompressed: the CRC is over the stored records
+        records = data[start + 41 + n + 8:start + 41 + n + 8 + size]
+        assert crc != 0 and crc == crc32(records)
+
+
+@pytest.mark.parametrize("damage", ["truncate", "garbage", "payload", "no_metadata_no_mcap",
+                                    "missing"])
 def test_corrupt_bag_is_one_line_and_exit_2(lockstep_run, tmp_path, damage):
     import shutil
 
@@ -219,12 +250,17 @@ def test_corrupt_bag_is_one_line_and_exit_2(lockstep_run, tmp_path, damage):
         data = mcap.read_bytes()
         mcap.write_bytes(data[: len(data) // 2])
     elif damage == "garbage":
-        # Over the records after the magic (header, schemas, the first chunk's framing). Not
-        # at a third of the file: rosbags writes chunk CRCs of 0, so a patch that falls
-        # inside message payloads decodes as other numbers and nothing can tell (a CI run
-        # analysed such a bag to 1.66 m): a gap of the writer, open, not of this check.
+        # Over the records after the magic (header, schemas, the first chunk's framing).
         data = bytearray(mcap.read_bytes())
         data[8: 8 + 4096] = b"\xff" * 4096
+        mcap.write_bytes(bytes(data))
+    elif damage == "payload":
+        # Inside the messages of the middle chunk, where only its CRC can tell (rosbags'
+        # own writer leaves it 0: a CI run once analysed such a bag to 1.66 m, exit 0).
+        data = bytearray(mcap.read_bytes())
+        start, end = _chunks(bytes(data))[len(_chunks(bytes(data))) // 2]
+        middle = (start + end) // 2
+        data[middle:middle + 64] = b"\xff" * 64
         mcap.write_bytes(bytes(data))
     elif damage == "no_metadata_no_mcap":
         shutil.rmtree(bag)
