@@ -26,10 +26,10 @@ from geometry_msgs.msg import Vector3Stamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
-from std_msgs.msg import Float64
+from sensor_msgs.msg import JointState
 
 from heol_usv_ros.contract import topics
-from heol_usv_ros.contract.messages import set_yaw_quaternion, stamp_to_ns
+from heol_usv_ros.contract.messages import set_yaw_quaternion, stamp_to_ns, thrust_command
 from heol_usv_ros.nodes.authority import CommandAuthority
 from heol_usv_ros.nodes.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, Status
 from heol_usv_ros.nodes.runtime import (
@@ -85,8 +85,8 @@ class _Vessel:
         self.applied.header.frame_id = "base_link"
         self.odom_topic = self.pub_odom.topic_name
         self.cmd_topics = (prefix + topics.SURGE_FORCE.name, prefix + topics.YAW_MOMENT.name)
-        self.surge = (-1, 0.0)  # (stamp ns, τ_u)
-        self.yaw = (-1, 0.0)  # (stamp ns, τ_r)
+        self.surge = (-1, 0.0)  # (stamp ns, τ_u), or (stamp ns, T_L) for thrusters
+        self.yaw = (-1, 0.0)  # (stamp ns, τ_r), or (stamp ns, T_R)
         self.responsive = True
         self.rejected = 0
         self.dropped = False  # the arriving sample was lost (fault injection)
@@ -95,45 +95,41 @@ class _Vessel:
         self.last_odom: tuple | None = None  # the latest sample published (for re-sends)
         self.zeroed: tuple[bool, bool] = (False, False)  # (surge, yaw) replaced by zero
         self.logger = node.get_logger()
-        # Thrust commands (Float64, no stamp): (receive step ns, value, messages so far).
         self.thrusters = thrusters
-        self.left = self.right = (-1, 0.0, 0)
-        self.expected = (0, 0)  # message counts that answer the current step (lockstep)
-        self.now_ns = 0
         if thrusters:
-            self.cmd_topics = (prefix + topics.THRUST_LEFT.name, prefix + topics.THRUST_RIGHT.name)
+            # Both thrusts of a step in one stamped message (the allocator's
+            # thrusters/command): a reply is matched by its stamp, as the wrench is.
+            self.cmd_topics = (prefix + topics.THRUST_COMMAND.name,)
         # The simulator runs on the EventsExecutor (a lockstep step 2.7x faster), which
         # cannot hand over MessageInfo: per message it reads the graph instead (a message
         # while a topic has two publishing nodes is dropped), and a second publishing node
         # stops the axis at once (grace 0), as a driver without MessageInfo should.
         self.authority = CommandAuthority(node, list(self.cmd_topics), grace_s=0.0)
-        self._resolved = dict(zip(("left", "right") if thrusters else ("surge", "yaw"),
-                                  self.authority.topics))
         if thrusters:
-            for side, topic in zip(("left", "right"), self.cmd_topics):
-                stream_subscription(node, Float64, topic,
-                                    lambda m, s=side: self._on_thrust(s, m.data))
+            self._resolved = {"thrusts": self.authority.topics[0]}
+            stream_subscription(node, JointState, self.cmd_topics[0], self._on_thrusts)
             return
+        self._resolved = dict(zip(("surge", "yaw"), self.authority.topics))
         stream_subscription(node, WrenchStamped, self.cmd_topics[0],
                             lambda m: self._on_command("surge", m, m.wrench.force.x))
         stream_subscription(node, WrenchStamped, self.cmd_topics[1],
                             lambda m: self._on_command("yaw", m, m.wrench.torque.z))
 
-    def _on_thrust(self, side: str, value: float) -> None:
-        if not math.isfinite(value):
+    def _on_thrusts(self, msg: JointState) -> None:
+        got = thrust_command(msg)
+        if isinstance(got, str):
             self.rejected += 1
+            self.logger.warn(f"{self.name}: {got}: ignored", throttle_duration_sec=5.0)
             return
-        if not self.authority.single_writer(self._resolved[side]):
+        ns, left, right = got
+        topic = self._resolved["thrusts"]
+        if not self.authority.single_writer(topic):
             return  # a second node's writer: what was applied stands, then zero
-        if not self.authority.allowed(self._resolved[side]):
-            value = 0.0  # a second commanding node: nobody drives this propeller
-        count = getattr(self, side)[2] + 1
-        setattr(self, side, (self.now_ns, value, count))
-
-    def expect_reply(self, ns: int) -> None:
-        """Odometry of step ns published: the next thrust message of each side answers it."""
-        self.now_ns = ns
-        self.expected = (self.left[2] + 1, self.right[2] + 1)
+        if not self.authority.allowed(topic):
+            left = right = 0.0  # a second commanding node: nobody drives the propellers
+        if self.keep_first and self.surge[0] == ns:
+            return  # the same step again (a re-sent reply): the first stands
+        self.surge, self.yaw = (ns, left), (ns, right)
 
     def _on_command(self, which: str, msg: WrenchStamped, value: float) -> None:
         if not math.isfinite(value):
@@ -152,14 +148,12 @@ class _Vessel:
         setattr(self, which, (ns, value))
 
     def replied(self, ns: int) -> bool:
-        if self.thrusters:
-            return self.left[2] >= self.expected[0] and self.right[2] >= self.expected[1]
         return self.surge[0] == ns and self.yaw[0] == ns
 
     def commands(self, now_ns: int, timeout_ns: int) -> tuple[float, float]:
         """(τ_u, τ_r), or (T_L, T_R) from the allocator, to apply at now: each zero once
         older than the timeout."""
-        first, second = (self.left, self.right) if self.thrusters else (self.surge, self.yaw)
+        first, second = self.surge, self.yaw  # (T_L, T_R) for a thruster vessel
         fresh_u = 0 <= now_ns - first[0] <= timeout_ns
         fresh_r = 0 <= now_ns - second[0] <= timeout_ns
         zeroed = (not fresh_u and first[0] >= 0, not fresh_r and second[0] >= 0)
@@ -319,7 +313,6 @@ class SimNode(Node):
             measured = vessel.samples.pop(k, None)
             vessel.dropped = measured is None
             if measured is not None:
-                vessel.expect_reply(ns)
                 vessel.last_odom = measured
                 self._publish_odom(vessel, ns)
         return ns

@@ -29,8 +29,8 @@ PARAMS = (
           "the simulator (ground truth, disturbance, /clock) before the first step",
           read_only=True),
     Param("command_input", "wrench", "wrench (cmd/surge_force + cmd/yaw_moment; a thruster "
-          "vessel allocates them itself) or thrusters (thrusters/left|right/thrust from "
-          "the allocator)", read_only=True),
+          "vessel allocates them itself) or thrusters (thrusters/command from the "
+          "allocator: both thrusts, stamped with the odometry they answer)", read_only=True),
     Param("frame_id", "odom", "world frame", read_only=True),
     Param("child_frame_id", "base_link", "body frame", read_only=True),
 )

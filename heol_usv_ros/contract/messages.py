@@ -54,6 +54,29 @@ def odometry_state(msg: Any) -> tuple[float, float, float, float, float, float]:
             tw.linear.x, tw.linear.y, tw.angular.z)
 
 
+#: The joint names of `thrusters/command` (sensor_msgs/JointState), in this order.
+THRUSTER_NAMES = ("left", "right")
+
+
+def fill_thrust_command(msg: Any, ns: int, left: float, right: float) -> None:
+    """Write both thrusts [N] of the step stamped ns [ns] into a sensor_msgs/JointState."""
+    msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(ns, 1_000_000_000)
+    msg.name = list(THRUSTER_NAMES)
+    msg.effort = [float(left), float(right)]
+
+
+def thrust_command(msg: Any) -> tuple[int, float, float] | str:
+    """(stamp ns, T_L, T_R [N]) of a `thrusters/command` message, or why it cannot be used
+    (one line): other joint names, a missing or non-finite effort."""
+    names = tuple(msg.name)
+    if names != THRUSTER_NAMES:
+        return f"thrust command for joints {list(names)}, not {list(THRUSTER_NAMES)}"
+    effort = list(msg.effort)
+    if len(effort) != 2 or not all(math.isfinite(e) for e in effort):
+        return f"thrust command with effort {effort}: two finite thrusts [N] expected"
+    return stamp_to_ns(msg.header.stamp), effort[0], effort[1]
+
+
 #: A unit quaternion is taken within this of norm 1 (float32 drivers round to 1e-7).
 QUATERNION_NORM_TOLERANCE = 0.01
 

@@ -43,6 +43,11 @@ THRUST_LEFT = Topic("thrusters/left/thrust", "std_msgs/msg/Float64", False,
                     "allocator -> vessel: left propeller thrust [N] (+ ahead)")
 THRUST_RIGHT = Topic("thrusters/right/thrust", "std_msgs/msg/Float64", False,
                      "allocator -> vessel: right propeller thrust [N] (+ ahead)")
+THRUST_COMMAND = Topic("thrusters/command", "sensor_msgs/msg/JointState", False,
+                       "allocator -> vessel: both thrusts of one step, stamped with the "
+                       "odometry they answer: name [left, right], effort [N] (+ ahead); the "
+                       "bundled simulator reads this one (a reply is matched by its stamp), "
+                       "a driver that takes one Float64 per propeller (VRX) the two above")
 # Estimates and diagnostics (this project's).
 F_HAT = Topic("heol/disturbance_estimate", "geometry_msgs/msg/Vector3Stamped", False,
               "guidance: F_hat (x, y) [m/s^2], world frame odom; z = 1 while it is an estimate "
@@ -63,7 +68,7 @@ DIAGNOSTICS = Topic("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", False
                     "every node (1 Hz): OK / WARN / ERROR, rate, latency, counters")
 
 CONTRACT = (ODOM, SURGE_FORCE, HEADING, YAW_MOMENT, TRAJECTORY, PATH, THRUST_LEFT,
-            THRUST_RIGHT)
+            THRUST_RIGHT, THRUST_COMMAND)
 EXTRAS = (MISSION, DATUM, F_HAT, TRACKING_ERROR, GROUND_TRUTH, TRUE_DISTURBANCE,
           APPLIED_WRENCH, CLOCK, DIAGNOSTICS)
 ALL = CONTRACT + EXTRAS
@@ -79,7 +84,8 @@ def recorded(namespaces: list[str], thrusters: bool = False) -> list[str]:
     """Every topic of the table, fully qualified, for each vessel namespace ('' = root),
     then the global ones; the thrust topics only for a vessel that has thrusters (nothing
     else publishes them). What `heol-usv run` and the launch file record."""
-    table = [t for t in ALL if thrusters or t not in (THRUST_LEFT, THRUST_RIGHT)]
+    table = [t for t in ALL
+             if thrusters or t not in (THRUST_LEFT, THRUST_RIGHT, THRUST_COMMAND)]
     names = []
     for ns in namespaces:
         prefix = f"/{ns.strip('/')}/" if ns.strip("/") else "/"

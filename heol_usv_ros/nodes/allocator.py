@@ -1,22 +1,27 @@
 """`allocator` node: (τ_u, τ_r) -> (T_L, T_R) for a twin-propeller vessel.
 
 Subscribes `cmd/surge_force` and `cmd/yaw_moment`; publishes `thrusters/left/thrust` and
-`thrusters/right/thrust` (std_msgs/Float64, newtons) once per odometry stamp, when both
-commands of that stamp are in (yaw first, then surge, when the limits bind; see
-`model.thrusters.allocate`). A command whose stamp is more than `cmd_timeout_s` behind the other
-counts as zero (its node is down), and with no command of a new stamp for `cmd_timeout_s`
-(wall clock: nothing arrives, or only the same stamps again) the allocator publishes zero
-thrust once and reports why on /diagnostics.
+`thrusters/right/thrust` (std_msgs/Float64, newtons, as VRX-style drivers take them) and
+`thrusters/command` (sensor_msgs/JointState: both, stamped with the odometry they answer)
+once per odometry stamp, when both commands of that stamp are in (yaw first, then surge,
+when the limits bind; see `model.thrusters.allocate`). The commands of a stamp already
+allocated (a lockstep re-send) are not allocated again: the stamped command of that stamp
+goes out again, so that a reply lost before the vessel had matched is answered. A command
+whose stamp is more than `cmd_timeout_s` behind the other counts as zero (its node is
+down), and with no command of a new stamp for `cmd_timeout_s` (wall clock: nothing
+arrives, or only the same stamps again) the allocator publishes zero thrust once
+(`thrusters/command` stamped after every command seen) and reports why on /diagnostics.
 """
 
 from __future__ import annotations
 
 from geometry_msgs.msg import WrenchStamped
 from rclpy.clock import Clock, ClockType
+from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
 from heol_usv_ros.contract import parameters, topics
-from heol_usv_ros.contract.messages import stamp_to_ns
+from heol_usv_ros.contract.messages import fill_thrust_command, stamp_to_ns
 from heol_usv_ros.model.thrusters import TwinThrusters, allocate
 from heol_usv_ros.nodes.authority import CommandAuthority
 from heol_usv_ros.nodes.command_pair import CommandPair
@@ -65,6 +70,12 @@ class AllocatorNode(ArmedLifecycle):
         self.count = 0
         self.pub_left = self.create_publisher(Float64, topics.THRUST_LEFT.name, QOS_PUB)
         self.pub_right = self.create_publisher(Float64, topics.THRUST_RIGHT.name, QOS_PUB)
+        self.pub_command = self.create_publisher(JointState, topics.THRUST_COMMAND.name,
+                                                 QOS_PUB)
+        self._command = JointState()  # the last stamped command (re-sent on a re-send)
+        self._command_ns = -1
+        self.resent = 0
+        self._simulated = bool(self.get_parameter("use_sim_time").value)
         if message_info:
             stream_subscription(self, WrenchStamped, topics.SURGE_FORCE.name,
                                 lambda m, info: self._on_command("surge", m,
@@ -133,6 +144,12 @@ class AllocatorNode(ArmedLifecycle):
         done = self.pair.offer(which, ns, value)
         if done is not None:
             self._publish(*done)
+        elif ns == self._command_ns and not self.zeroed and self._simulated:
+            # A lockstep re-send (simulated time only: on a boat the same stamp again is a
+            # frozen clock upstream): the same message again. A vessel that applied it has
+            # nothing new, one whose reader matched too late gets its reply.
+            self.resent += 1
+            self.pub_command.publish(self._command)
 
     def _publish(self, ns: int, tau_u: float, tau_r: float) -> None:
         left, right = allocate(tau_u, tau_r, self.thrusters)
@@ -145,6 +162,9 @@ class AllocatorNode(ArmedLifecycle):
         self._since.add(at_limit=at_limit)
         self.pub_left.publish(Float64(data=left))
         self.pub_right.publish(Float64(data=right))
+        fill_thrust_command(self._command, ns, left, right)
+        self._command_ns = ns
+        self.pub_command.publish(self._command)
         self.count += 1
         self.zeroed = False
 
@@ -163,6 +183,10 @@ class AllocatorNode(ArmedLifecycle):
             self.get_logger().error(f"{self._why_zero()}: zero thrust")
             self.pub_left.publish(Float64(data=0.0))
             self.pub_right.publish(Float64(data=0.0))
+            # Stamped after every command seen, so that it answers no step's odometry.
+            zero = JointState()
+            fill_thrust_command(zero, self._newest_ns + 1, 0.0, 0.0)
+            self.pub_command.publish(zero)
 
     def _why_zero(self) -> str:
         if self.repeats:
@@ -172,6 +196,7 @@ class AllocatorNode(ArmedLifecycle):
 
     def _status(self) -> Status:
         values = {"allocations": str(self.count), "at_a_thrust_limit": str(self.limited),
+                  "stamped_commands_resent": str(self.resent),
                   "repeated_command_stamps": str(self.repeats)}
         contested = self.authority.problems()
         if contested:

@@ -9,10 +9,12 @@ import pytest
 from heol_usv_ros.contract import topics
 from heol_usv_ros.contract.fleet import fleet_namespaces, topic_in, vessel_offset
 from heol_usv_ros.contract.messages import (
+    fill_thrust_command,
     odometry_state,
     set_yaw_quaternion,
     stamp_to_ns,
     stamp_to_s,
+    thrust_command,
     yaw_of_quaternion,
 )
 
@@ -59,6 +61,33 @@ def test_stamps_are_exact_nanoseconds():
     assert stamp_to_s(NS(sec=0, nanosec=300_000_000)) == 0.3
 
 
+def _joint_state():
+    return NS(header=NS(stamp=NS(sec=0, nanosec=0)), name=[], effort=[])
+
+
+def test_thrust_command_round_trip_keeps_the_stamp_to_the_nanosecond():
+    msg = _joint_state()
+    ns = 123_456_789_012
+    fill_thrust_command(msg, ns, 119.7, -66.7)
+    assert (msg.header.stamp.sec, msg.header.stamp.nanosec) == (123, 456_789_012)
+    assert thrust_command(msg) == (ns, 119.7, -66.7)
+
+
+@pytest.mark.parametrize("names, effort, why", [
+    (["right", "left"], [1.0, 2.0], "joints ['right', 'left']"),
+    (["left"], [1.0], "joints ['left']"),
+    (["left", "right"], [1.0], "two finite thrusts"),
+    (["left", "right"], [1.0, math.nan], "two finite thrusts"),
+    (["left", "right"], [math.inf, 0.0], "two finite thrusts"),
+])
+def test_a_thrust_command_that_is_not_two_finite_thrusts_is_refused_with_its_reason(
+        names, effort, why):
+    msg = _joint_state()
+    msg.name, msg.effort = names, effort
+    got = thrust_command(msg)
+    assert isinstance(got, str) and why in got and "\n" not in got
+
+
 def test_fleet_layout_and_recorded_topics():
     assert fleet_namespaces(1) == [""] and fleet_namespaces(3) == ["usv1", "usv2", "usv3"]
     with pytest.raises(ValueError):
@@ -70,6 +99,7 @@ def test_fleet_layout_and_recorded_topics():
     assert "/odom" in one and "/clock" in one and "/thrusters/left/thrust" not in one
     two = topics.recorded(["usv1", "usv2"], thrusters=True)
     assert "/usv2/thrusters/right/thrust" in two and two.count("/diagnostics") == 1
+    assert "/usv1/thrusters/command" in two and "/thrusters/command" not in one
     # Every vessel topic of the table, once per vessel, plus the global ones.
     per_vessel = [t for t in topics.ALL if not t.name.startswith("/")]
     assert len(two) == 2 * len(per_vessel) + (len(topics.ALL) - len(per_vessel))

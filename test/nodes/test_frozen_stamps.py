@@ -13,6 +13,7 @@ import time
 import pytest
 from conftest import REPO
 
+from heol_usv_ros.contract.messages import thrust_command
 from heol_usv_ros.nodes.diagnostics import ERROR, OK
 
 PARAMS_S1 = str(REPO / "config" / "s1_hovercraft_line.params.yaml")
@@ -229,9 +230,10 @@ def test_allocator_zeroes_and_says_why_when_command_stamps_stop_advancing(rclpy_
     rclpy_args()
     node = AllocatorNode()
     try:
-        thrust = []
+        thrust, stamped = [], []
         node.pub_left.publish = lambda m: thrust.append(m.data)
         node.pub_right.publish = lambda m: None
+        node.pub_command.publish = lambda m: stamped.append(thrust_command(m))
         node.authority.allowed = lambda topic: True  # one publisher: no graph here
 
         def command(ns: int) -> None:
@@ -243,14 +245,48 @@ def test_allocator_zeroes_and_says_why_when_command_stamps_stop_advancing(rclpy_
         for k in range(10):
             command(10**9 + k * 10_000_000)
         assert len(thrust) == 10 and thrust[-1] > 10.0
+        # The stamped command carries the stamp of the commands it answers.
+        assert [s[0] for s in stamped] == [10**9 + k * 10_000_000 for k in range(10)]
+        assert stamped[-1][1] == thrust[-1]
         thrust.clear()
+        stamped.clear()
         # The guidance and autopilot keep re-sending the last stamp (a frozen clock).
         _spin_for(node, 1.5, lambda: command(10**9 + 9 * 10_000_000))
         assert thrust == [0.0]
+        # On the wall clock nothing is re-sent: the zero alone, stamped after every command.
+        assert stamped == [(10**9 + 9 * 10_000_000 + 1, 0.0, 0.0)]
         level, message, values = node._status()
         assert level == ERROR and "stamps stopped at 1.090 s" in message, message
         command(2 * 10**9)  # a new stamp: allocating again
         assert thrust[-1] > 10.0 and node._status()[0] == OK
+    finally:
+        node.destroy_node()
+
+
+def test_allocator_under_sim_time_sends_a_stamp_s_command_again_on_a_re_send(rclpy_args):
+    # Lockstep (use_sim_time): the simulator sends an odometry sample again when its reply
+    # is late, the guidance and the autopilot answer it again; the allocator, which
+    # allocates a stamp once, sends that stamp's stamped command again, unchanged (a reply
+    # lost before the simulator's reader matched is answered), and the Float64 pair once.
+    from geometry_msgs.msg import WrenchStamped
+
+    from heol_usv_ros.nodes.allocator import AllocatorNode
+
+    rclpy_args("use_sim_time:=true")
+    node = AllocatorNode()
+    try:
+        left, stamped = [], []
+        node.pub_left.publish = lambda m: left.append(m.data)
+        node.pub_right.publish = lambda m: None
+        node.pub_command.publish = lambda m: stamped.append(thrust_command(m))
+        node.authority.allowed = lambda topic: True
+        msg = WrenchStamped()
+        msg.header.stamp.sec = 3
+        for _ in range(5):
+            node._on_command("surge", msg, 100.0)
+            node._on_command("yaw", msg, 5.0)
+        assert len(left) == 1 and len(stamped) == 9
+        assert set(stamped) == {(3 * 10**9, stamped[0][1], stamped[0][2])}
     finally:
         node.destroy_node()
 

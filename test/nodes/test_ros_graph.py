@@ -151,6 +151,18 @@ def test_otter_through_the_allocator_reproduces_offline_and_respects_thrust_limi
             conns = [c for c in reader.connections if c.topic == f"/thrusters/{side}/thrust"]
             thrust[side] = np.array([reader.deserialize(raw, c.msgtype).data
                                      for c, _t, raw in reader.messages(connections=conns)])
+        conns = [c for c in reader.connections if c.topic == "/thrusters/command"]
+        stamped = [reader.deserialize(raw, c.msgtype)
+                   for c, _t, raw in reader.messages(connections=conns)]
+    # The stamped command the simulator reads: one per step, stamped with that step's
+    # odometry (re-sends repeat a stamp), the same thrusts as the Float64 pair.
+    by_stamp = {}
+    for m in stamped:
+        ns = m.header.stamp.sec * 10**9 + m.header.stamp.nanosec
+        assert by_stamp.setdefault(ns, tuple(m.effort)) == tuple(m.effort), ns
+    step_ns = np.round(off.t * 1e9).astype(np.int64)
+    assert set(step_ns) <= set(by_stamp) and len(by_stamp) <= step_ns.size + 1
+    np.testing.assert_allclose([by_stamp[ns] for ns in step_ns], off.thrust, atol=1e-9)
     th = load_scenario(str(scenario)).vessel.thrusters
     for side, col in (("left", 0), ("right", 1)):
         values = thrust[side]
