@@ -47,7 +47,8 @@ class AutopilotNode(ArmedLifecycle):
             raise ConfigError(f"{self.get_fully_qualified_name()}: {exc}") from None
         self.sync = bool(values["sync_heading"])
         self.add_on_set_parameters_callback(self._on_set_parameters)
-        self.health = Health(self, values["armed"], values["odom_timeout_s"],
+        self.health = Health(self, lambda: self.lifecycle_state == "active",
+                             values["odom_timeout_s"],
                              on_stale=self._publish_zero, on_disarm=self._publish_zero,
                              extra=lambda: {"saturated": str(self.core.saturated)},
                              checks=self._problems)
@@ -67,7 +68,7 @@ class AutopilotNode(ArmedLifecycle):
         p = self.core.params
         self.get_logger().info(f"{p.type} autopilot, k_psi {p.k_psi}, k_r {p.k_r}, "
                                f"gamma {p.gamma} 1/s, sync_heading {self.sync}")
-        self.start_lifecycle(values["armed"], self.health.set_armed, values["autostart"])
+        self.start_lifecycle(values["armed"], self.health.armed_changed, values["autostart"])
 
     def _on_set_parameters(self, params):
         refused = safety_refusal(params, self.health.armed)
@@ -83,7 +84,6 @@ class AutopilotNode(ArmedLifecycle):
             self.health.max_age_s = updates.get("max_odom_age_s", self.health.max_age_s)
             self.health.max_lead_s = updates.get("max_odom_lead_s", self.health.max_lead_s)
             if "armed" in updates:
-                self.health.set_armed(bool(updates["armed"]))
                 self.follow_armed(bool(updates["armed"]))
         return result_
 

@@ -102,7 +102,8 @@ class GuidanceNode(ArmedLifecycle):
         except ConfigError as exc:
             raise ConfigError(f"{self.get_fully_qualified_name()}: {exc}") from None
         self.add_on_set_parameters_callback(self._on_set_parameters)
-        self.health = Health(self, values["armed"], values["odom_timeout_s"],
+        self.health = Health(self, lambda: self.lifecycle_state == "active",
+                             values["odom_timeout_s"],
                              on_stale=self._publish_zero, on_disarm=self._publish_zero,
                              extra=self._diagnostic_values, checks=self._problems,
                              errors=self._errors)
@@ -134,7 +135,7 @@ class GuidanceNode(ArmedLifecycle):
                                  qos_profile_sensor_data, raw=True)
         self.get_logger().info(f"{self.core.guidance.describe()}; waiting for "
                                f"{topics.TRAJECTORY.name} and {topics.ODOM.name}")
-        self.start_lifecycle(values["armed"], self.health.set_armed, values["autostart"])
+        self.start_lifecycle(values["armed"], self.health.armed_changed, values["autostart"])
 
     def _on_set_parameters(self, params):
         refused = safety_refusal(params, self.health.armed)
@@ -155,7 +156,6 @@ class GuidanceNode(ArmedLifecycle):
         self.health.max_age_s = updates.get("max_odom_age_s", self.health.max_age_s)
         self.health.max_lead_s = updates.get("max_odom_lead_s", self.health.max_lead_s)
         if "armed" in updates:
-            self.health.set_armed(bool(updates["armed"]))
             self.follow_armed(bool(updates["armed"]))
         return result(True)
 

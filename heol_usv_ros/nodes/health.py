@@ -102,7 +102,7 @@ class Health:
     max_age_s = 1.0
     max_lead_s = 0.5
 
-    def __init__(self, node: Node, armed: bool, odom_timeout_s: float,
+    def __init__(self, node: Node, is_armed: Callable[[], bool], odom_timeout_s: float,
                  on_stale: Callable[[], None], on_disarm: Callable[[], None],
                  extra: Callable[[], dict[str, str]] | None = None,
                  checks: Callable[[], list[str]] | None = None,
@@ -110,7 +110,7 @@ class Health:
         self.node = node
         self.checks = checks
         self.errors = errors
-        self.armed = bool(armed)
+        self._is_armed = is_armed
         self.timeout_s = odom_timeout_s
         self.on_stale, self.on_disarm, self.extra = on_stale, on_disarm, extra
         self.stale = False
@@ -187,10 +187,15 @@ class Health:
         self._count += 1
         self._busy_s += seconds
 
-    def set_armed(self, armed: bool) -> None:
-        if armed == self.armed:
-            return
-        self.armed = armed
+    @property
+    def armed(self) -> bool:
+        """Whether the node commands: its lifecycle state is `active` (the one truth; the
+        `armed` parameter and `~/arm` move the lifecycle, which this reads)."""
+        return self._is_armed()
+
+    def armed_changed(self, armed: bool) -> None:
+        """The lifecycle entered (True) or left (False) `active`: the window starts fresh,
+        the change is logged, and a disarmed node sends its zero at once."""
         self.fresh_start = armed
         self.node.get_logger().warn("ARMED: commanding" if armed else
                                     "DISARMED: zero commands")

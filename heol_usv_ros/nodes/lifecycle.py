@@ -2,15 +2,15 @@
 
 The nodes are `rclpy.lifecycle.LifecycleNode`s: `configure` (parameters are already
 validated at start, so it always succeeds), `activate` = armed, `deactivate` = disarmed
-(zero commands on every sample), `cleanup` forgets the estimator window. At start a node
-configures itself, and activates itself when it starts armed (`armed: true`, what the
-scenario params files say), so a graph without a lifecycle manager runs as before. The
-`armed` parameter and the `~/arm` service drive the same transitions: arming an inactive
-node activates it, disarming an active one deactivates it. Request transitions by label
-(`activate`, `deactivate`): a transition requested by an id that is invalid in the
-current state kills an rclpy node (rclpy#1209): these nodes check the request first and
-refuse such a transition with a log line (by id or by label, as Nav2's lifecycle manager
-sends them), the node lives.
+(zero commands on every sample), `cleanup` forgets the estimator window. The state is the
+one truth about arming: the `armed` parameter and the `~/arm` service request the same
+transitions (arming an inactive node activates it, disarming an active one deactivates
+it), and the parameter mirrors the state after any transition, whoever asked. At start a
+node configures itself, and activates itself when it starts armed (`armed: true`, what
+the scenario params files say), so a graph without a lifecycle manager runs as before.
+A transition requested by an id that is invalid in the current state kills an rclpy node
+(rclpy#1209): these nodes check the request first and refuse such a transition with a
+log line (by id or by label, as Nav2's lifecycle manager sends them), the node lives.
 """
 
 from __future__ import annotations
@@ -24,14 +24,16 @@ SUCCESS = TransitionCallbackReturn.SUCCESS
 
 
 class ArmedLifecycle(LifecycleNode):
-    """A lifecycle node whose `active` state is its `armed` parameter.
+    """A lifecycle node whose `active` state is what arms it: the one truth.
 
-    Subclasses call `start_lifecycle(armed, set_armed)` once their health is set up;
-    `set_armed(bool)` arms or disarms the node's commands. `lifecycle_state` is the label of
-    the current primary state (unconfigured, inactive, active, finalized)."""
+    The `armed` parameter and `~/arm` request the transitions; the parameter then mirrors
+    the state. Subclasses call `start_lifecycle(armed, on_armed_changed)` once their health
+    is set up; `on_armed_changed(bool)` hears each entry into and exit from `active` (the
+    state already changed). `lifecycle_state` is the label of the current primary state
+    (unconfigured, inactive, active, finalized)."""
 
     lifecycle_state = "unconfigured"
-    _set_armed: Callable[[bool], None] | None = None
+    _on_armed_changed: Callable[[bool], None] | None = None
 
     def __init__(self, *args, **kwargs) -> None:
         super().__init__(*args, **kwargs)
@@ -53,18 +55,16 @@ class ArmedLifecycle(LifecycleNode):
             response.success = False
             return response
         return self._rclpy_change_state(request, response)
-    _in_transition = False
     _from_parameter = False  # inside the on-set callback: rclpy forbids setting parameters
 
-    def start_lifecycle(self, armed: bool, set_armed: Callable[[bool], None] | None,
+    def start_lifecycle(self, armed: bool, on_armed_changed: Callable[[bool], None] | None,
                         autostart: bool = True) -> None:
-        """Configure (and activate when armed); with `autostart` false stay unconfigured,
+        """Configure (and activate when `armed`); with `autostart` false stay unconfigured,
         disarmed, until a manager moves the node (or `~/arm` does)."""
-        self._set_armed = set_armed
+        self._on_armed_changed = on_armed_changed
         if not autostart:
-            if armed and set_armed is not None:
-                set_armed(False)
-                self.set_parameters([Parameter("armed", value=False)])
+            if armed and self.has_parameter("armed"):
+                self.set_parameters([Parameter("armed", value=False)])  # what it is
             self.get_logger().info("autostart false: unconfigured, zero commands, until "
                                    "configured and activated")
             return
@@ -73,10 +73,9 @@ class ArmedLifecycle(LifecycleNode):
             self.trigger_activate()
 
     def follow_armed(self, armed: bool) -> None:
-        """The `armed` parameter changed (parameter update or ~/arm): move the lifecycle to
-        match (arming an unconfigured node configures it first)."""
-        if self._in_transition:
-            return
+        """The `armed` parameter changed (parameter update or ~/arm): request the
+        transitions to `active` (configuring an unconfigured node first) or out of it. A
+        node already there does nothing (the parameter mirroring a transition)."""
         self._from_parameter = True
         try:
             if armed and self.lifecycle_state == "unconfigured":
@@ -88,37 +87,36 @@ class ArmedLifecycle(LifecycleNode):
         finally:
             self._from_parameter = False
 
-    def _transition(self, armed: bool | None, to: str) -> TransitionCallbackReturn:
-        self._in_transition = True
-        try:
-            if armed is not None and self._set_armed is not None:
-                self._set_armed(armed)
-                if not self._from_parameter:
-                    # The parameter says what the node does (its on-set callback re-arms
-                    # as a no-op).
-                    self.set_parameters([Parameter("armed", value=armed)])
-        finally:
-            self._in_transition = False
+    def _transition(self, to: str) -> TransitionCallbackReturn:
+        was = self.lifecycle_state == "active"
         self.lifecycle_state = to
+        now = to == "active"
+        if now != was:
+            if self._on_armed_changed is not None:
+                self._on_armed_changed(now)
+            if not self._from_parameter and self.has_parameter("armed"):
+                # The parameter mirrors the state (its on-set callback finds the node
+                # already there).
+                self.set_parameters([Parameter("armed", value=now)])
         return SUCCESS
 
     def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
-        return self._transition(None, "inactive")
+        return self._transition("inactive")
 
     def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
         super().on_activate(state)
-        return self._transition(True, "active")
+        return self._transition("active")
 
     def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
         super().on_deactivate(state)
-        return self._transition(False, "inactive")
+        return self._transition("inactive")
 
     def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
-        return self._transition(False, "unconfigured")
+        return self._transition("unconfigured")
 
     def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
-        return self._transition(False, "finalized")
+        return self._transition("finalized")
 
     def on_error(self, state: LifecycleState) -> TransitionCallbackReturn:
-        self._transition(False, "unconfigured")
+        self._transition("unconfigured")
         return SUCCESS

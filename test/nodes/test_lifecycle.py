@@ -143,3 +143,46 @@ def test_autostart_false_stays_unconfigured_until_a_manager_moves_it(ros_env, wh
         node.destroy_node()
     finally:
         rclpy.try_shutdown()
+
+
+@pytest.mark.parametrize("which", ["guidance", "autopilot"])
+def test_the_lifecycle_state_is_the_one_truth_about_arming(ros_env, which):
+    # The parameter, ~/arm and ChangeState all move the lifecycle; the health reads it
+    # (it keeps no arming flag of its own) and the parameter mirrors it, whoever asked.
+    import rclpy
+    from lifecycle_msgs.msg import Transition
+    from lifecycle_msgs.srv import ChangeState
+    from rclpy.parameter import Parameter
+    from std_srvs.srv import SetBool
+
+    rclpy.init(args=["--ros-args", "-p", "armed:=false"])
+    try:
+        node = _controller_node(which)
+        with pytest.raises(AttributeError):
+            node.health.armed = True  # no second copy to keep in step
+
+        def seen():
+            return (node.lifecycle_state, node.health.armed,
+                    node.get_parameter("armed").value)
+
+        assert seen() == ("inactive", False, False)
+        assert node.set_parameters([Parameter("armed", value=True)])[0].successful
+        assert seen() == ("active", True, True)
+        req = ChangeState.Request()
+        req.transition.id = Transition.TRANSITION_DEACTIVATE
+        assert node._service_change_state.callback(req, ChangeState.Response()).success
+        assert seen() == ("inactive", False, False)
+        arm = node.health._on_arm
+        assert arm(SetBool.Request(data=True), SetBool.Response()).success
+        assert seen() == ("active", True, True)
+        assert arm(SetBool.Request(data=False), SetBool.Response()).message == "disarmed"
+        assert seen() == ("inactive", False, False)
+        req.transition.id = Transition.TRANSITION_CLEANUP
+        assert node._service_change_state.callback(req, ChangeState.Response()).success
+        assert seen() == ("unconfigured", False, False)
+        # Arming an unconfigured node configures it first.
+        assert node.set_parameters([Parameter("armed", value=True)])[0].successful
+        assert seen() == ("active", True, True)
+        node.destroy_node()
+    finally:
+        rclpy.try_shutdown()
