@@ -12,6 +12,8 @@
     period_s: 0.01
     q_min: 0.001
     m_u: 1.0
+    surge_force_max: 10000000.0
+    surge_force_min: -10000000.0
     velocity_feedforward: reference
     heading_lead_s: 0.0
     cg_x_m: 0.0
@@ -38,6 +40,7 @@
     phi_s: 0.5
     gamma: 5.0
     I_r: 1.0
+    yaw_moment_max: 10000000.0
     integral_limit: 1.0
     odom_latency_s: 0.0
     actuator_lag_s: 0.0
@@ -63,6 +66,8 @@
     period_s: 0.01
     q_min: 0.001
     m_u: 1.0
+    surge_force_max: 10000000.0
+    surge_force_min: -10000000.0
     velocity_feedforward: reference
     heading_lead_s: 0.0
     cg_x_m: 0.0
@@ -82,6 +87,8 @@
     ki_u: 1.0
     beta_u: 10.0
     m_u: 1.0
+    surge_force_max: 10000000.0
+    surge_force_min: -10000000.0
     period_s: 0.01
     path_step_s: 0.05
     search_ahead_m: 20.0

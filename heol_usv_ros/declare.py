@@ -63,3 +63,9 @@ def declared_range_problem(cls: type, name: str, value: Any) -> str | None:
 
 
 INF = math.inf
+
+#: [N, N·m] The upper end of every declared force and moment range, and what a controller
+#: is told for a vessel that declares no limit (SPEC's reduced-parameter models): finite,
+#: so that a node never takes "no limit" for an answer, and so far above any boat this
+#: package steers that it never binds (S1 and S2 run as with no limit, to the bit).
+NO_LIMIT = 1e7

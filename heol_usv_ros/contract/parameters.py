@@ -117,8 +117,8 @@ ALLOCATOR = (
     AUTOSTART,
     Param("arm_m", _TH.arm_m, "lateral distance of each propeller from the centreline [m]",
           1e-3, 100.0),
-    Param("thrust_max_n", _TH.thrust_max_n, "largest thrust ahead per propeller [N]",
-          0.0, 1e6),
+    Param("thrust_max_n", _TH.thrust_max_n, "largest thrust ahead per propeller [N], > 0",
+          1e-3, 1e6),
     Param("thrust_min_n", _TH.thrust_min_n, "largest thrust astern per propeller [N], "
           "negative", -1e6, 0.0),
     Param("cmd_timeout_s", 0.5, "a command this much older than the other, or no command for "

@@ -14,7 +14,7 @@ from typing import Any
 
 from heol_usv_ros.control.flatness import wrap_angle
 from heol_usv_ros.control.prediction import HeadingPredictor
-from heol_usv_ros.declare import declared
+from heol_usv_ros.declare import NO_LIMIT, declared
 from heol_usv_ros.validation import ConfigError, dataclass_from_dict, require_numbers
 
 AUTOPILOTS = ("pd", "pid", "smc")
@@ -38,9 +38,9 @@ class AutopilotParams:
     gamma: float = declared(0.0, "yaw damping gamma of the vessel [1/s], compensated",
                             0.0, 1e4)
     I_r: float = declared(1.0, "yaw inertia I_r = I_z - N_rdot [kg m^2] (1: reduced vessel)",
-                          0.0, 1e9)
-    yaw_moment_max: float = declared(math.inf, "limit on abs(tau_r) [N m] (inf: none)",
-                                     0.0, math.inf)
+                          1e-6, 1e9)
+    yaw_moment_max: float = declared(NO_LIMIT, "limit on abs(tau_r) [N m]: the vessel's "
+                                     "(1e7: none declared)", 1e-3, NO_LIMIT)
     integral_limit: float = declared(1.0, "anti-windup bound on the heading integral "
                                      "[rad s] (pid)", 0.0, 1e3)
     heading_error_max: float = declared(

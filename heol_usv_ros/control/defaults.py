@@ -17,12 +17,27 @@ from heol_usv_ros.control.autopilot import AutopilotParams
 from heol_usv_ros.control.controller import ControllerConfig
 from heol_usv_ros.control.guidance import GuidanceParams
 from heol_usv_ros.control.los import LosParams
+from heol_usv_ros.declare import NO_LIMIT
 from heol_usv_ros.model.thrusters import ActuatorLimits
 from heol_usv_ros.model.vessel import VesselParams
 
 
+def _surge_max(limits: ActuatorLimits) -> float:
+    """The vessel's forward surge limit [N]; NO_LIMIT where it declares none."""
+    return min(limits.surge_force_max, NO_LIMIT)
+
+
 def _surge_min(limits: ActuatorLimits) -> float:
-    return limits.surge_force_min if limits.surge_force_min < 0.0 else -math.inf
+    """The vessel's reverse surge limit [N], negative; −NO_LIMIT where it declares none
+    (or none below zero)."""
+    return max(limits.surge_force_min, -NO_LIMIT) if limits.surge_force_min < 0.0 \
+        else -NO_LIMIT
+
+
+def declares_limit(value: float) -> bool:
+    """Whether a force or moment limit [N, N·m] is one the vessel declared (below
+    NO_LIMIT, what a controller is told for none)."""
+    return abs(value) < NO_LIMIT
 
 
 def guidance_defaults(vessel: VesselParams, limits: ActuatorLimits,
@@ -32,7 +47,7 @@ def guidance_defaults(vessel: VesselParams, limits: ActuatorLimits,
     guidance = GuidanceParams(beta=vessel.beta_u, period_s=period_s, m_u=vessel.m_u,
                               actuator_lag_s=th.time_constant_s if th else 0.0,
                               cg_x_m=vessel.cg_x_m,
-                              surge_force_max=limits.surge_force_max,
+                              surge_force_max=_surge_max(limits),
                               surge_force_min=_surge_min(limits))
     return ControllerConfig(guidance=guidance)
 
@@ -43,7 +58,7 @@ def autopilot_defaults(vessel: VesselParams, limits: ActuatorLimits,
     this vessel, and the odometry latency the guidance is told of."""
     th = vessel.thrusters
     return AutopilotParams(gamma=vessel.gamma, I_r=vessel.I_r,
-                           yaw_moment_max=limits.yaw_moment_max,
+                           yaw_moment_max=min(limits.yaw_moment_max, NO_LIMIT),
                            odom_latency_s=odom_latency_s,
                            actuator_lag_s=th.time_constant_s if th else 0.0)
 
@@ -52,6 +67,8 @@ def heading_bound(autopilot: AutopilotParams) -> float:
     """The heading error [rad] at which the heading loop's P term alone asks the whole
     yaw moment, yaw_moment_max / (I_r k_ψ): beyond it the loop cannot answer in proportion
     (inf for a vessel without a yaw limit)."""
+    if not declares_limit(autopilot.yaw_moment_max):
+        return math.inf
     return autopilot.yaw_moment_max / (autopilot.I_r * autopilot.k_psi)
 
 
@@ -86,7 +103,7 @@ def with_declared_bounds(controller: ControllerConfig, autopilot: AutopilotParam
     (S1, S2) runs SPEC's law as written."""
     if "heading_error_max" not in given_autopilot:
         autopilot = replace(autopilot, heading_error_max=heading_bound(autopilot)).validated()
-    if not math.isfinite(autopilot.yaw_moment_max):
+    if not declares_limit(autopilot.yaw_moment_max):
         if "heading_reach_rad" not in given_controller:
             controller = controller.updated(heading_reach_rad=autopilot.heading_error_max)
         return controller, autopilot

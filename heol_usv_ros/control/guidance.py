@@ -25,7 +25,7 @@ from heol_usv_ros.control.laws import Law
 from heol_usv_ros.control.position_filter import PositionFilter
 from heol_usv_ros.control.prediction import Predictor
 from heol_usv_ros.control.safety import reference_problem, state_problem
-from heol_usv_ros.declare import declared
+from heol_usv_ros.declare import NO_LIMIT, declared
 from heol_usv_ros.validation import ConfigError, require_numbers
 
 FEEDFORWARDS = ("reference", "measured")
@@ -36,17 +36,17 @@ class GuidanceParams:
     """Tunables of the flatness map and the surge limits, shared by every law."""
 
     beta: float = declared(10.0, "damping beta of the hovercraft model [1/s] (beta_u of the "
-                           "vessel)", 0.0, 1e4)
+                           "vessel), > 0", 1e-4, 1e4)
     period_s: float = declared(0.01, "control period T_s [s]: the odometry period",
                                1e-4, 10.0)
     q_min: float = declared(1e-3, "below this norm of q [m/s^2] the heading setpoint is held",
                             0.0, 1e3)
     m_u: float = declared(1.0, "surge mass m_u = m - X_udot [kg] (1 for reduced-parameter "
-                          "vessels)", 0.0, 1e9)
-    surge_force_max: float = declared(math.inf, "largest forward tau_u* [N] (inf: no limit)",
-                                      0.0, math.inf)
-    surge_force_min: float = declared(-math.inf, "largest reverse tau_u* [N], negative",
-                                      -math.inf, 0.0)
+                          "vessels)", 1e-6, 1e9)
+    surge_force_max: float = declared(NO_LIMIT, "largest forward tau_u* [N]: the vessel's "
+                                      "(1e7: none declared)", 1e-3, NO_LIMIT)
+    surge_force_min: float = declared(-NO_LIMIT, "largest reverse tau_u* [N], negative: the "
+                                      "vessel's (-1e7: none declared)", -NO_LIMIT, -1e-3)
     velocity_feedforward: str = declared(
         "reference", "velocity in q = w + beta v: reference (the paper's) or measured")
     heading_reach_rad: float = declared(

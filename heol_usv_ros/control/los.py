@@ -25,7 +25,7 @@ from heol_usv_ros.control.command import GuidanceCommand
 from heol_usv_ros.control.flatness import HeadingSetpoint
 from heol_usv_ros.control.interface import EstimateCounts
 from heol_usv_ros.control.safety import state_problem
-from heol_usv_ros.declare import declared
+from heol_usv_ros.declare import NO_LIMIT, declared
 from heol_usv_ros.validation import ConfigError
 
 
@@ -40,14 +40,14 @@ class LosParams:
                                   1e-3, 1e4)
     kp_u: float = declared(2.0, "surge-speed proportional gain [1/s]", 0.0, 1e4)
     ki_u: float = declared(1.0, "surge-speed integral gain [1/s^2]", 0.0, 1e4)
-    beta_u: float = declared(10.0, "surge damping beta_u [1/s] (speed feed-forward)",
-                             0.0, 1e4)
+    beta_u: float = declared(10.0, "surge damping beta_u [1/s] (speed feed-forward), > 0",
+                             1e-4, 1e4)
     m_u: float = declared(1.0, "surge mass m_u [kg] (1 for reduced-parameter vessels)",
-                          0.0, 1e9)
-    surge_force_max: float = declared(math.inf, "largest forward tau_u [N] (inf: no limit)",
-                                      0.0, math.inf)
-    surge_force_min: float = declared(-math.inf, "largest reverse tau_u [N], negative",
-                                      -math.inf, 0.0)
+                          1e-6, 1e9)
+    surge_force_max: float = declared(NO_LIMIT, "largest forward tau_u [N]: the vessel's "
+                                      "(1e7: none declared)", 1e-3, NO_LIMIT)
+    surge_force_min: float = declared(-NO_LIMIT, "largest reverse tau_u [N], negative: the "
+                                      "vessel's (-1e7: none declared)", -NO_LIMIT, -1e-3)
     period_s: float = declared(0.01, "control period [s]: the odometry period", 1e-4, 10.0)
     path_step_s: float = declared(0.05, "sampling of the reference's track [s]", 1e-3, 10.0)
     search_ahead_m: float = declared(20.0, "how far along the track the closest point is "

@@ -30,6 +30,7 @@ from heol_usv_ros.nodes.runtime import (
     safety_refusal,
     stream_subscription,
     update_core,
+    warn_undeclared_limits,
 )
 from heol_usv_ros.validation import ConfigError
 
@@ -46,6 +47,7 @@ class AutopilotNode(ArmedLifecycle):
         except ConfigError as exc:
             raise ConfigError(f"{self.get_fully_qualified_name()}: {exc}") from None
         self.sync = bool(values["sync_heading"])
+        warn_undeclared_limits(self, values)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.health = Health(self, lambda: self.lifecycle_state == "active",
                              values["odom_timeout_s"],

@@ -50,6 +50,7 @@ from heol_usv_ros.nodes.runtime import (
     run_node,
     safety_refusal,
     stream_subscription,
+    warn_undeclared_limits,
 )
 from heol_usv_ros.validation import ConfigError
 
@@ -101,6 +102,7 @@ class GuidanceNode(ArmedLifecycle):
             self.core = spec.make_core(values)
         except ConfigError as exc:
             raise ConfigError(f"{self.get_fully_qualified_name()}: {exc}") from None
+        warn_undeclared_limits(self, values)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.health = Health(self, lambda: self.lifecycle_state == "active",
                              values["odom_timeout_s"],

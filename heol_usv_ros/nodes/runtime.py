@@ -26,7 +26,7 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 
-from heol_usv_ros.declare import Param, range_problem
+from heol_usv_ros.declare import NO_LIMIT, Param, range_problem
 from heol_usv_ros.validation import ConfigError
 
 #: Odometry and command subscriptions: best effort, which matches reliable publishers
@@ -217,6 +217,23 @@ def safety_refusal(params, commanding: bool) -> SetParametersResult | None:
         return result(False, f"{', '.join(touched)}: safety-critical, not changed while "
                              "commanding (disarm first)")
     return None
+
+
+#: The force and moment limits a commanding node should be told (a node without them
+#: commands up to NO_LIMIT: what the vessel cannot give, F̂ told it was applied).
+FORCE_LIMITS = ("surge_force_max", "surge_force_min", "yaw_moment_max")
+
+
+def warn_undeclared_limits(node: Node, values: dict[str, Any]) -> list[str]:
+    """Log one WARN naming the force or moment limits left at their "none declared" value
+    (±NO_LIMIT); returns their names."""
+    left = [n for n in FORCE_LIMITS if n in values and abs(values[n]) >= NO_LIMIT]
+    if left:
+        node.get_logger().warn(
+            f"{', '.join(left)} not declared ({NO_LIMIT:g}: none): commands are not held "
+            "to what the vessel can give; set the vessel's limits (heol-usv params "
+            "SCENARIO --boat writes them)")
+    return left
 
 
 def update_core(node: Node, core: Any, updates: dict[str, Any]) -> SetParametersResult:

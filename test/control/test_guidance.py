@@ -6,6 +6,9 @@ import pytest
 
 from heol_usv_ros.control.controller import controller_from_dict, make_guidance, update_guidance
 from heol_usv_ros.control.flatness import heading_of, surge_of
+from heol_usv_ros.control.guidance import FlatnessGuidance, GuidanceParams
+from heol_usv_ros.control.laws import IpdParams, make_law
+from heol_usv_ros.declare import NO_LIMIT
 from heol_usv_ros.validation import ConfigError
 
 
@@ -118,7 +121,9 @@ def test_actuator_lag_feeds_the_estimator_what_a_lagged_actuator_delivers():
     tau, h, F = 0.1, 0.01, complex(0.3, -0.2)
     out = {}
     for lag in (0.0, tau):
-        g = make_guidance("heol", beta=0.0, actuator_lag_s=lag)
+        # β = 0 is the core's limit case (the product's declared range asks β > 0).
+        g = FlatnessGuidance(GuidanceParams(beta=0.0, actuator_lag_s=lag),
+                             make_law("heol", IpdParams(), 0.01))
         pos, vel, w_act = 0j, 0j, 0j
         errs = []
         for k in range(3000):
@@ -221,7 +226,8 @@ def test_fhat_stays_within_the_thrust_authority():
     g = make_guidance("heol", m_u=2.0, surge_force_max=4.0)
     cmd = _hovercraft_under(g, F, h)
     assert abs(cmd.F_hat) == pytest.approx(2.0, rel=1e-12) and g.law.bounded > 500
-    assert make_guidance("heol").law.authority == math.inf  # no limit declared: none
+    # No limit declared: NO_LIMIT / m_u (m_u = 1), far above any disturbance.
+    assert make_guidance("heol").law.authority == NO_LIMIT
 
 
 def test_a_reach_must_be_positive():

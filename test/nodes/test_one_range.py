@@ -76,3 +76,33 @@ def test_inside_the_range_both_take_it(ros_env):
         node.destroy_node()
     finally:
         rclpy.try_shutdown()
+
+
+@pytest.mark.parametrize("section, name, bad", [
+    ("controller", "beta", 0.0), ("controller", "m_u", 0.0),
+    ("controller", "surge_force_max", math.inf), ("controller", "surge_force_min", -math.inf),
+    ("autopilot", "yaw_moment_max", math.inf), ("autopilot", "I_r", 0.0)])
+def test_ranges_keep_physical_sense(ros_env, section, name, bad):
+    # Issue 20: beta 0 and infinite force limits were declared in range (a guidance told
+    # surge_force_max inf published 273 729 N for a 239 N vessel); now both refuse them.
+    import rclpy
+
+    from heol_usv_ros.tools.scenario import scenario_from_dict
+
+    data = copy.deepcopy(S3)
+    data.setdefault(section, {})[name] = bad
+    with pytest.raises(ConfigError, match=f"{name}: {bad!r} is outside its declared range"):
+        scenario_from_dict(data)
+    rclpy.init(args=["--ros-args", "-p", f"{name}:={bad!r}".replace("inf", ".inf")])
+    try:
+        if section == "autopilot":
+            from heol_usv_ros.nodes.autopilot import AutopilotNode as make
+        else:
+            from heol_usv_ros.nodes.guidance import HEOL, GuidanceNode
+
+            def make():
+                return GuidanceNode(HEOL)
+        with pytest.raises(ConfigError, match=f"{name}: .* is outside its declared range"):
+            make().destroy_node()
+    finally:
+        rclpy.try_shutdown()

@@ -16,6 +16,7 @@ from heol_usv_ros.control.defaults import (
     heading_bound,
     heading_lead,
 )
+from heol_usv_ros.declare import NO_LIMIT
 from heol_usv_ros.tools.scenario import load_scenario, scenario_from_dict
 
 
@@ -42,7 +43,11 @@ def test_without_declared_limits_there_is_no_bound(name):
     assert s.autopilot.heading_error_max == math.inf
     assert s.controller.guidance.heading_reach_rad == math.inf
     assert s.controller.guidance.heading_lead_s == 0.0  # SPEC's law as written
-    assert s.controller.make().law.authority == math.inf
+    # Told "none declared" (NO_LIMIT), finite but never binding: F̂'s authority with it.
+    g = s.controller.guidance
+    assert (g.surge_force_max, g.surge_force_min, s.autopilot.yaw_moment_max) == (
+        NO_LIMIT, -NO_LIMIT, NO_LIMIT)
+    assert s.controller.make().law.authority == NO_LIMIT / g.m_u
 
 
 def test_the_rule_follows_what_the_user_tells_and_an_explicit_value_wins():
