@@ -23,12 +23,22 @@ class Datum(NamedTuple):
     alt_m: float
 
 
-def fix_out_of_range(lat_deg: float, lon_deg: float) -> str | None:
-    """Why a WGS-84 latitude / longitude [deg] is not a position on Earth, or None."""
+#: [m] Ellipsoidal altitudes a vessel's fix can have (the geoid lies within ±110 m of the
+#: ellipsoid; a lake sits below 5 km): beyond them a fix is a receiver's garbage, and an
+#: altitude of 1e308 overflows the ENU conversion.
+ALTITUDE_RANGE_M = (-1e4, 1e5)
+
+
+def fix_out_of_range(lat_deg: float, lon_deg: float, alt_m: float = 0.0) -> str | None:
+    """Why a WGS-84 latitude / longitude [deg] and altitude [m] is not a position on the
+    Earth's surface, or None."""
     if not -90.0 <= lat_deg <= 90.0:
         return f"latitude {lat_deg:g} deg is outside [-90, 90]"
     if not -180.0 <= lon_deg <= 180.0:
         return f"longitude {lon_deg:g} deg is outside [-180, 180]"
+    lo, hi = ALTITUDE_RANGE_M
+    if not lo <= alt_m <= hi:
+        return f"altitude {alt_m:g} m is outside [{lo:g}, {hi:g}]"
     return None
 
 

@@ -223,7 +223,7 @@ class GnssOdometryNode(Node):
         if not all(map(math.isfinite, (msg.latitude, msg.longitude, msg.altitude))):
             self._skip_error("non-finite fix rejected")
             return
-        bad = fix_out_of_range(msg.latitude, msg.longitude)
+        bad = fix_out_of_range(msg.latitude, msg.longitude, msg.altitude)
         if bad:
             self._skip_error(f"fix rejected: {bad}")
             return

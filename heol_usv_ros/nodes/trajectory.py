@@ -142,7 +142,7 @@ class TrajectoryNode(Node):
                 f"{tuple(adapter)}")
 
     def _on_datum(self, msg: NavSatFix) -> None:
-        bad = fix_out_of_range(msg.latitude, msg.longitude)
+        bad = fix_out_of_range(msg.latitude, msg.longitude, msg.altitude)
         if bad or not math.isfinite(msg.altitude):
             self.get_logger().error(f"{topics.DATUM.name} refused: {bad or 'altitude not finite'}")
             return

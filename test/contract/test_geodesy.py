@@ -46,14 +46,18 @@ def test_rotated_covariance_keeps_its_eigenvalues():
                        atol=1e-15)
 
 
-@pytest.mark.parametrize("lat, lon, why", [(123.0, 0.0, "latitude 123"),
-                                           (-90.5, 0.0, "latitude -90.5"),
-                                           (0.0, 180.01, "longitude 180.01"),
-                                           (0.0, -181.0, "longitude -181")])
-def test_a_fix_off_the_earth_is_named(lat, lon, why):
-    assert why in fix_out_of_range(lat, lon)
+@pytest.mark.parametrize("lat, lon, alt, why", [
+    (123.0, 0.0, 0.0, "latitude 123"), (-90.5, 0.0, 0.0, "latitude -90.5"),
+    (0.0, 180.01, 0.0, "longitude 180.01"), (0.0, -181.0, 0.0, "longitude -181"),
+    # Found by the property test: an altitude of 1.8e308 overflowed the ENU conversion
+    # and gnss_odometry published a non-finite odometry.
+    (0.0, -1.0, 1.7976931348623157e308, "altitude 1.79769e+308 m"),
+    (0.0, 0.0, -2e4, "altitude -20000 m")])
+def test_a_fix_off_the_earth_is_named(lat, lon, alt, why):
+    assert why in fix_out_of_range(lat, lon, alt)
 
 
 @pytest.mark.parametrize("lat, lon", [(90.0, 180.0), (-90.0, -180.0), DATUM[:2]])
 def test_limit_latitudes_and_longitudes_are_fixes(lat, lon):
     assert fix_out_of_range(lat, lon) is None
+    assert fix_out_of_range(lat, lon, -1e4) is None and fix_out_of_range(lat, lon, 1e5) is None

@@ -19,8 +19,11 @@ FLOATS = st.one_of(st.floats(allow_nan=True, allow_infinity=True),
 _CLOSE = st.integers(10**9, 10**9 + 10**8)  # close together: samples pair up
 STAMPS = st.one_of(st.integers(0, 2**63 - 1), st.sampled_from([0, 1, 10**9, 2**31 * 10**9]),
                    _CLOSE, _CLOSE, _CLOSE)
+# No deadline and no "too slow" health check: a busy machine must not fail a property test
+# (a fresh-clone CI with other work on the machine failed one of these once).
 SETTINGS = settings(max_examples=150, deadline=None,
-                    suppress_health_check=[HealthCheck.function_scoped_fixture])
+                    suppress_health_check=[HealthCheck.function_scoped_fixture,
+                                           HealthCheck.too_slow])
 
 
 def _stamp(header, ns: int) -> None:
@@ -137,7 +140,11 @@ def test_ned_odometry_forwards_only_finite_unit_quaternion_odometry(rclpy_args):
         @given(ODOMETRY)
         def run(samples):
             out.clear()
-            for ns, f in samples:
+            # Random floats seldom make a unit quaternion: one plausible sample each time,
+            # so that "something was forwarded" does not hang on the draw (a CI run drew
+            # 150 examples without one).
+            for ns, f in [*samples, (10**9, [1.0, 2.0, 0.0, 0.0, 0.0, 0.6, 0.8, 0.5, 0.0,
+                                            0.1])]:
                 m = Odometry()
                 _stamp(m.header, ns)
                 m.header.frame_id, m.child_frame_id = "odom_ned", "base_link_frd"
@@ -251,7 +258,13 @@ def test_autopilot_yaw_moment_is_finite_and_within_its_limit(rclpy_args):  # noq
         @given(HEADINGS)
         def run(events):
             out.clear()
-            for is_heading, ns, f in events:
+            # Random stamps seldom pair a heading with an odometry sample: one plausible
+            # pair each time, so that "yaw moments were computed" does not hang on the draw
+            # (a run of the whole file drew 150 examples without a pair).
+            plausible[0] += 10**6
+            pair = [(False, plausible[0], [0.0, 1.0, 0.0, 0.0, 0.5, 0.0]),
+                    (True, plausible[0], [0.0, 0.0, math.sin(0.15), math.cos(0.15)])]
+            for is_heading, ns, f in [*events, *pair]:
                 if is_heading:
                     m = QuaternionStamped()
                     _stamp(m.header, ns)
@@ -272,6 +285,7 @@ def test_autopilot_yaw_moment_is_finite_and_within_its_limit(rclpy_args):  # noq
             seen.append(len(out))
 
         seen: list[int] = []
+        plausible = [3 * 10**18]  # stamps after any drawn one
         run()
         assert sum(seen) > 0  # not vacuous: yaw moments were computed
     finally:
