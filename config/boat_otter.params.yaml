@@ -12,6 +12,7 @@
     velocity_feedforward: reference
     heading_reach_rad: 0.15
     heading_lead_s: 0.8888888888888888
+    hold_beyond_rad: 1.5707963267948966
     cg_x_m: 0.153125
     actuator_lag_s: 0.1
     odom_latency_s: 0.0
@@ -67,6 +68,7 @@
     velocity_feedforward: reference
     heading_reach_rad: 0.15
     heading_lead_s: 0.8888888888888888
+    hold_beyond_rad: 1.5707963267948966
     cg_x_m: 0.153125
     actuator_lag_s: 0.1
     odom_latency_s: 0.0

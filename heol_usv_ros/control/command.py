@@ -14,7 +14,10 @@ class GuidanceCommand(NamedTuple):
     w [m/s²] Brunovský input actually commanded, error [m] e = ζ* − ζ, saturated: τ_u was
     clipped, event: why the estimator window restarted, if it did, refused: why the sample
     was refused (then τ_u = 0 and ψ* is held), if it was, beyond_reach: ψ* was further from
-    the heading than heading_reach_rad (the estimator was told what the edge gives).
+    the heading than heading_reach_rad (the estimator was told what the edge gives),
+    lead_clipped: the heading lead was held at its bound, fhat_held: F̂ was held at its
+    last value (the heading further than hold_beyond_rad from ψ*, or within one estimator
+    window of it).
 
     A named tuple: built at every control step, and five times cheaper than a frozen
     dataclass (1.7 µs) there.
@@ -33,3 +36,4 @@ class GuidanceCommand(NamedTuple):
     refused: str | None = None
     beyond_reach: bool = False
     lead_clipped: bool = False
+    fhat_held: bool = False

@@ -77,6 +77,10 @@ def heading_bound(autopilot: AutopilotParams) -> float:
 # which grows when I_r is told too small and lets F̂ chase the slowed loop (issue 19:
 # chosen on seeds 4 and 5 of S3 + RTK, reported on seeds 1 to 3).
 HEADING_REACH_RAD = 0.15
+# Beyond this heading error [rad] the surge force cannot point along q at all (it pushes
+# against it): F̂ is held (`GuidanceParams.hold_beyond_rad`). Geometry, not a tuned number
+# (issue 19: chosen against 0.6 rad on seeds 4 and 5 of S3 + RTK, reported on 1 to 3).
+HOLD_BEYOND_RAD = 0.5 * math.pi
 # The share of the yaw moment the heading integral may hold (the rest stays for the PD).
 INTEGRAL_SHARE = 0.25
 
@@ -99,7 +103,8 @@ def with_declared_bounds(controller: ControllerConfig, autopilot: AutopilotParam
     """For a vessel with a declared yaw limit, where the configuration does not set them:
     the autopilot's heading_error_max (`heading_bound`) and integral_limit
     (`integral_bound`, pid), the guidance's heading_reach_rad (the smaller of that bound
-    and HEADING_REACH_RAD) and heading_lead_s (`heading_lead`). A vessel without one
+    and HEADING_REACH_RAD), heading_lead_s (`heading_lead`) and hold_beyond_rad
+    (HOLD_BEYOND_RAD). A vessel without one
     (S1, S2) runs SPEC's law as written."""
     if "heading_error_max" not in given_autopilot:
         autopilot = replace(autopilot, heading_error_max=heading_bound(autopilot)).validated()
@@ -115,6 +120,8 @@ def with_declared_bounds(controller: ControllerConfig, autopilot: AutopilotParam
             heading_reach_rad=min(autopilot.heading_error_max, HEADING_REACH_RAD))
     if "heading_lead_s" not in given_controller and autopilot.type in ("pd", "pid"):
         controller = controller.updated(heading_lead_s=heading_lead(autopilot))
+    if "hold_beyond_rad" not in given_controller:
+        controller = controller.updated(hold_beyond_rad=HOLD_BEYOND_RAD)
     return controller, autopilot
 
 

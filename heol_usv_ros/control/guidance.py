@@ -60,6 +60,12 @@ class GuidanceParams:
         "rate at which q turns, the steady lag k_r / k_psi of a PD heading loop behind a "
         "turn, so that the estimator need not read that lag as a disturbance (0: none, "
         "SPEC)", 0.0, 10.0)
+    hold_beyond_rad: float = declared(
+        math.inf, "F_hat is held at its last value while the heading is further than this "
+        "from psi* [rad], and for one estimator window after: the surge force then cannot "
+        "point along q (beyond pi/2 it pushes against it), so what the estimator would read "
+        "is the turn and the thrust the turn takes, not the water (inf: never, SPEC)",
+        0.0, math.inf)
     cg_x_m: float = declared(
         0.0, "distance of the centre of gravity ahead of base_link [m] (behind: < 0). The "
         "estimator reads the motion of that point, which a yaw moment does not push "
@@ -91,7 +97,10 @@ class GuidanceParams:
         require_numbers(self, ("beta", "period_s", "q_min", "m_u", "surge_force_max",
                                "surge_force_min", "actuator_lag_s", "odom_latency_s",
                                "velocity_std", "position_std", "heading_reach_rad",
-                               "heading_lead_s", "cg_x_m"))
+                               "heading_lead_s", "cg_x_m", "hold_beyond_rad"))
+        if not self.hold_beyond_rad > 0.0:
+            raise ConfigError(f"hold_beyond_rad: must be > 0 rad (inf: never), got "
+                              f"{self.hold_beyond_rad}")
         if not self.heading_reach_rad > 0.0:
             raise ConfigError(f"heading_reach_rad: must be > 0 rad (inf: no reach), got "
                               f"{self.heading_reach_rad}")
@@ -254,6 +263,7 @@ class FlatnessGuidance:
         else:
             zeta_p, velocity_p = zeta, velocity
         e = ref_position - zeta_p
+        held = self._hold(t, psi)
         w, event = law.command(t, zeta + lever, velocity + 1j * r * lever, e,
                                ref_velocity - velocity_p, ref_acceleration)
         F_hat = law.F_hat
@@ -295,7 +305,17 @@ class FlatnessGuidance:
                 clipped = abs(lead) > LEAD_MAX_RAD
                 psi_ref += max(-LEAD_MAX_RAD, min(LEAD_MAX_RAD, lead))
         return GuidanceCommand(t, F_u, p.m_u * F_u, psi_ref, F_hat, w, e, saturated, event,
-                               law.live, None, beyond, clipped)
+                               law.live, None, beyond, clipped, held)
+
+    def _hold(self, t: float, psi: float) -> bool:
+        """Whether F̂ is held at this step: the heading ψ [rad] further than hold_beyond_rad
+        from the last ψ* (the turn still to come), or within one window of it (the window
+        still holds those samples). The estimator cannot tell a vessel that has not yet
+        turned from water that pushes it: held, F̂ cannot run away while the vessel turns."""
+        law, last = self.law, self._heading.psi_ref
+        if last is not None and abs(wrap_angle(last - psi)) > self.params.hold_beyond_rad:
+            law.hold_until = t + law.window_s if law.estimates else t
+        return law.estimates and law.live and t <= law.hold_until
 
     def _refuse(self, t: float, psi: float, reason: str) -> GuidanceCommand:
         """Zero surge force, heading held; the past is dropped (a fresh window follows)."""

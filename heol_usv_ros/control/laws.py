@@ -157,6 +157,7 @@ class Law(Protocol):
     restarts: int
     bridged: int
     bounded: int
+    hold_until: float  # [s] F̂ held at its last value up to this time (set by the guidance)
 
     def command(self, t: float, zeta: complex, zeta_dot: complex, e: complex,
                 e_dot: complex, a_ref: complex) -> tuple[complex, str | None]: ...
@@ -196,6 +197,7 @@ class Pd:
     restarts = 0
     bridged = 0
     bounded = 0
+    hold_until = -math.inf  # no estimate to hold
 
     def __init__(self, params: PdParams, period_s: float, lag_s: float = 0.0):
         self.params = params.validated(period_s)
@@ -266,6 +268,7 @@ class Ipd:
     def reset(self) -> None:
         p = self.params
         self.F_hat, self.live = 0j, False
+        self.hold_until = -math.inf
         self.window_s = p.window(self.period_s, self.velocity_std)
         self._lag = FirstOrderLag(self.lag_s, self.period_s)
         if p.estimator == "velocity":
@@ -300,10 +303,14 @@ class Ipd:
     def bridged(self) -> int:
         return self.estimator.bridged
 
+    #: [s] Until then F̂ stays at its last value while the window goes on filling (the
+    #: guidance sets it while what the estimator is told is not what the vessel gets).
+    hold_until = -math.inf
+
     def command(self, t, zeta, zeta_dot, e, e_dot, a_ref):
         est = self.estimator
         restart = est.update(t, zeta_dot if self._velocity else zeta)
-        F_hat = est.F_hat
+        F_hat = self.F_hat if t <= self.hold_until and est.live else est.F_hat
         p = self.params
         bound = min(p.fhat_max, self.authority)
         if abs(F_hat) > bound:
@@ -330,12 +337,15 @@ class Riachy(Ipd):
         super().reset()
         self._integral = _Integral(self.params.window_s + 0.5 * self.period_s)
         self._a_ref = 0j
+        self._G_hat = 0j
 
     def command(self, t, zeta, zeta_dot, e, e_dot, a_ref):
         p = self.params
         integral = self._integral.add(t, e)
         restart = self.estimator.update(t, e + p.Kd * integral)
-        G_hat = self.estimator.F_hat
+        live = self.estimator.live
+        G_hat = self._G_hat if t <= self.hold_until and live else self.estimator.F_hat
+        self._G_hat = G_hat
         self._a_ref = a_ref
         self.live = self.estimator.live
         self.F_hat = p.Kd * e_dot - G_hat if self.live else 0j

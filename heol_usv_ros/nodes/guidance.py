@@ -113,7 +113,7 @@ class GuidanceNode(ArmedLifecycle):
         self.health.max_lead_s = values["max_odom_lead_s"]
         self.timing = StampStats()
         self._since = SinceReport("saturated", "not_live", "restarts", "bounded",
-                                  "beyond_reach", "lead_clipped")
+                                  "beyond_reach", "lead_clipped", "fhat_held")
         self._restarts_seen = 0
         self._bounded_seen = 0
         self._last_cmd = None
@@ -208,6 +208,12 @@ class GuidanceNode(ArmedLifecycle):
             out.append(f"psi* beyond the heading loop's reach (heading_reach_rad "
                        f"{self.core.guidance.params.heading_reach_rad:.3g} rad) in "
                        f"{share:.0f} % of the samples: the yaw moment limit holds the turn")
+        share = SinceReport.share_over(n, "fhat_held")
+        if share is not None:
+            out.append(f"F_hat held (the heading more than hold_beyond_rad "
+                       f"{self.core.guidance.params.hold_beyond_rad:.3g} rad from psi*) in "
+                       f"{share:.0f} % of the samples: the estimate is not following the "
+                       "water while the vessel turns")
         share = SinceReport.share_over(n, "lead_clipped")
         if share is not None:
             out.append(f"heading lead held at its bound ({LEAD_MAX_RAD:.3g} rad) in "
@@ -375,6 +381,7 @@ class GuidanceNode(ArmedLifecycle):
         _, restarts, bounded = core.estimate_counts()
         self._since.add(saturated=cmd.saturated, not_live=not cmd.estimate_live,
                         beyond_reach=cmd.beyond_reach, lead_clipped=cmd.lead_clipped,
+                        fhat_held=cmd.fhat_held,
                         bounded=max(0, bounded - self._bounded_seen),  # a new law counts from 0
                         restarts=restarts - self._restarts_seen)
         self._bounded_seen, self._restarts_seen = bounded, restarts

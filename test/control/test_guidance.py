@@ -312,3 +312,52 @@ def test_a_cg_at_base_link_changes_nothing_and_a_far_one_is_refused():
     for bad in (11.0, math.nan, math.inf):
         with pytest.raises(ConfigError, match="cg_x_m"):
             make_guidance("heol", cg_x_m=bad, **kw)
+
+
+@pytest.mark.parametrize("law", ["heol"])  # Riachy's variant holds its Ĝ; its F̂ has ė in it
+def test_fhat_is_held_while_the_heading_is_beyond_hold_beyond_rad_and_one_window_after(law):
+    # ζ̈ = w + F exactly (ZOH): F̂ = F. Then, for 0.5 s, the heading is reported 2 rad off
+    # ψ* (a turn the vessel has not made) and the disturbance changes: F̂ stays at its
+    # value, to the bit, while the window goes on filling, and for one window after; then
+    # it follows the estimator again, to the new disturbance.
+    F1, F2, h = 0.3 - 0.2j, -0.1 + 0.4j, 0.01
+    g = make_guidance(law, hold_beyond_rad=0.5 * math.pi)
+    zeta, vel = 0j, 0j
+    held_at, seen = None, []
+    for k in range(1500):
+        t = k * h
+        off = 2.0 if 1000 <= k < 1050 else 0.0
+        ref = complex(math.sin(0.5 * t), 0.2 * t)
+        ref_v, ref_a = complex(0.5 * math.cos(0.5 * t), 0.2), complex(-0.25 * math.sin(0.5 * t))
+        psi = heading_of(ref_a + 10.0 * ref_v) + off
+        cmd = g.step(t, *_state_from(zeta, vel, psi), ref, ref_v, ref_a)
+        if k == 999:
+            assert cmd.F_hat == pytest.approx(F1, abs=1e-6) and not cmd.fhat_held
+            held_at = cmd.F_hat
+        if k >= 1001:
+            seen.append((k, cmd.fhat_held, cmd.F_hat))
+        acc = cmd.w + (F1 if k < 1000 else F2)
+        zeta += h * vel + 0.5 * h * h * acc
+        vel += h * acc
+    window = round(g.law.window_s / h)
+    during = [s for s in seen if s[0] <= 1049 + window]
+    assert len(during) > 48 and all(held for _, held, _ in during)
+    assert all(f == held_at for _, _, f in during)  # held to the bit
+    after = [s for s in seen if s[0] > 1050 + window]
+    assert after and not any(held for _, held, _ in after)
+    assert after[-1][2] == pytest.approx(F2, abs=1e-6)
+
+
+def test_without_hold_beyond_rad_fhat_is_never_held():
+    # SPEC's law (hold_beyond_rad inf): a heading far off ψ* holds nothing.
+    g = make_guidance("heol")
+    assert g.params.hold_beyond_rad == math.inf
+    for k in range(300):
+        cmd = g.step(k * 0.01, *_state_from(0j, 0j, 3.0), complex(0.02 * k, 1.0), 2 + 0j, 0j)
+        assert not cmd.fhat_held
+    assert g.law.hold_until == -math.inf
+
+
+def test_hold_beyond_rad_must_be_positive():
+    with pytest.raises(ConfigError, match="hold_beyond_rad"):
+        make_guidance("heol", hold_beyond_rad=0.0)

@@ -12,6 +12,7 @@ import pytest
 
 from heol_usv_ros.control.defaults import (
     HEADING_REACH_RAD,
+    HOLD_BEYOND_RAD,
     INTEGRAL_SHARE,
     heading_bound,
     heading_lead,
@@ -27,6 +28,8 @@ def test_otter_scenarios_ship_the_rule(name):
     assert ap.heading_error_max == pytest.approx(ap.yaw_moment_max / (ap.I_r * ap.k_psi))
     assert 0.3 < ap.heading_error_max < 0.4  # the Otter: 73.6 N m over 42.65 kg m^2 x 5.06
     assert g.heading_reach_rad == HEADING_REACH_RAD < ap.heading_error_max
+    # F̂ held where the surge force cannot point along q: geometry, the same for any boat.
+    assert g.hold_beyond_rad == HOLD_BEYOND_RAD == pytest.approx(math.pi / 2)
     assert ap.type == "pid"
     # k_i ∫ψ̃ at its bound asks a quarter of the yaw moment, whatever k_i and I_r.
     assert ap.k_i * ap.integral_limit * ap.I_r == pytest.approx(
@@ -43,6 +46,7 @@ def test_without_declared_limits_there_is_no_bound(name):
     assert s.autopilot.heading_error_max == math.inf
     assert s.controller.guidance.heading_reach_rad == math.inf
     assert s.controller.guidance.heading_lead_s == 0.0  # SPEC's law as written
+    assert s.controller.guidance.hold_beyond_rad == math.inf
     # Told "none declared" (NO_LIMIT), finite but never binding: F̂'s authority with it.
     g = s.controller.guidance
     assert (g.surge_force_max, g.surge_force_min, s.autopilot.yaw_moment_max) == (
