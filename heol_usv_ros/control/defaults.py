@@ -78,7 +78,8 @@ def heading_bound(autopilot: AutopilotParams) -> float:
 # chosen on seeds 4 and 5 of S3 + RTK, reported on seeds 1 to 3).
 HEADING_REACH_RAD = 0.15
 # Beyond this heading error [rad] the surge force cannot point along q at all (it pushes
-# against it): F̂ is held (`GuidanceParams.hold_beyond_rad`). Geometry, not a tuned number
+# against it) and the yaw-first allocation takes the surge: F̂ is held
+# (`GuidanceParams.hold_beyond_rad`). Geometry, not a tuned number
 # (issue 19: chosen against 0.6 rad on seeds 4 and 5 of S3 + RTK, reported on 1 to 3).
 HOLD_BEYOND_RAD = 0.5 * math.pi
 # The share of the yaw moment the heading integral may hold (the rest stays for the PD).
@@ -98,13 +99,17 @@ def integral_bound(autopilot: AutopilotParams) -> float:
 
 
 def with_declared_bounds(controller: ControllerConfig, autopilot: AutopilotParams,
-                         given_controller: set[str], given_autopilot: set[str]
-                         ) -> tuple[ControllerConfig, AutopilotParams]:
+                         given_controller: set[str], given_autopilot: set[str],
+                         yaw_first: bool = True) -> tuple[ControllerConfig, AutopilotParams]:
     """For a vessel with a declared yaw limit, where the configuration does not set them:
     the autopilot's heading_error_max (`heading_bound`) and integral_limit
     (`integral_bound`, pid), the guidance's heading_reach_rad (the smaller of that bound
-    and HEADING_REACH_RAD), heading_lead_s (`heading_lead`) and hold_beyond_rad
-    (HOLD_BEYOND_RAD). A vessel without one
+    and HEADING_REACH_RAD), heading_lead_s (`heading_lead`) and, for a vessel whose
+    thrusts the yaw-first allocation makes (`yaw_first`), hold_beyond_rad
+    (HOLD_BEYOND_RAD): there a turn that lags q by over π/2 has the allocation take the
+    surge the law asked, which the estimator cannot see; a plain driver delivers it, and
+    F̂ read through the turn is worth more than F̂ held (Fossen's Otter, plain driver,
+    current 0.4 m/s toward 135°: 2.06 cm without the hold, 7.32 with it). A vessel without one
     (S1, S2) runs SPEC's law as written."""
     if "heading_error_max" not in given_autopilot:
         autopilot = replace(autopilot, heading_error_max=heading_bound(autopilot)).validated()
@@ -120,7 +125,7 @@ def with_declared_bounds(controller: ControllerConfig, autopilot: AutopilotParam
             heading_reach_rad=min(autopilot.heading_error_max, HEADING_REACH_RAD))
     if "heading_lead_s" not in given_controller and autopilot.type in ("pd", "pid"):
         controller = controller.updated(heading_lead_s=heading_lead(autopilot))
-    if "hold_beyond_rad" not in given_controller:
+    if "hold_beyond_rad" not in given_controller and yaw_first:
         controller = controller.updated(hold_beyond_rad=HOLD_BEYOND_RAD)
     return controller, autopilot
 

@@ -100,7 +100,8 @@ def scenario_from_dict(data: Mapping[str, Any], default_name: str = "scenario") 
     ap = section(data.get("autopilot"), "autopilot")
     autopilot = autopilot_params_from_dict(
         ap, autopilot_defaults(plant.vessel, plant.limits, controller.guidance.odom_latency_s))
-    controller, autopilot = with_declared_bounds(controller, autopilot, set(ctrl), set(ap))
+    controller, autopilot = with_declared_bounds(controller, autopilot, set(ctrl), set(ap),
+                                                 plant.vessel.through_allocator)
     return Scenario(name=plant.name, description=str(data.get("description", "")),
                     settle_after_s=settle, plant=plant, reference=reference,
                     reference_spec=ref_spec, controller=controller, autopilot=autopilot)

@@ -87,3 +87,20 @@ def test_told_a_smaller_inertia_the_reach_stays_one_angle_and_the_integral_follo
                  controller={"law": "heol", "heading_lead_s": 0.0})
     s = scenario_from_dict(given)
     assert s.autopilot.integral_limit == 0.3 and s.controller.guidance.heading_lead_s == 0.0
+
+
+def test_the_hold_comes_with_the_yaw_first_allocation_not_with_a_plain_driver():
+    # F̂ is held past pi/2 where the yaw-first allocation takes the surge the law asked; a
+    # plain driver delivers it (Fossen's full Otter through its own allocation).
+    base = {"duration_s": 10.0, "vessel": {"model": "otter_fossen"},
+            "reference": {"type": "line", "start": [0, 0], "velocity": [1, 0]},
+            "controller": {"law": "heol"}}
+    assert scenario_from_dict(base).plant.vessel.through_allocator
+    assert scenario_from_dict(base).controller.guidance.hold_beyond_rad == HOLD_BEYOND_RAD
+    plain = dict(base, vessel={"model": "otter_fossen_6dof", "payload_kg": 25.0,
+                               "driver": "plain"})
+    s = scenario_from_dict(plain)
+    assert not s.plant.vessel.through_allocator
+    assert s.controller.guidance.hold_beyond_rad == math.inf
+    given = dict(plain, controller={"law": "heol", "hold_beyond_rad": 1.0})
+    assert scenario_from_dict(given).controller.guidance.hold_beyond_rad == 1.0
