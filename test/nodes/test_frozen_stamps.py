@@ -222,19 +222,26 @@ def test_autopilot_gives_only_zero_yaw_moment_once_the_stamps_freeze(rclpy_args)
         node.destroy_node()
 
 
+def _captured_allocator(rclpy_args, *params: str):
+    """An allocator whose publishers are captured: (node, left thrusts, stamped commands
+    as `thrust_command` reads them)."""
+    from heol_usv_ros.nodes.allocator import AllocatorNode
+
+    rclpy_args(*params)
+    node = AllocatorNode()
+    left, stamped = [], []
+    node.pub_left.publish = lambda m: left.append(m.data)
+    node.pub_right.publish = lambda m: None
+    node.pub_command.publish = lambda m: stamped.append(thrust_command(m))
+    node.authority.allowed = lambda topic: True  # one publisher: no graph here
+    return node, left, stamped
+
+
 def test_allocator_zeroes_and_says_why_when_command_stamps_stop_advancing(rclpy_args):
     from geometry_msgs.msg import WrenchStamped
 
-    from heol_usv_ros.nodes.allocator import AllocatorNode
-
-    rclpy_args()
-    node = AllocatorNode()
+    node, thrust, stamped = _captured_allocator(rclpy_args)
     try:
-        thrust, stamped = [], []
-        node.pub_left.publish = lambda m: thrust.append(m.data)
-        node.pub_right.publish = lambda m: None
-        node.pub_command.publish = lambda m: stamped.append(thrust_command(m))
-        node.authority.allowed = lambda topic: True  # one publisher: no graph here
 
         def command(ns: int) -> None:
             msg = WrenchStamped()
@@ -270,16 +277,8 @@ def test_allocator_under_sim_time_sends_a_stamp_s_command_again_on_a_re_send(rcl
     # lost before the simulator's reader matched is answered), and the Float64 pair once.
     from geometry_msgs.msg import WrenchStamped
 
-    from heol_usv_ros.nodes.allocator import AllocatorNode
-
-    rclpy_args("use_sim_time:=true")
-    node = AllocatorNode()
+    node, left, stamped = _captured_allocator(rclpy_args, "use_sim_time:=true")
     try:
-        left, stamped = [], []
-        node.pub_left.publish = lambda m: left.append(m.data)
-        node.pub_right.publish = lambda m: None
-        node.pub_command.publish = lambda m: stamped.append(thrust_command(m))
-        node.authority.allowed = lambda topic: True
         msg = WrenchStamped()
         msg.header.stamp.sec = 3
         for _ in range(5):
