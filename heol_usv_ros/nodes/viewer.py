@@ -6,7 +6,10 @@ Subscribes `odom`, `heol/tracking_error` (e = ζ* − ζ, so the reference point
   tf2_msgs is not installed, as with the PyPI wheels, it says so once and publishes the rest),
 - `viewer/track` (nav_msgs/Path): the travelled track, one pose per `track_period_s`,
 - `viewer/markers` (visualization_msgs/MarkerArray): the vessel (arrow along the bow), the
-  reference point (sphere) and F̂ (arrow from the vessel, `fhat_scale` metres per m/s²).
+  reference point (sphere) and F̂ (arrow from the vessel, `fhat_scale` metres per m/s²),
+- `viewer/fix` (sensor_msgs/NavSatFix, one per `track_period_s`): the vessel in WGS-84,
+  from the one datum `gnss/datum` the GNSS adapter publishes (what Foxglove's Map panel
+  shows; nothing before a datum has come).
 In a fleet each vessel's viewer runs in its namespace and prefixes its body frame with it
 (`usv1/base_link`); the world frame (`odom`) is shared, as the simulator's vessels share it.
 """
@@ -18,9 +21,11 @@ from collections import deque
 from geometry_msgs.msg import Point, PoseStamped, TransformStamped, Vector3Stamped
 from nav_msgs.msg import Odometry, Path
 from rclpy.node import Node
+from sensor_msgs.msg import NavSatFix, NavSatStatus
 from visualization_msgs.msg import Marker, MarkerArray
 
 from heol_usv_ros.contract import parameters, topics
+from heol_usv_ros.contract.geodesy import Datum, fix_of_enu, fix_out_of_range
 from heol_usv_ros.contract.messages import stamp_to_ns
 from heol_usv_ros.nodes.diagnostics import OK, WARN, DiagnosticsPublisher, Status
 from heol_usv_ros.nodes.runtime import (
@@ -39,7 +44,7 @@ except ImportError:  # pragma: no cover - depends on the install
     TFMessage = None
 
 PARAMS = parameters.VIEWER
-TRACK, MARKERS = "viewer/track", "viewer/markers"
+TRACK, MARKERS, FIX = "viewer/track", "viewer/markers", "viewer/fix"
 
 
 def frame_prefix(namespace: str, given: str) -> str:
@@ -70,6 +75,9 @@ class ViewerNode(Node):
                                    "ros-jazzy-tf2-msgs); the track and markers are published")
         self.pub_track = self.create_publisher(Path, TRACK, QOS_LATCHED)
         self.pub_markers = self.create_publisher(MarkerArray, MARKERS, QOS_PUB)
+        self.pub_fix = self.create_publisher(NavSatFix, FIX, QOS_PUB)
+        self.datum: Datum | None = None
+        self.create_subscription(NavSatFix, topics.DATUM.name, self._on_datum, QOS_LATCHED)
         stream_subscription(self, Odometry, topics.ODOM.name, self._on_odom)
         stream_subscription(self, Vector3Stamped, topics.TRACKING_ERROR.name,
                             lambda m: setattr(self, "_error", m.vector))
@@ -80,8 +88,27 @@ class ViewerNode(Node):
                                f"{'/tf (' + self.child + '), ' if self.pub_tf else ''}"
                                f"{self.pub_track.topic_name}, {self.pub_markers.topic_name}")
 
+    def _on_datum(self, msg: NavSatFix) -> None:
+        bad = fix_out_of_range(msg.latitude, msg.longitude, msg.altitude)
+        if bad is not None:
+            self.get_logger().error(f"{topics.DATUM.name} refused: {bad}",
+                                    throttle_duration_sec=5.0)
+            return
+        self.datum = Datum(msg.latitude, msg.longitude, msg.altitude)
+
+    def _fix(self, msg: Odometry) -> NavSatFix:
+        """The odometry's position in WGS-84 at the datum."""
+        p = msg.pose.pose.position
+        fix = NavSatFix()
+        fix.header.stamp, fix.header.frame_id = msg.header.stamp, self.child
+        fix.status.status = NavSatStatus.STATUS_FIX
+        fix.latitude, fix.longitude, fix.altitude = fix_of_enu(p.x, p.y, p.z, self.datum)
+        fix.position_covariance_type = NavSatFix.COVARIANCE_TYPE_UNKNOWN
+        return fix
+
     def _status(self) -> Status:
-        values = {"odometry": str(self.count), "tf": str(self.pub_tf is not None)}
+        values = {"odometry": str(self.count), "tf": str(self.pub_tf is not None),
+                  "datum": "" if self.datum is None else str(tuple(self.datum))}
         if self.count == 0:
             return WARN, "waiting for odometry", values
         return OK, "publishing", values
@@ -110,6 +137,8 @@ class ViewerNode(Node):
             self.track.header = msg.header
             self.track.poses = list(self._poses)
             self.pub_track.publish(self.track)
+            if self.datum is not None:
+                self.pub_fix.publish(self._fix(msg))
         if self._last_markers_ns is None or ns - self._last_markers_ns >= \
                 v["markers_period_s"] * 1e9 or ns < self._last_markers_ns:
             self._last_markers_ns = ns

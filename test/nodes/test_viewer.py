@@ -73,3 +73,46 @@ def test_viewer_publishes_track_and_markers_with_the_vessel_prefix(ros_env, inst
         assert "tf2_msgs is not installed" in out
     else:
         assert "/tf (usv1/base_link)" in out
+
+
+def test_viewer_puts_the_vessel_on_the_map_from_the_one_datum(ros_env):
+    # viewer/fix: the odometry's position in WGS-84 at the datum gnss_odometry publishes
+    # (Foxglove's Map panel); nothing before a datum, a datum off the Earth refused.
+    import rclpy
+    from nav_msgs.msg import Odometry
+    from sensor_msgs.msg import NavSatFix
+
+    from heol_usv_ros.contract.geodesy import Datum, enu_of_fix
+    from heol_usv_ros.nodes.viewer import ViewerNode
+
+    rclpy.init(args=[])
+    try:
+        node = ViewerNode()
+        fixes = []
+        node.pub_fix.publish = fixes.append
+
+        def odom(k: int) -> Odometry:
+            m = Odometry()
+            m.header.frame_id = "odom"
+            m.header.stamp.sec = k
+            m.pose.pose.position.x, m.pose.pose.position.y = 100.0 + k, -50.0
+            m.pose.pose.orientation.w = 1.0
+            return m
+
+        node._on_odom(odom(0))
+        assert fixes == []  # no datum yet
+        node._on_datum(NavSatFix(latitude=123.0, longitude=0.0))
+        assert node.datum is None
+        datum = Datum(48.3904, -4.4861, 12.0)  # Brest
+        node._on_datum(NavSatFix(latitude=datum.lat_deg, longitude=datum.lon_deg,
+                                 altitude=datum.alt_m))
+        for k in range(1, 4):
+            node._on_odom(odom(k))
+        assert len(fixes) == 3
+        for k, fix in enumerate(fixes, start=1):
+            e, n, u = enu_of_fix(fix.latitude, fix.longitude, fix.altitude, datum)
+            assert math.hypot(e - (100.0 + k), n + 50.0) < 1e-6 and abs(u) < 1e-6
+            assert fix.header.stamp.sec == k and fix.header.frame_id == "base_link"
+        node.destroy_node()
+    finally:
+        rclpy.try_shutdown()
