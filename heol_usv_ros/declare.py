@@ -69,3 +69,9 @@ INF = math.inf
 #: so that a node never takes "no limit" for an answer, and so far above any boat this
 #: package steers that it never binds (S1 and S2 run as with no limit, to the bit).
 NO_LIMIT = 1e7
+
+
+def declares_limit(value: float) -> bool:
+    """Whether a force or moment limit [N, N·m] is one the vessel declared (below
+    NO_LIMIT, what a controller is told for none)."""
+    return abs(value) < NO_LIMIT

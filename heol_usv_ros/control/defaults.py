@@ -17,7 +17,7 @@ from heol_usv_ros.control.autopilot import AutopilotParams
 from heol_usv_ros.control.controller import ControllerConfig
 from heol_usv_ros.control.guidance import GuidanceParams
 from heol_usv_ros.control.los import LosParams
-from heol_usv_ros.declare import NO_LIMIT
+from heol_usv_ros.declare import NO_LIMIT, declares_limit
 from heol_usv_ros.model.thrusters import ActuatorLimits
 from heol_usv_ros.model.vessel import VesselParams
 
@@ -32,12 +32,6 @@ def _surge_min(limits: ActuatorLimits) -> float:
     (or none below zero)."""
     return max(limits.surge_force_min, -NO_LIMIT) if limits.surge_force_min < 0.0 \
         else -NO_LIMIT
-
-
-def declares_limit(value: float) -> bool:
-    """Whether a force or moment limit [N, N·m] is one the vessel declared (below
-    NO_LIMIT, what a controller is told for none)."""
-    return abs(value) < NO_LIMIT
 
 
 def guidance_defaults(vessel: VesselParams, limits: ActuatorLimits,

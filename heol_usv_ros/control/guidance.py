@@ -312,10 +312,12 @@ class FlatnessGuidance:
         from the last ψ* (the turn still to come), or within one window of it (the window
         still holds those samples). The estimator cannot tell a vessel that has not yet
         turned from water that pushes it: held, F̂ cannot run away while the vessel turns."""
-        law, last = self.law, self._heading.psi_ref
-        if last is not None and abs(wrap_angle(last - psi)) > self.params.hold_beyond_rad:
-            law.hold_until = t + law.window_s if law.estimates else t
-        return law.estimates and law.live and t <= law.hold_until
+        law, last, bound = self.law, self._heading.psi_ref, self.params.hold_beyond_rad
+        if bound == math.inf or not law.estimates:
+            return False
+        if last is not None and abs(wrap_angle(last - psi)) > bound:
+            law.hold_until = t + law.window_s
+        return law.live and t <= law.hold_until
 
     def _refuse(self, t: float, psi: float, reason: str) -> GuidanceCommand:
         """Zero surge force, heading held; the past is dropped (a fresh window follows)."""

@@ -268,6 +268,8 @@ class Ipd:
     def reset(self) -> None:
         p = self.params
         self.F_hat, self.live = 0j, False
+        # [s] Until then F̂ stays at its last value while the window goes on filling (the
+        # guidance sets it while what the estimator is told is not what the vessel gets).
         self.hold_until = -math.inf
         self.window_s = p.window(self.period_s, self.velocity_std)
         self._lag = FirstOrderLag(self.lag_s, self.period_s)
@@ -302,10 +304,6 @@ class Ipd:
     @property
     def bridged(self) -> int:
         return self.estimator.bridged
-
-    #: [s] Until then F̂ stays at its last value while the window goes on filling (the
-    #: guidance sets it while what the estimator is told is not what the vessel gets).
-    hold_until = -math.inf
 
     def command(self, t, zeta, zeta_dot, e, e_dot, a_ref):
         est = self.estimator
@@ -343,11 +341,10 @@ class Riachy(Ipd):
         p = self.params
         integral = self._integral.add(t, e)
         restart = self.estimator.update(t, e + p.Kd * integral)
-        live = self.estimator.live
+        self.live = live = self.estimator.live
         G_hat = self._G_hat if t <= self.hold_until and live else self.estimator.F_hat
         self._G_hat = G_hat
         self._a_ref = a_ref
-        self.live = self.estimator.live
         self.F_hat = p.Kd * e_dot - G_hat if self.live else 0j
         return a_ref + p.Kp * e + G_hat, restart.reason if restart is not None else None
 

@@ -26,7 +26,7 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 
-from heol_usv_ros.declare import NO_LIMIT, Param, range_problem
+from heol_usv_ros.declare import NO_LIMIT, Param, declares_limit, range_problem
 from heol_usv_ros.validation import ConfigError
 
 #: Odometry and command subscriptions: best effort, which matches reliable publishers
@@ -227,7 +227,7 @@ FORCE_LIMITS = ("surge_force_max", "surge_force_min", "yaw_moment_max")
 def warn_undeclared_limits(node: Node, values: dict[str, Any]) -> list[str]:
     """Log one WARN naming the force or moment limits left at their "none declared" value
     (±NO_LIMIT); returns their names."""
-    left = [n for n in FORCE_LIMITS if n in values and abs(values[n]) >= NO_LIMIT]
+    left = [n for n in FORCE_LIMITS if n in values and not declares_limit(values[n])]
     if left:
         node.get_logger().warn(
             f"{', '.join(left)} not declared ({NO_LIMIT:g}: none): commands are not held "

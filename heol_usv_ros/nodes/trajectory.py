@@ -143,8 +143,8 @@ class TrajectoryNode(Node):
 
     def _on_datum(self, msg: NavSatFix) -> None:
         bad = fix_out_of_range(msg.latitude, msg.longitude, msg.altitude)
-        if bad or not math.isfinite(msg.altitude):
-            self.get_logger().error(f"{topics.DATUM.name} refused: {bad or 'altitude not finite'}")
+        if bad:
+            self.get_logger().error(f"{topics.DATUM.name} refused: {bad}")
             return
         self._adapter_datum = Datum(msg.latitude, msg.longitude, msg.altitude)
         mismatch = self._datum_mismatch()
