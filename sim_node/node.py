@@ -22,6 +22,7 @@ import math
 import time
 from dataclasses import replace
 
+from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Vector3Stamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
@@ -228,6 +229,11 @@ class SimNode(Node):
         self.max_late_s = 0.0  # realtime: worst lateness of a tick [s]
         self.phase = "waiting for the graph"
         self.sim_time_s = 0.0
+        self.recorded_ns: int | None = None  # the recorder's progress, once it reports it
+        self.recorder_waits = 0
+        self._recorder_given_up = False
+        if v["wait_for_recorder"]:
+            self.create_subscription(Time, topics.RECORDED.name, self._on_recorded, 10)
         self.diagnostics = DiagnosticsPublisher(self, self._status)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         names = ", ".join(x.name for x in self.vessels)
@@ -270,6 +276,29 @@ class SimNode(Node):
         for p in params:
             self.values[p.name] = p.value
         return result(True)
+
+    def _on_recorded(self, msg: Time) -> None:
+        self.recorded_ns = stamp_to_ns(msg)
+
+    def _wait_for_recorder(self, executor, ns: int, lag_ns: int) -> None:
+        """Lockstep: hold simulated time while the recorder has written less than up to
+        ns - lag_ns [ns] (its reader queues are finite; a lockstep run outpaces a recorder on
+        a loaded machine). Only for a recorder that reports its progress; bounded by
+        `recorder_timeout_s`, then a WARN and no more waiting."""
+        if self.recorded_ns is None or self._recorder_given_up or self.recorded_ns >= ns - lag_ns:
+            return
+        self.recorder_waits += 1
+        t0 = time.monotonic()
+        while running() and self.recorded_ns < ns - lag_ns:
+            if time.monotonic() - t0 > self.values["recorder_timeout_s"]:
+                self._recorder_given_up = True
+                self.get_logger().warn(
+                    f"the recorder has written up to t={self.recorded_ns * 1e-9:.3f} s, "
+                    f"{(ns - self.recorded_ns) * 1e-9:.3f} s behind, for "
+                    f"{self.values['recorder_timeout_s']:g} s: going on without it (the bag "
+                    "may miss samples)")
+                return
+            executor.spin_once(timeout_sec=0.01)
 
     # -- events -----------------------------------------------------------------------
     def _events(self):
@@ -397,12 +426,14 @@ class SimNode(Node):
                 f"({self.duration_s / wall:.1f}x real time); resent odometry {self.resends}, "
                 f"reply timeouts {self.timeouts}, missed realtime ticks {self.missed_ticks}, "
                 f"late replies {self.late_replies}, worst tick lateness "
-                f"{self.max_late_s * 1e3:.1f} ms, odometry dropped on purpose "
-                f"{sum(v.drops for v in self.vessels)}")
+                f"{self.max_late_s * 1e3:.1f} ms, waits for the recorder {self.recorder_waits}, "
+                f"odometry dropped on purpose {sum(v.drops for v in self.vessels)}")
         return 0
 
     def _run_lockstep(self, executor) -> None:
         first = True
+        lag_ns = round(self.values["recorder_lag_s"] * 1e9)
+        ns = None
         for t_ev, kind, k, stamp in self._events():
             if not running():
                 return
@@ -413,7 +444,10 @@ class SimNode(Node):
                 continue
             ns = self._arrive(k, stamp)
             self._wait_for_replies(executor, ns, first)
+            self._wait_for_recorder(executor, ns, lag_ns)
             first = False
+        if ns is not None:  # the last step and its commands in the bag before exiting
+            self._wait_for_recorder(executor, ns, 0)
 
     def _wait_for_replies(self, executor, ns: int, first: bool) -> None:
         """Lockstep: spin until every vessel answered the odometry stamped ns (re-sent every

@@ -28,6 +28,13 @@ PARAMS = (
     Param("wait_for_recorder", False, "also wait for a subscriber on every other topic of "
           "the simulator (ground truth, disturbance, /clock) before the first step",
           read_only=True),
+    Param("recorder_lag_s", 2.0, "lockstep, with a recorder that reports its progress "
+          "(/recorder/recorded_until): hold simulated time while the bag is more than this "
+          "behind it [s, simulated], and wait for the last step to be written before exiting",
+          0.01, 1e3, read_only=True),
+    Param("recorder_timeout_s", 30.0, "wall time to wait for a recorder that is behind [s]; "
+          "then a WARN and the run goes on without waiting for it again", 0.1, 3600.0,
+          read_only=True),
     Param("command_input", "wrench", "wrench (cmd/surge_force + cmd/yaw_moment; a thruster "
           "vessel allocates them itself) or thrusters (thrusters/command from the "
           "allocator: both thrusts, stamped with the odometry they answer)", read_only=True),

@@ -98,9 +98,9 @@ TRAJECTORY = (
     Param("datum_altitude_m", 0.0, "declared datum ellipsoidal altitude [m]", -1e4, 1e5),
 )
 RECORDER = (
-    Param("topics", [t.name for t in topics.ALL], "topics to record (relative names resolve "
-          "in the node's namespace); types are discovered for topics outside the project's "
-          "table", read_only=True),
+    Param("topics", [t.name for t in topics.ALL if t is not topics.RECORDED],
+          "topics to record (relative names resolve in the node's namespace); types are "
+          "discovered for topics outside the project's table", read_only=True),
     Param("output", "", "bag directory to create (must not exist; '' = heol_<date>_<time>)",
           read_only=True),
     Param("ready_topics", [""], "topics whose publishers must be discovered before the "

@@ -64,16 +64,24 @@ APPLIED_WRENCH = Topic("sim/applied_wrench", "geometry_msgs/msg/WrenchStamped", 
 CLOCK = Topic("/clock", "rosgraph_msgs/msg/Clock", False,
               "simulator: simulated time (best effort for subscribers, as rclpy does)")
 
+RECORDED = Topic("/recorder/recorded_until", "builtin_interfaces/msg/Time", False,
+                 "recorder (20 Hz): the oldest, over odometry and command topics, of the "
+                 "newest stamp written to the bag; a lockstep simulator that waits for the "
+                 "recorder holds simulated time on it (the recorder's queues are finite)")
 DIAGNOSTICS = Topic("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", False,
                     "every node (1 Hz): OK / WARN / ERROR, rate, latency, counters")
 
 CONTRACT = (ODOM, SURGE_FORCE, HEADING, YAW_MOMENT, TRAJECTORY, PATH, THRUST_LEFT,
             THRUST_RIGHT, THRUST_COMMAND)
 EXTRAS = (MISSION, DATUM, F_HAT, TRACKING_ERROR, GROUND_TRUTH, TRUE_DISTURBANCE,
-          APPLIED_WRENCH, CLOCK, DIAGNOSTICS)
+          APPLIED_WRENCH, CLOCK, RECORDED, DIAGNOSTICS)
 ALL = CONTRACT + EXTRAS
 BY_NAME = {t.name: t for t in ALL}
 
+
+#: What the recorder's progress (RECORDED) is taken over: a step is in the bag once its
+#: odometry and the commands answering it are.
+PACED = (ODOM, SURGE_FORCE, HEADING, YAW_MOMENT, THRUST_COMMAND)
 
 #: Per vessel, what the offline tools read back from a bag (`tools/bags.py`).
 ANALYSED = (ODOM, GROUND_TRUTH, TRAJECTORY, F_HAT, TRUE_DISTURBANCE, HEADING, SURGE_FORCE,
@@ -84,8 +92,8 @@ def recorded(namespaces: list[str], thrusters: bool = False) -> list[str]:
     """Every topic of the table, fully qualified, for each vessel namespace ('' = root),
     then the global ones; the thrust topics only for a vessel that has thrusters (nothing
     else publishes them). What `heol-usv run` and the launch file record."""
-    table = [t for t in ALL
-             if thrusters or t not in (THRUST_LEFT, THRUST_RIGHT, THRUST_COMMAND)]
+    table = [t for t in ALL if t is not RECORDED
+             and (thrusters or t not in (THRUST_LEFT, THRUST_RIGHT, THRUST_COMMAND))]
     names = []
     for ns in namespaces:
         prefix = f"/{ns.strip('/')}/" if ns.strip("/") else "/"

@@ -5,15 +5,20 @@ publishers offer. Log time is the receive time on the node's clock (simulated ti
 `use_sim_time`). Ctrl-C or SIGTERM closes the bag completely; with `split_duration_s` the
 bag is cut into complete bags `<output>/<name>_<i>/`. The file is flushed every second, so
 a SIGKILL loses at most the last second; `heol-usv analyze` and `replay` rebuild such a bag.
+On Ctrl-C or SIGTERM what has arrived is written before the bag closes. It reports how far
+the bag has got (`/recorder/recorded_until`), so that a lockstep simulator does not run
+ahead of it further than its queues hold.
 """
 
 from __future__ import annotations
 
 import datetime
 import struct
+import time
 from binascii import crc32
 from pathlib import Path
 
+from builtin_interfaces.msg import Time
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -30,7 +35,7 @@ from rosbags.typesys import Stores, get_typestore
 
 from heol_usv_ros.contract import parameters, topics
 from heol_usv_ros.nodes.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, Status
-from heol_usv_ros.nodes.runtime import NODE_OPTIONS, declare_all, run_node
+from heol_usv_ros.nodes.runtime import NODE_OPTIONS, declare_all, run_node, running
 from heol_usv_ros.validation import ConfigError
 
 PARAMS = parameters.RECORDER
@@ -68,6 +73,18 @@ def checksum_chunks(storage) -> None:
 #: replaced in the reader's history, unseen and unreported (a lockstep S4 run on two loaded
 #: cores lost 120 ground-truth samples at 1000). 10 000 is 16 s of lockstep at 600 Hz.
 READER_DEPTH = 10_000
+PROGRESS_PERIOD_S = 0.05  # [s] wall clock, between two /recorder/recorded_until
+SILENT_NS = 5_000_000_000  # [ns] of stamps: see _publish_progress
+DRAIN_S = 5.0  # [s] at most spent writing what has arrived, once asked to stop
+
+
+def stamp_of(data: bytes) -> int | None:
+    """The header stamp [ns] of a raw CDR message whose first field is a std_msgs/Header
+    (4-byte encapsulation, then sec int32 and nanosec uint32), or None if it is too short."""
+    if len(data) < 12:
+        return None
+    sec, nanosec = struct.unpack_from("<iI" if data[1] & 1 else ">iI", data, 4)
+    return sec * 1_000_000_000 + nanosec
 
 
 def _qos_time(duration) -> QosTime:
@@ -109,6 +126,8 @@ class RecorderNode(Node):
         self._split_start: int | None = None
         self._subscribed: set[str] = set()
         self._pending: list[str] = []
+        self._paced: set[str] = set()
+        self._newest: dict[str, int] = {}
         for name in v["topics"]:
             resolved = self.resolve_topic_name(name)
             table = topics.BY_NAME.get(name) or topics.BY_NAME.get(resolved)
@@ -117,6 +136,8 @@ class RecorderNode(Node):
                 table = topics.BY_NAME.get("/".join(base[-2:])) or topics.BY_NAME.get(base[-1])
             if table is not None:
                 self._subscribe(resolved, table.type, table.latched)
+                if table in topics.PACED:
+                    self._paced.add(resolved)
             else:
                 self._pending.append(resolved)
         # Wall-clock timers: with use_sim_time, ROS-time timers wait for /clock.
@@ -130,6 +151,9 @@ class RecorderNode(Node):
             self._ready_timer = self.create_timer(0.05, self._check_ready, clock=steady)
         self._open()
         self.create_timer(FLUSH_PERIOD_S, self._flush, clock=steady)
+        self.pub_progress = self.create_publisher(Time, topics.RECORDED.name, 10)
+        self._progress = Time()
+        self.create_timer(PROGRESS_PERIOD_S, self._publish_progress, clock=steady)
         self.diagnostics = DiagnosticsPublisher(self, self._status)
         self.get_logger().info(f"recording {len(self._subscribed)} topic(s) into {self.output}"
                                + (f"; waiting to discover {self._pending}" if self._pending
@@ -225,6 +249,39 @@ class RecorderNode(Node):
                 self._open()
         self._writer.write(self._connection(topic), now, data)
         self.counts[topic] += 1
+        if topic in self._paced:
+            ns = stamp_of(data)
+            if ns is not None and ns > self._newest.get(topic, -1):
+                self._newest[topic] = ns
+
+    def _publish_progress(self) -> None:
+        """The oldest newest stamp over the paced topics that have had a message, leaving
+        out a topic more than SILENT_S behind the newest: its publisher has stopped (a dead
+        guidance), this node's queues are taken in turn and do not lag that far apart."""
+        if not self._newest:
+            return
+        top = max(self._newest.values())
+        ns = min(t for t in self._newest.values() if t >= top - SILENT_NS)
+        self._progress.sec, self._progress.nanosec = divmod(ns, 1_000_000_000)
+        self.pub_progress.publish(self._progress)
+
+    def main_loop(self, executor) -> int:
+        """Spin until asked to stop, then write what has already arrived (bounded): the
+        publishers may be gone by then, their samples in this node's queues are not."""
+        while running():
+            executor.spin_once(timeout_sec=0.1)
+        before = sum(self.counts.values())
+        deadline = time.monotonic() + DRAIN_S
+        idle = 0  # spins in a row that wrote nothing: the queues are empty
+        while time.monotonic() < deadline and idle < 5:
+            seen = sum(self.counts.values())
+            executor.spin_once(timeout_sec=0.02)
+            idle = idle + 1 if sum(self.counts.values()) == seen else 0
+        drained = sum(self.counts.values()) - before
+        if drained:
+            print(f"[recorder] wrote {drained} message(s) that had arrived before the stop",
+                  flush=True)
+        return 0
 
     def _flush(self) -> None:
         """Write what is buffered to the file: rosbags' MCAP writer keeps up to 1 MiB of

@@ -100,6 +100,8 @@ def test_fleet_layout_and_recorded_topics():
     two = topics.recorded(["usv1", "usv2"], thrusters=True)
     assert "/usv2/thrusters/right/thrust" in two and two.count("/diagnostics") == 1
     assert "/usv1/thrusters/command" in two and "/thrusters/command" not in one
-    # Every vessel topic of the table, once per vessel, plus the global ones.
+    # Every vessel topic of the table, once per vessel, plus the global ones but the
+    # recorder's own progress.
     per_vessel = [t for t in topics.ALL if not t.name.startswith("/")]
-    assert len(two) == 2 * len(per_vessel) + (len(topics.ALL) - len(per_vessel))
+    assert topics.RECORDED.name not in two
+    assert len(two) == 2 * len(per_vessel) + (len(topics.ALL) - len(per_vessel)) - 1

@@ -439,3 +439,19 @@ def test_sigkill_loses_at_most_the_open_split(ros_env, installed, tmp_path):
         src.wait()
     declared, in_files = _bag_counts(bag)  # the closed splits are complete bags
     assert declared == in_files >= 200
+
+
+def test_the_recorder_reads_a_header_stamp_off_raw_cdr():
+    """What the recorder reports as written (recorded_until) is the stamp in the raw bytes."""
+    from nav_msgs.msg import Odometry
+    from rclpy.serialization import serialize_message
+
+    from heol_usv_ros.nodes.recorder import stamp_of
+
+    msg = Odometry()
+    msg.header.stamp.sec, msg.header.stamp.nanosec = 123, 456_789
+    msg.header.frame_id = "odom"
+    assert stamp_of(serialize_message(msg)) == 123_000_456_789
+    msg.header.stamp.sec = -2  # builtin_interfaces/Time.sec is signed
+    assert stamp_of(serialize_message(msg)) == -2 * 10**9 + 456_789
+    assert stamp_of(b"\x00\x01\x00\x00") is None
