@@ -212,8 +212,62 @@ def bench_latency(args) -> None:
     print("  target: median < 1.5 ms, p99 < 4 ms")
 
 
+CONTROL_STACK = ("guidance", "autopilot", "allocator", "controllers")
+
+
+def _children(pid: int) -> list[int]:
+    """Every descendant of pid (Linux /proc)."""
+    parent: dict[int, int] = {}
+    for d in Path("/proc").iterdir():
+        if d.name.isdigit():
+            try:
+                parent[int(d.name)] = int((d / "stat").read_text().rsplit(")", 1)[1].split()[1])
+            except (OSError, IndexError, ValueError):
+                pass
+    out, todo = [], [pid]
+    while todo:
+        p = todo.pop()
+        kids = [c for c, pp in parent.items() if pp == p]
+        out += kids
+        todo += kids
+    return out
+
+
+def _cpu_by_executable(pid: int) -> dict[str, float]:
+    """CPU seconds so far of each descendant of pid, by the executable's name."""
+    tick = os.sysconf("SC_CLK_TCK")
+    cpu: dict[str, float] = {}
+    for c in _children(pid):
+        try:
+            fields = Path(f"/proc/{c}/stat").read_text().rsplit(")", 1)[1].split()
+            argv = Path(f"/proc/{c}/cmdline").read_bytes().split(b"\0")
+        except OSError:
+            continue
+        names = [Path(a.decode(errors="replace")).name for a in argv[:2]]
+        name = next((x for x in names if x in CONTROL_STACK + ("sim", "recorder",
+                                                                  "trajectory")), names[0])
+        cpu[name] = cpu.get(name, 0.0) + (int(fields[11]) + int(fields[12])) / tick
+    return cpu
+
+
+def _steady_cpu(proc: subprocess.Popen, sim_log: Path, seconds: float) -> dict[str, float]:
+    """CPU share [of one core] of each executable while the graph steps (after start-up:
+    a boat runs for hours), sampled over the middle half of the run."""
+    t0 = time.monotonic()
+    while proc.poll() is None and time.monotonic() - t0 < 300:
+        if sim_log.exists() and "graph ready" in sim_log.read_text():
+            break
+        time.sleep(0.1)
+    time.sleep(seconds * 0.25)
+    a, ta = _cpu_by_executable(proc.pid), time.monotonic()
+    time.sleep(seconds * 0.5)
+    b, tb = _cpu_by_executable(proc.pid), time.monotonic()
+    return {k: (b[k] - a.get(k, 0.0)) / (tb - ta) for k in b if proc.poll() is None}
+
+
 def _fleet_run(base: dict, n: int, seconds: float, composed: bool) -> dict | None:
-    """One realtime fleet run of n vessels: the simulator's summary, CPU per vessel, RMS."""
+    """One realtime fleet run of n vessels: the simulator's summary, CPU per vessel (over
+    the whole run, and while stepping: all processes and the control stack alone), RMS."""
     from domain_coordinator import domain_id
 
     with domain_id() as dom, tempfile.TemporaryDirectory() as tmp:
@@ -221,13 +275,17 @@ def _fleet_run(base: dict, n: int, seconds: float, composed: bool) -> dict | Non
         scen.write_text(yaml.safe_dump(base))
         out = Path(tmp) / "run"
         before = resource.getrusage(resource.RUSAGE_CHILDREN)
-        proc = subprocess.run(HEOL_USV + ["run", str(scen), "--mode", "realtime",
-                                          "--vessels", str(n), "--out", str(out),
-                                          "--no-figures"] + (["--composed"] if composed else []),
-                              env=_env(dom), capture_output=True, text=True)
+        proc = subprocess.Popen(HEOL_USV + ["run", str(scen), "--mode", "realtime",
+                                            "--vessels", str(n), "--out", str(out),
+                                            "--no-figures"] + (["--composed"] if composed
+                                                               else []),
+                                env=_env(dom), stdout=subprocess.PIPE,
+                                stderr=subprocess.PIPE, text=True)
+        steady = _steady_cpu(proc, out / "logs" / "sim.log", seconds)
+        _, stderr = proc.communicate()
         after = resource.getrusage(resource.RUSAGE_CHILDREN)
         if proc.returncode != 0:
-            print(f"  {n:3d} run failed: {proc.stderr.strip()[:300]}")
+            print(f"  {n:3d} run failed: {stderr.strip()[:300]}")
             return None
         s = _sim_summary(out / "logs" / "sim.log")
         m = json.loads((out / "metrics.json").read_text())
@@ -235,6 +293,8 @@ def _fleet_run(base: dict, n: int, seconds: float, composed: bool) -> dict | Non
             else m["rms_error_m"]
     cpu = (after.ru_utime + after.ru_stime - before.ru_utime - before.ru_stime)
     s["cpu_per_vessel"] = cpu / seconds / n
+    s["steady_per_vessel"] = sum(steady.values()) / n
+    s["stack_per_vessel"] = sum(v for k, v in steady.items() if k in CONTROL_STACK) / n
     return s
 
 
@@ -247,7 +307,8 @@ def bench_fleet(args) -> None:
     print(f"fleet in realtime mode at 100 Hz, {args.seconds:g} s per run, "
           f"{os.cpu_count()} cores")
     print(f"  {'N':>3} {'processes':>10} {'missed ticks':>13} {'late replies':>13} "
-          f"{'worst late':>10} {'CPU/vessel':>11} {'worst RMS':>10}")
+          f"{'worst late':>10} {'CPU/vessel':>11} {'stepping':>9} {'stack':>6} "
+          f"{'worst RMS':>10}")
     best = {k: 0 for k in kinds}
     sizes = args.sizes or range(1, args.max + 1)
     for n in sizes:
@@ -260,6 +321,7 @@ def bench_fleet(args) -> None:
             print(f"  {n:3d} {'one' if composed else 'per node':>10} "
                   f"{int(s['missed_ticks']):13d} {int(s['late_replies']):13d} "
                   f"{s['max_late_ms']:10.1f} {s['cpu_per_vessel'] * 100:10.0f}% "
+                  f"{s['steady_per_vessel'] * 100:8.0f}% {s['stack_per_vessel'] * 100:5.0f}% "
                   f"{s['rms']:10.4f}{'' if ok else '  <- missed steps'}")
             if ok:
                 best[composed] = max(best[composed], n)
@@ -269,7 +331,9 @@ def bench_fleet(args) -> None:
     print("  missed tick: the simulator stepped more than one period late; late reply: a "
           "step's commands arrived after the next tick (held one period more). CPU per "
           "vessel: % of one core over the run, every process incl. the simulator, "
-          "trajectories, recorder and bag analysis.")
+          "trajectories, recorder, start-up and bag analysis; stepping: the same over the "
+          "middle half of the run; stack: of that, guidance, autopilot and allocator (or the "
+          "one controllers process), what a boat's computer carries besides its driver.")
 
 
 def main() -> None:

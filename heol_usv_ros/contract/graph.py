@@ -90,9 +90,12 @@ def simulated_graph(vessels: int = 1, thrusters: bool = False, mode: str = "lock
     if composed:
         nodes.append(NodeSpec("controllers", "controllers", "", {
             "vessels": [n or "" for n in names], "allocator": thrusters}))
+    # Odometry readers per vessel: guidance and autopilot (in the controllers process they
+    # share one), and the recorder's.
+    readers = (1 if composed else 2) + (1 if record else 0)
     nodes.append(NodeSpec("sim", "sim", "", {
         "mode": mode, "vessels": names, "vessel_offset": list(VESSEL_SPACING),
-        "wait_for_subscribers": 3, "wait_for_recorder": record}))
+        "wait_for_subscribers": readers, "wait_for_recorder": record}))
     return nodes
 
 

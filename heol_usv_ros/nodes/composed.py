@@ -8,7 +8,9 @@ per vessel would not fit).
 `vessels`: the namespaces of the vessels (empty: one vessel in the process's namespace,
 `-r __ns:=/usv1`); `allocator`: start each vessel's allocator (twin-thruster vessels). The
 nodes are the separate executables' own (same names, topics, parameters, lifecycle), so a
-params file written for those applies as is.
+params file written for those applies as is. What one of them publishes for another reaches
+it in-process, and each vessel's odometry is read once (`in_process.share`); everything is
+still published on DDS.
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ from heol_usv_ros.contract import parameters
 from heol_usv_ros.nodes.allocator import AllocatorNode
 from heol_usv_ros.nodes.autopilot import AutopilotNode
 from heol_usv_ros.nodes.guidance import HEOL, GuidanceNode
+from heol_usv_ros.nodes.in_process import share
 from heol_usv_ros.nodes.runtime import NODE_OPTIONS, declare_all, run_nodes
 
 
@@ -33,9 +36,11 @@ def controller_nodes() -> list[Node]:
         nodes.append(AutopilotNode(namespace=ns))
         if values["allocator"]:
             nodes.append(AllocatorNode(namespace=ns, message_info=False))
+    replaced = share(nodes)
     container.get_logger().info(
         f"{len(nodes) - 1} nodes for {len(names)} vessel(s) in one process: "
-        + ", ".join(n.get_fully_qualified_name() for n in nodes[1:]))
+        + ", ".join(n.get_fully_qualified_name() for n in nodes[1:])
+        + f"; {sum(replaced.values())} subscription(s) served in-process")
     return nodes
 
 

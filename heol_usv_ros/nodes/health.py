@@ -25,6 +25,7 @@ from std_srvs.srv import SetBool
 
 from heol_usv_ros.contract.messages import odometry_problem, stamp_problem, stamp_to_s
 from heol_usv_ros.nodes.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, Status
+from heol_usv_ros.nodes.in_process import local_readers
 from heol_usv_ros.nodes.runtime import ClockProbe, Stopwatch
 
 
@@ -89,8 +90,9 @@ class SinceReport:
 
 
 def has_listener(node: Node, topic: str) -> bool:
-    """Whether a node other than a recorder subscribes to `topic` (fully qualified)."""
-    return any(i.node_name not in RECORDER_NODES
+    """Whether a node other than a recorder subscribes to `topic` (fully qualified), on
+    the graph or in this process (`in_process`)."""
+    return local_readers(topic) > 0 or any(i.node_name not in RECORDER_NODES
                for i in node.get_subscriptions_info_by_topic(topic))
 
 

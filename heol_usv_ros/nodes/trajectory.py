@@ -16,9 +16,12 @@ replaces the old one from where the boat is; an empty path holds the boat where 
 from __future__ import annotations
 
 import math
+import time
 
 from nav_msgs.msg import Odometry, Path
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
+from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import NavSatFix
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
@@ -39,6 +42,7 @@ WGS84 = "wgs84"
 #: A mission is refused when the boat's last odometry is older than this on the node's
 #: clock [s] (its position would be where the boat was).
 MAX_ODOM_AGE_S = 1.0
+PENDING_S = 1.0  # [s] wall: a first mission waits this long for an odometry sample
 #: More waypoints than this in one mission is refused (before a spline is built of them).
 MAX_MISSION_WAYPOINTS = 10_000
 #: Parameters that shape missions only: changing them does not republish the reference.
@@ -91,7 +95,14 @@ class TrajectoryNode(Node):
                 self._publish(self.values)
         except ConfigError as exc:
             raise ConfigError(f"{self.get_fully_qualified_name()}: {exc}") from None
-        self.create_subscription(Odometry, topics.ODOM.name, self._on_odom, 10)
+        # The pose is needed only when a mission arrives: read raw, deserialised then (each
+        # of 100 odometry messages a second cost this node most of its CPU), and for a
+        # timed reference only from the first mission on (that one waits for a sample).
+        self._odom_raw: bytes | None = None
+        self._odom_sub = None
+        self._pending: tuple[Path, float] | None = None  # a mission waiting for odometry
+        if self.values["type"] == "mission":
+            self._subscribe_odom()
         self.create_subscription(Path, topics.MISSION.name, self._on_mission, 10)
         self.create_subscription(NavSatFix, topics.DATUM.name, self._on_datum, QOS_LATCHED)
         self.add_on_set_parameters_callback(self._on_set_parameters)
@@ -153,6 +164,30 @@ class TrajectoryNode(Node):
         else:
             self.get_logger().info(f"datum {tuple(self._adapter_datum)} from {topics.DATUM.name}")
 
+    def _subscribe_odom(self) -> None:
+        self._odom_sub = self.create_subscription(Odometry, topics.ODOM.name,
+                                                  self._on_odom_raw, 10, raw=True)
+        self.create_timer(PENDING_S / 2, self._pending_timeout,
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    def _on_odom_raw(self, data: bytes) -> None:
+        self._odom_raw = data
+        if self._pending is not None:
+            msg, self._pending = self._pending[0], None
+            self._take_mission(msg)
+
+    def _pending_timeout(self) -> None:
+        if self._pending is not None and time.monotonic() > self._pending[1]:
+            msg, self._pending = self._pending[0], None
+            self._take_mission(msg)  # refused: no odometry
+
+    def _boat_state(self) -> tuple[float, complex, complex] | None:
+        """(t [s], position [m], velocity [m/s], world) of the newest good odometry."""
+        if self._odom_raw is not None:
+            self._on_odom(deserialize_message(self._odom_raw, Odometry))
+            self._odom_raw = None
+        return self._boat
+
     def _on_odom(self, msg: Odometry) -> None:
         p, q, tw = msg.pose.pose.position, msg.pose.pose.orientation, msg.twist.twist.linear
         psi = yaw_of_quaternion(q.x, q.y, q.z, q.w)
@@ -199,10 +234,17 @@ class TrajectoryNode(Node):
         return out
 
     def _on_mission(self, msg: Path) -> None:
+        if self._odom_sub is None:
+            self._subscribe_odom()
+            self._pending = (msg, time.monotonic() + PENDING_S)
+            return
+        self._take_mission(msg)
+
+    def _take_mission(self, msg: Path) -> None:
         log = self.get_logger()
         try:
             waypoints = self._waypoints(msg)
-            if self._boat is None:
+            if self._boat_state() is None:
                 raise ConfigError(f"no odometry yet on {topics.ODOM.name}: a mission starts "
                                   "where the boat is")
             now = self.get_clock().now().nanoseconds * 1e-9
