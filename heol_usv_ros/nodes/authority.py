@@ -16,11 +16,15 @@ timestamps and sequence numbers, no publisher gid), so two checks:
   A short-lived intruder is dropped message by message and never stops the vessel; a
   lasting one (say, one whose writer numbers beyond the commanding one's) does. A
   restarted node keeps its name, so a crashed predecessor still in discovery is not
-  taken for an intruder.
+  taken for an intruder. A writer that numbers ahead of the commanding one (an intruder
+  that has sent more, named like the commanding node or not) is taken for its first
+  message; the commanding one's next is then out of sequence: that topic's commands stop
+  being applied at once, there is no telling which writer is which.
 """
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Mapping
 from typing import Any
@@ -43,7 +47,10 @@ class CommandAuthority:
         self._contested_since: dict[str, float] = {}
         self.grace_s = grace_s
         self.silence_s = silence_s
-        self._taken: dict[str, tuple[int, float]] = {}  # topic: (sequence, monotonic time)
+        #: topic: (sequence, monotonic time, the sequence taken before it)
+        self._taken: dict[str, tuple[int, float, int]] = {}
+        #: topic: monotonic time a writer numbering ahead overtook the one taken
+        self.taken_over: dict[str, float] = {}
         #: topic: (monotonic time, refused sequence, trusted sequence) of the last refusal
         self.intruded: dict[str, tuple[float, int, int]] = {}
         self.refused = 0
@@ -60,14 +67,26 @@ class CommandAuthority:
 
     def check(self) -> None:
         log = self._node.get_logger()
+        now = time.monotonic()
         for topic in self.topics:
-            names = self.publishers(topic)
-            if len(names) > 1:
+            infos = self._node.get_publishers_info_by_topic(topic)
+            names = sorted({f"{i.node_namespace.rstrip('/')}/{i.node_name}" for i in infos})
+            # The writer taken was overtaken by one numbering ahead (`in_sequence`): both
+            # alive, and no telling which is the commanding one, whatever their names.
+            taken_over = now - self.taken_over.get(topic, -math.inf) < self.REPORT_S
+            if len(names) > 1 or taken_over:
+                if len(names) == 1 and len(infos) > 1:
+                    names = [f"{names[0]} ({len(infos)} writers)"]
                 if self.contested.get(topic) != names:
-                    log.error(f"{topic} has {len(names)} publishing nodes ({', '.join(names)}):"
+                    log.error(f"{topic}: {', '.join(names)}, a second writer numbering ahead "
+                              "of the commanding one: its commands are not applied"
+                              if taken_over else
+                              f"{topic} has {len(names)} publishing nodes ({', '.join(names)}):"
                               f" its commands are not applied if it lasts {self.grace_s} s")
                 self.contested[topic] = names
-                self._contested_since.setdefault(topic, time.monotonic())
+                if taken_over:  # at once: the one driving may be the intruder
+                    self._contested_since[topic] = now - 2 * self.grace_s
+                self._contested_since.setdefault(topic, now)
             elif topic in self.contested:
                 del self.contested[topic]
                 del self._contested_since[topic]
@@ -102,8 +121,13 @@ class CommandAuthority:
             self._node.get_logger().error(
                 f"{topic}: a message from a second writer (publication sequence {seq}, the "
                 f"commanding one is at {last[0]}): dropped", throttle_duration_sec=1.0)
+            if seq > last[2]:
+                # It goes on from before the last message taken: that one came from a
+                # writer numbering ahead, which has overtaken the one that was taken.
+                self.taken_over[topic] = now
+                self.check()  # stop this axis now, not at the next graph check
             return False
-        self._taken[topic] = (seq, now)
+        self._taken[topic] = (seq, now, last[0] if last is not None else 0)
         return True
 
     def allowed(self, topic: str) -> bool:

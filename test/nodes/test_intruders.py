@@ -122,3 +122,43 @@ def test_ten_short_lived_publishers_never_reach_the_propellers(rclpy_args):  # n
     finally:
         guidance.destroy_node()
         node.destroy_node()
+
+
+def test_a_writer_named_like_the_commanding_one_and_numbering_ahead_stops_the_axis(
+        rclpy_args):  # noqa: F811
+    # The case the sequence numbers alone get wrong: an intruder named like the guidance
+    # (the graph shows one node name) whose writer has sent more messages is taken, the
+    # commanding one's next is out of sequence: nobody drives that axis from then on.
+    import rclpy
+    from geometry_msgs.msg import WrenchStamped
+
+    from heol_usv_ros.nodes.runtime import QOS_PUB
+
+    rclpy_args()
+    node, left = _allocator()
+    del node.authority.allowed  # the graph check as it runs
+    twins = [rclpy.create_node("guidance") for _ in range(2)]
+    pubs = [n.create_publisher(WrenchStamped, "/cmd/surge_force", QOS_PUB) for n in twins]
+    try:
+        deadline = time.monotonic() + 5.0
+        topic = node.authority.topics[0]
+        while len(node.get_publishers_info_by_topic(topic)) < 2:
+            assert time.monotonic() < deadline, "the two writers were not discovered"
+            time.sleep(0.05)
+        node.authority.check()
+        assert node.authority.allowed(topic)  # one node name: a restart, not yet an intruder
+        for k in range(1, 11):
+            _command(node, k, 40.0, seq=k)
+        _command(node, 11, 300.0, seq=500)  # the intruder's first message is taken ...
+        _command(node, 12, 40.0, seq=11)  # ... the commanding one's is out of sequence
+        assert not node.authority.allowed(topic)
+        _command(node, 13, 300.0, seq=501)
+        _command(node, 14, 40.0, seq=12)
+        assert left[-1] == 0.0 and left.count(left[10]) >= 1
+        assert sum(x > left[9] for x in left) <= 1, left  # at most one sample of it
+        level, message, _ = node._status()
+        assert level == ERROR and "/guidance (2 writers)" in message, message
+    finally:
+        for n in twins:
+            n.destroy_node()
+        node.destroy_node()
