@@ -138,7 +138,8 @@ def test_a_writer_named_like_the_commanding_one_and_numbering_ahead_stops_the_ax
     node, left = _allocator()
     del node.authority.allowed  # the graph check as it runs
     twins = [rclpy.create_node("guidance") for _ in range(2)]
-    pubs = [n.create_publisher(WrenchStamped, "/cmd/surge_force", QOS_PUB) for n in twins]
+    _writers = [n.create_publisher(WrenchStamped, "/cmd/surge_force", QOS_PUB)  # alive
+                for n in twins]
     try:
         deadline = time.monotonic() + 5.0
         topic = node.authority.topics[0]
