@@ -519,6 +519,8 @@ class SimNode(Node):
             last_ns = self._arrive(k, stamp)
             if start is None:
                 start = time.monotonic() - t_ev  # after the first publish (type support)
+        if last_ns is not None:  # the run's end in the bag before exiting (as lockstep)
+            self._wait_for_recorder(executor, last_ns, 0)
 
 
 def main(args: list[str] | None = None) -> int:

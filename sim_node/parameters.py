@@ -30,7 +30,8 @@ PARAMS = (
           read_only=True),
     Param("recorder_lag_s", 2.0, "lockstep, with a recorder that reports its progress "
           "(/recorder/recorded_until): hold simulated time while the bag is more than this "
-          "behind it [s, simulated], and wait for the last step to be written before exiting",
+          "behind it [s, simulated]; in either mode, the last step is waited for (up to "
+          "recorder_timeout_s) before exiting",
           0.01, 1e3, read_only=True),
     Param("recorder_timeout_s", 30.0, "wall time to wait for a recorder that is behind [s]; "
           "then a WARN and the run goes on without waiting for it again", 0.1, 3600.0,

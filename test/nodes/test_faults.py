@@ -93,6 +93,7 @@ def test_killed_autopilot_means_zero_yaw_moment_and_a_restart_recovers(ros_env, 
     env = child_env()
     ready = out / "recorder.ready"
     by_name = {p.name: p for p in procs}
+    by_name["sim"].args += ["-p", "duration_s:=60.0"]  # 30 s after the restart
     try:
         for p in procs[:-1]:
             p.start(env)
