@@ -95,3 +95,27 @@ def test_allocator_warns_while_a_propeller_sits_at_its_thrust_limit(rclpy_args):
         assert math.isfinite(th.thrust_max_n)
     finally:
         node.destroy_node()
+
+
+def test_guidance_names_f_hat_held_while_the_bow_is_far_from_psi_ref(rclpy_args):  # noqa: F811
+    # The bow the other way (ψ = π) with ψ* about 0: further than hold_beyond_rad 1 rad,
+    # so once the window is live F̂ is held, and /diagnostics says so (never OK then).
+    from heol_usv_ros.nodes.guidance import HEOL, GuidanceNode
+
+    rclpy_args("use_sim_time:=false", "hold_beyond_rad:=1.0")
+    node = GuidanceNode(HEOL)
+    try:
+        node.pub_surge.publish = lambda m: None
+        node.pub_heading.publish = lambda m: None
+        node._on_reference(_reference())
+        t0 = node.get_clock().now().nanoseconds
+        for k in range(40):
+            msg = _odom(t0 + k * 10_000_000, 0.02 * k, 0.5)
+            msg.pose.pose.orientation.z, msg.pose.pose.orientation.w = 1.0, 0.0  # ψ = π
+            node._on_odom(msg)
+        assert node._last_cmd.fhat_held
+        level, message, _ = node.health._status()  # what /diagnostics publishes
+        assert level == WARN, message
+        assert "F_hat held (the heading more than hold_beyond_rad 1 rad from psi*) in" in message
+    finally:
+        node.destroy_node()
