@@ -4,6 +4,7 @@
     .venv/bin/python bench/ros_graph.py latency         # odom -> cmd/yaw_moment, realtime
     .venv/bin/python bench/ros_graph.py fleet [--max N] # vessels that keep 100 Hz
     .venv/bin/python bench/ros_graph.py fleet --both --sizes 1 3 6  # beside the composed
+    .venv/bin/python bench/ros_graph.py fleet --both --scenario s3_otter_figure8 --sizes 1 2
 
 Targets (issue 3): lockstep >= 5x real time; latency median < 1.5 ms, p99 < 4 ms; fleet:
 the largest N with no missed step, CPU per vessel.
@@ -301,10 +302,10 @@ def _fleet_run(base: dict, n: int, seconds: float, composed: bool) -> dict | Non
 def bench_fleet(args) -> None:
     from heol_usv_ros.config_files import resolve_scenario_path
 
-    base = yaml.safe_load(resolve_scenario_path("s2_otter_circle").read_text())
+    base = yaml.safe_load(resolve_scenario_path(args.scenario).read_text())
     base.update(duration_s=float(args.seconds), settle_after_s=float(args.seconds) / 2)
     kinds = [False, True] if args.both else [args.composed]
-    print(f"fleet in realtime mode at 100 Hz, {args.seconds:g} s per run, "
+    print(f"fleet of {args.scenario} in realtime mode at 100 Hz, {args.seconds:g} s per run, "
           f"{os.cpu_count()} cores")
     print(f"  {'N':>3} {'processes':>10} {'missed ticks':>13} {'late replies':>13} "
           f"{'worst late':>10} {'CPU/vessel':>11} {'stepping':>9} {'stack':>6} "
@@ -353,6 +354,9 @@ def main() -> None:
     fl.add_argument("--max", type=int, default=8)
     fl.add_argument("--seconds", type=float, default=20.0)
     fl.add_argument("--sizes", type=int, nargs="*", help="fleet sizes (default 1..max)")
+    fl.add_argument("--scenario", default="s2_otter_circle",
+                    help="each vessel's scenario (s3_otter_figure8: twin thrusters, the "
+                         "allocator in the graph)")
     fl.add_argument("--composed", action="store_true",
                     help="guidance, autopilot, allocator of all vessels in one process")
     fl.add_argument("--both", action="store_true",
