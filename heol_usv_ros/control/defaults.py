@@ -27,11 +27,18 @@ def _surge_max(limits: ActuatorLimits) -> float:
     return min(limits.surge_force_max, NO_LIMIT)
 
 
+#: [N] what a controller is told for a vessel that declares no reverse thrust (a reverse
+#: limit of 0): the top of surge_force_min's declared range, so that the surge force it
+#: commands is held at zero astern instead of unbounded.
+NO_REVERSE_N = -1e-3
+
+
 def _surge_min(limits: ActuatorLimits) -> float:
-    """The vessel's reverse surge limit [N], negative; −NO_LIMIT where it declares none
-    (or none below zero)."""
-    return max(limits.surge_force_min, -NO_LIMIT) if limits.surge_force_min < 0.0 \
-        else -NO_LIMIT
+    """The vessel's reverse surge limit [N], negative; −NO_LIMIT where it declares none,
+    NO_REVERSE_N where it declares 0 (a boat that cannot go astern)."""
+    if limits.surge_force_min == -math.inf:
+        return -NO_LIMIT
+    return max(-NO_LIMIT, min(limits.surge_force_min, NO_REVERSE_N))
 
 
 def guidance_defaults(vessel: VesselParams, limits: ActuatorLimits,

@@ -104,3 +104,23 @@ def test_the_hold_comes_with_the_yaw_first_allocation_not_with_a_plain_driver():
     assert s.controller.guidance.hold_beyond_rad == math.inf
     given = dict(plain, controller={"law": "heol", "hold_beyond_rad": 1.0})
     assert scenario_from_dict(given).controller.guidance.hold_beyond_rad == 1.0
+
+
+def test_a_boat_that_cannot_go_astern_is_told_so_not_unbounded_reverse():
+    # A reverse limit of 0 (a boat without reverse thrust) was told -NO_LIMIT: the guidance
+    # then commanded reverse the vessel never gives, and F̂ read the shortfall as water.
+    from heol_usv_ros.control.defaults import NO_REVERSE_N
+
+    data = {"duration_s": 10.0, "vessel": {"model": "otter_fossen"},
+            "limits": {"surge_force_max": 200.0, "surge_force_min": 0.0},
+            "reference": {"type": "line", "start": [0, 0], "velocity": [1, 0]},
+            "controller": {"law": "heol"}}
+    g = scenario_from_dict(data).controller.guidance
+    assert g.surge_force_min == NO_REVERSE_N == -1e-3
+    guidance = scenario_from_dict(data).controller.make()
+    # 5 m ahead of the reference, moving on at 1 m/s: braking is all it asks, held at zero.
+    cmd = guidance.step(0.0, 5.0, 0.0, 0.0, 1.0, 0.0, 0j, 1 + 0j, 0j)
+    assert NO_REVERSE_N <= cmd.tau_u <= 0.0 and cmd.saturated
+    # Undeclared, the Otter's propellers give their own reverse (2 x -66.7 N).
+    undeclared = dict(data, limits={"surge_force_max": 200.0})
+    assert scenario_from_dict(undeclared).controller.guidance.surge_force_min == -133.4
