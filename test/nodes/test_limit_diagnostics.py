@@ -11,23 +11,30 @@ from test_frozen_stamps import _odom, _reference, rclpy_args  # noqa: F401 - the
 from heol_usv_ros.nodes.diagnostics import OK, WARN
 
 
-def test_guidance_names_the_surge_limit_and_the_heading_reach(rclpy_args):  # noqa: F811
+def _guidance_bow_astern(rclpy_args, y: float, *params: str):  # noqa: F811
+    """A guidance node fed 40 samples 0.01 s apart, y [m] off S1's line, the bow pointing
+    the other way (ψ = π); its publishers captured."""
     from heol_usv_ros.nodes.guidance import HEOL, GuidanceNode
 
-    rclpy_args("use_sim_time:=false", "surge_force_max:=5.0", "surge_force_min:=-2.0",
-               "heading_reach_rad:=0.1")
+    rclpy_args("use_sim_time:=false", *params)
     node = GuidanceNode(HEOL)
+    node.pub_surge.publish = lambda m: None
+    node.pub_heading.publish = lambda m: None
+    node._on_reference(_reference())
+    t0 = node.get_clock().now().nanoseconds
+    for k in range(40):
+        msg = _odom(t0 + k * 10_000_000, 0.02 * k, y)
+        msg.pose.pose.orientation.z, msg.pose.pose.orientation.w = 1.0, 0.0  # ψ = π
+        node._on_odom(msg)
+    return node
+
+
+def test_guidance_names_the_surge_limit_and_the_heading_reach(rclpy_args):  # noqa: F811
+    # 3 m off the line, the bow pointing the other way: the turn needed is beyond a reach
+    # of 0.1 rad, and the force it asks beyond 5 N.
+    node = _guidance_bow_astern(rclpy_args, 3.0, "surge_force_max:=5.0",
+                                "surge_force_min:=-2.0", "heading_reach_rad:=0.1")
     try:
-        node.pub_surge.publish = lambda m: None
-        node.pub_heading.publish = lambda m: None
-        node._on_reference(_reference())
-        t0 = node.get_clock().now().nanoseconds
-        for k in range(40):
-            # 3 m off the line, the bow pointing the other way: the turn needed is beyond a
-            # reach of 0.1 rad, and the force it asks beyond 5 N.
-            msg = _odom(t0 + k * 10_000_000, 0.02 * k, 3.0)
-            msg.pose.pose.orientation.z, msg.pose.pose.orientation.w = 1.0, 0.0  # ψ = π
-            node._on_odom(msg)
         problems = node._blind()
         assert any("surge force at its limit (surge_force_max 5 N, surge_force_min -2 N)" in p
                    for p in problems), problems
@@ -100,19 +107,8 @@ def test_allocator_warns_while_a_propeller_sits_at_its_thrust_limit(rclpy_args):
 def test_guidance_names_f_hat_held_while_the_bow_is_far_from_psi_ref(rclpy_args):  # noqa: F811
     # The bow the other way (ψ = π) with ψ* about 0: further than hold_beyond_rad 1 rad,
     # so once the window is live F̂ is held, and /diagnostics says so (never OK then).
-    from heol_usv_ros.nodes.guidance import HEOL, GuidanceNode
-
-    rclpy_args("use_sim_time:=false", "hold_beyond_rad:=1.0")
-    node = GuidanceNode(HEOL)
+    node = _guidance_bow_astern(rclpy_args, 0.5, "hold_beyond_rad:=1.0")
     try:
-        node.pub_surge.publish = lambda m: None
-        node.pub_heading.publish = lambda m: None
-        node._on_reference(_reference())
-        t0 = node.get_clock().now().nanoseconds
-        for k in range(40):
-            msg = _odom(t0 + k * 10_000_000, 0.02 * k, 0.5)
-            msg.pose.pose.orientation.z, msg.pose.pose.orientation.w = 1.0, 0.0  # ψ = π
-            node._on_odom(msg)
         assert node._last_cmd.fhat_held
         level, message, _ = node.health._status()  # what /diagnostics publishes
         assert level == WARN, message
