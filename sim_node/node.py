@@ -281,10 +281,11 @@ class SimNode(Node):
         self.recorded_ns = stamp_to_ns(msg)
 
     def _wait_for_recorder(self, executor, ns: int, lag_ns: int) -> None:
-        """Lockstep: hold simulated time while the recorder has written less than up to
-        ns - lag_ns [ns] (its reader queues are finite; a lockstep run outpaces a recorder on
-        a loaded machine). Only for a recorder that reports its progress; bounded by
-        `recorder_timeout_s`, then a WARN and no more waiting."""
+        """Hold simulated time while the recorder has written less than up to ns - lag_ns
+        [ns]: each lockstep step (its reader queues are finite; a lockstep run outpaces a
+        recorder on a loaded machine), and the last step of either mode. Only for a
+        recorder that reports its progress; bounded by `recorder_timeout_s`, then a WARN
+        and no more waiting."""
         if self.recorded_ns is None or self._recorder_given_up or self.recorded_ns >= ns - lag_ns:
             return
         self.recorder_waits += 1

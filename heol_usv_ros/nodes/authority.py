@@ -33,6 +33,11 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
 
+def _node_names(infos) -> list[str]:
+    """Fully qualified node names of a topic's endpoints (TopicEndpointInfo), once each."""
+    return sorted({f"{i.node_namespace.rstrip('/')}/{i.node_name}" for i in infos})
+
+
 class CommandAuthority:
     """Watches the publishers of `topic_names` (resolved against `node`)."""
 
@@ -59,18 +64,14 @@ class CommandAuthority:
 
     def publishers(self, topic: str) -> list[str]:
         """Fully qualified names of the nodes publishing `topic`."""
-        names = set()
-        for info in self._node.get_publishers_info_by_topic(topic):
-            ns = info.node_namespace.rstrip("/")
-            names.add(f"{ns}/{info.node_name}")
-        return sorted(names)
+        return _node_names(self._node.get_publishers_info_by_topic(topic))
 
     def check(self) -> None:
         log = self._node.get_logger()
         now = time.monotonic()
         for topic in self.topics:
             infos = self._node.get_publishers_info_by_topic(topic)
-            names = sorted({f"{i.node_namespace.rstrip('/')}/{i.node_name}" for i in infos})
+            names = _node_names(infos)
             # The writer taken was overtaken by one numbering ahead (`in_sequence`): both
             # alive, and no telling which is the commanding one, whatever their names.
             taken_over = now - self.taken_over.get(topic, -math.inf) < self.REPORT_S

@@ -119,6 +119,7 @@ class RecorderNode(Node):
         self.split_ns = round(v["split_duration_s"] * 1e9)
         self.typestore = get_typestore(Stores.ROS2_JAZZY)
         self.counts: dict[str, int] = {}
+        self.written = 0  # messages written, every topic
         self._types: dict[str, str] = {}
         self._writer: Writer | None = None
         self._conns: dict[str, object] = {}
@@ -161,7 +162,7 @@ class RecorderNode(Node):
 
     def _status(self) -> Status:
         silent = [t for t, n in self.counts.items() if n == 0]
-        values = {"messages": str(sum(self.counts.values())), "topics": str(len(self.counts)),
+        values = {"messages": str(self.written), "topics": str(len(self.counts)),
                   "topics_without_messages": str(len(silent)), "split": str(self._split),
                   "output": str(self.output)}
         if self._writer is None:
@@ -249,6 +250,7 @@ class RecorderNode(Node):
                 self._open()
         self._writer.write(self._connection(topic), now, data)
         self.counts[topic] += 1
+        self.written += 1
         if topic in self._paced:
             ns = stamp_of(data)
             if ns is not None and ns > self._newest.get(topic, -1):
@@ -270,14 +272,14 @@ class RecorderNode(Node):
         publishers may be gone by then, their samples in this node's queues are not."""
         while running():
             executor.spin_once(timeout_sec=0.1)
-        before = sum(self.counts.values())
+        before = self.written
         deadline = time.monotonic() + DRAIN_S
         idle = 0  # spins in a row that wrote nothing: the queues are empty
         while time.monotonic() < deadline and idle < 5:
-            seen = sum(self.counts.values())
+            seen = self.written
             executor.spin_once(timeout_sec=0.02)
-            idle = idle + 1 if sum(self.counts.values()) == seen else 0
-        drained = sum(self.counts.values()) - before
+            idle = idle + 1 if self.written == seen else 0
+        drained = self.written - before
         if drained:
             print(f"[recorder] wrote {drained} message(s) that had arrived before the stop",
                   flush=True)
@@ -300,8 +302,7 @@ class RecorderNode(Node):
         if self._writer is not None:
             self._writer.close()
             self._writer = None
-            total = sum(self.counts.values())
-            print(f"[recorder] closed {self.output}: {total} messages", flush=True)
+            print(f"[recorder] closed {self.output}: {self.written} messages", flush=True)
 
 
 def main(args: list[str] | None = None) -> int:
