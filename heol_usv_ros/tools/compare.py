@@ -64,7 +64,8 @@ def run_metrics(scenario: Scenario, controller: str, log: RunLog) -> dict:
     eff = effort_metrics(log, settle,
                          thrust_limits=(th.thrust_min_n, th.thrust_max_n) if th else None,
                          yaw_moment_max=lim.yaw_moment_max,
-                         surge_limits=(lim.surge_force_min, lim.surge_force_max))
+                         surge_limits=(lim.surge_force_min, lim.surge_force_max),
+                         heading_error_max=scenario.autopilot.heading_error_max)
     return {"scenario": scenario.name, "controller": controller,
             "rms_error_m": track["rms_error_m"], "max_error_m": track["max_error_m"],
             "rms_cross_track_m": float(np.sqrt(np.mean(xte**2))), **eff}

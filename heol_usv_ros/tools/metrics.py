@@ -117,22 +117,40 @@ def cross_track_errors(position: np.ndarray, path: np.ndarray) -> np.ndarray:
 
 def effort_metrics(log: RunLog, settle_after_s: float, thrust_limits: tuple[float, float]
                    | None = None, yaw_moment_max: float = np.inf,
-                   surge_limits: tuple[float, float] = (-np.inf, np.inf)) -> dict:
-    """∫τ_u² dt [N²·s], ∫τ_r² dt [N²·m²·s], the time at an actuator limit [s] and its
-    share of the window (`limit_share`, 0..1), over t >= settle_after_s. A limit is a
-    thrust limit on a twin-thruster vessel (either propeller), else a wrench limit."""
+                   surge_limits: tuple[float, float] = (-np.inf, np.inf),
+                   heading_error_max: float = np.inf) -> dict:
+    """∫τ_u² dt [N²·s], ∫τ_r² dt [N²·m²·s] and the time at a limit, over t >= settle_after_s.
+
+    A limit is what the nodes' /diagnostics report as one: a propeller thrust at its limit
+    (twin-thruster vessel, the allocator), the surge force or the yaw moment commanded at
+    its declared limit (guidance, autopilot), or the heading error beyond heading_error_max
+    [rad] (autopilot: the error at which the yaw moment limit is reached, so the yaw
+    authority holds the turn). `limit_share` (0..1) is the share of the window with any of
+    them, `time_at_limit_s` [s] that time; `actuator_limit_share` counts the actuator
+    outputs alone (thrusts on a twin-thruster vessel, else the wrench) and
+    `yaw_limit_share` the yaw authority (moment or heading error)."""
     eps = 1e-9
     sel = log.t >= settle_after_s - eps
     dt = float(np.median(np.diff(log.t))) if log.t.size > 1 else 0.0
     tau_u, tau_r = np.nan_to_num(log.tau_u[sel]), np.nan_to_num(log.tau_r[sel])
+    surge = (tau_u <= surge_limits[0] + eps) | (tau_u >= surge_limits[1] - eps)
+    yaw = np.abs(tau_r) >= yaw_moment_max - eps
     if thrust_limits is not None and log.thrust is not None:
         lo, hi = thrust_limits
         th = log.thrust[sel]
-        at_limit = np.any((th <= lo + 1e-9) | (th >= hi - 1e-9), axis=1)
+        actuators = np.any((th <= lo + eps) | (th >= hi - eps), axis=1)
     else:
-        at_limit = ((tau_u <= surge_limits[0] + 1e-9) | (tau_u >= surge_limits[1] - 1e-9)
-                    | (np.abs(tau_r) >= yaw_moment_max - 1e-9))
+        actuators = surge | yaw
+    heading = np.abs(np.angle(np.exp(1j * (log.psi_ref[sel] - log.psi[sel])))) > heading_error_max
+    yaw_authority = yaw | heading
+    at_limit = actuators | surge | yaw_authority
+
+    def share(mask: np.ndarray) -> float:
+        return float(np.mean(mask)) if mask.size else 0.0
+
     return {"effort_tau_u": float(np.sum(tau_u**2) * dt),
             "effort_tau_r": float(np.sum(tau_r**2) * dt),
             "time_at_limit_s": float(np.sum(at_limit) * dt),
-            "limit_share": float(np.mean(at_limit)) if at_limit.size else 0.0}
+            "limit_share": share(at_limit),
+            "actuator_limit_share": share(actuators),
+            "yaw_limit_share": share(yaw_authority)}

@@ -36,8 +36,11 @@ from heol_usv_ros.validation import ConfigError, section
 
 METRICS = ("rms_error_m", "max_error_m", "rms_cross_track_m", "effort_tau_u", "effort_tau_r",
            "time_at_limit_s", "limit_share")
-#: A case whose actuators sit at a limit for more of the metrics window than this is
-#: marked in the summary ("beyond what the boat can do"), not hidden in a median.
+#: The limit shares every row records (`metrics.effort_metrics`): any limit the nodes'
+#: diagnostics report, the actuator outputs alone, the yaw authority.
+LIMIT_SHARES = ("limit_share", "actuator_limit_share", "yaw_limit_share")
+#: A case at a limit (one the diagnostics report) for more of the metrics window than this
+#: is marked in the summary ("beyond what the boat can do"), not hidden in a median.
 LIMIT_SHARE_MARK = 0.10
 DESIGNS = ("product", "one_at_a_time")
 #: The stochastic parts of a scenario a case's seed sets.
@@ -321,7 +324,7 @@ def run_case(case: Case, metrics: tuple[str, ...], timeout_s: float) -> dict[str
         values = {k: float(m[k]) for k in metrics}
         if not all(math.isfinite(v) for v in values.values()):
             raise FloatingPointError("diverged (a metric is not finite)")
-        row.update(values, limit_share=float(m["limit_share"]), status="ok", reason="")
+        row.update(values, **{k: float(m[k]) for k in LIMIT_SHARES}, status="ok", reason="")
     except _Timeout:
         row.update(status="failed", reason=f"timeout after {timeout_s:g} s")
     except Exception as exc:  # noqa: BLE001 - one line per failing case, the campaign goes on
@@ -448,7 +451,7 @@ def _run_dask(address: str, todo: list[Case], campaign: Campaign, record) -> Non
 
 # -- outputs -------------------------------------------------------------------------------
 def table_columns(campaign: Campaign) -> list[str]:
-    extra = [] if "limit_share" in campaign.metrics else ["limit_share"]
+    extra = [k for k in LIMIT_SHARES if k not in campaign.metrics]
     return (["id", "scenario", "controller", "seed", *(a.key for a in campaign.axes),
              *campaign.metrics, *extra, "status", "reason", "wall_s"])
 
@@ -478,16 +481,26 @@ def _levels(campaign: Campaign, rows: list[dict], axis: Axis, controller: str, m
     for value in axis.values:
         sel = _level_rows(rows, axis, value, controller)
         if not sel:
-            out.append((value, math.nan, math.nan, 0.0))
+            out.append((value, math.nan, math.nan, {}))
             continue
         worst = max(sel, key=lambda r: r[metric])
         out.append((value, float(np.median([r[metric] for r in sel])), float(worst[metric]),
-                    float(worst.get("limit_share", 0.0))))
+                    worst))
     return out
 
 
-def _cell(median: float, worst: float, share: float) -> str:
-    mark = f" (at a limit {100 * share:.0f} %)" if share > LIMIT_SHARE_MARK else ""
+def _cell(median: float, worst: float, worst_row: dict) -> str:
+    """"median / worst", and where the worst case was at a limit for over LIMIT_SHARE_MARK
+    of the window, for how long and which limit held most (rows of older campaigns carry
+    limit_share alone)."""
+    share = float(worst_row.get("limit_share", 0.0))
+    mark = ""
+    if share > LIMIT_SHARE_MARK:
+        kinds = {"actuators": worst_row.get("actuator_limit_share"),
+                 "yaw authority": worst_row.get("yaw_limit_share")}
+        kinds = {k: float(v) for k, v in kinds.items() if v not in (None, "")}
+        which = f": {max(kinds, key=kinds.get)}" if kinds else ""
+        mark = f" (at a limit {100 * share:.0f} %{which})"
     return f"{median:.4g} / {worst:.4g}{mark}"
 
 
@@ -498,9 +511,12 @@ def summary(campaign: Campaign, rows: list[dict]) -> str:
     lines = [f"# Campaign {campaign.name}", "",
              f"{len(rows)} cases ({len(rows) - len(failed)} ok, {len(failed)} failed); "
              f"scenarios {', '.join(campaign.scenarios)}; seeds {list(campaign.seeds)}.", "",
-             f"A cell reads median / worst; \"at a limit N %\": the worst case had an actuator "
-             f"at its limit for N % of the window (over {100 * LIMIT_SHARE_MARK:.0f} %: beyond "
-             "what the boat can do there).", ""]
+             f"A cell reads median / worst; \"at a limit N %\": the worst case was at a limit "
+             "the diagnostics report for N % of the window (over "
+             f"{100 * LIMIT_SHARE_MARK:.0f} %: beyond what the boat can do there), and which "
+             "held most: the actuators (a propeller's thrust, or the wrench, at its limit) or "
+             "the yaw authority (the yaw moment at its limit, or the heading error beyond "
+             "heading_error_max, where that limit holds the turn).", ""]
     if campaign.design == "one_at_a_time":
         lines += ["Each axis moves alone; the others keep the base scenario's values.", ""]
     several = len(campaign.scenarios) > 1
@@ -531,7 +547,8 @@ def _scenario_summary(campaign: Campaign, rows: list[dict]) -> list[str]:
                    and not any(a.key in r for a in campaign.axes)]
             cells.append(_cell(float(np.median([r[metric] for r in sel])),
                                max(r[metric] for r in sel),
-                               max(r.get("limit_share", 0.0) for r in sel)) if sel else "-")
+                               max(sel, key=lambda r: r.get("limit_share", 0.0)))
+                         if sel else "-")
         lines += [f"Base scenario, {metric} (median / worst over the seeds): "
                   + "; ".join(f"{c} {x}" for c, x in zip(campaign.controllers, cells)), ""]
     for metric in campaign.metrics:
@@ -594,7 +611,7 @@ def _verdict(campaign: Campaign, rows: list[dict]) -> list[str]:
         over = [r for r in ok if r["controller"] == "heol" and r[metric] > limit]
         hidden = [r for r in over if r.get("limit_share", 0.0) <= LIMIT_SHARE_MARK]
         lines.append(f"- HEOL runs over {limit:g}: {len(over)}, of which {len(hidden)} without "
-                     f"an actuator limit held for over {100 * LIMIT_SHARE_MARK:.0f} % of the "
+                     f"a limit held for over {100 * LIMIT_SHARE_MARK:.0f} % of the "
                      "window" + (": " + ", ".join(r["id"] for r in hidden) if hidden else ""))
     return lines + [""]
 
