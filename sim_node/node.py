@@ -250,6 +250,9 @@ class SimNode(Node):
                     problems.append(f"{v.name}: no fresh {what} command, applying zero")
             if not v.responsive:
                 problems.append(f"{v.name}: commands missing in lockstep")
+        if self._recorder_given_up:
+            problems.append(f"the recorder fell behind for {self.values['recorder_timeout_s']:g}"
+                            " s and is no longer waited for: the bag may miss samples")
         contested = [p for v in self.vessels for p in v.authority.problems()]
         if contested:
             level, message = ERROR, "; ".join(contested)
@@ -290,16 +293,23 @@ class SimNode(Node):
             return
         self.recorder_waits += 1
         t0 = time.monotonic()
-        while running() and self.recorded_ns < ns - lag_ns:
-            if time.monotonic() - t0 > self.values["recorder_timeout_s"]:
-                self._recorder_given_up = True
-                self.get_logger().warn(
-                    f"the recorder has written up to t={self.recorded_ns * 1e-9:.3f} s, "
-                    f"{(ns - self.recorded_ns) * 1e-9:.3f} s behind, for "
-                    f"{self.values['recorder_timeout_s']:g} s: going on without it (the bag "
-                    "may miss samples)")
-                return
-            executor.spin_once(timeout_sec=0.01)
+        phase, self.phase = self.phase, "waiting for the recorder"
+        try:
+            while running() and self.recorded_ns < ns - lag_ns:
+                if time.monotonic() - t0 > self.values["recorder_timeout_s"]:
+                    self._recorder_given_up = True
+                    self.get_logger().warn(
+                        f"the recorder has written up to t={self.recorded_ns * 1e-9:.3f} s, "
+                        f"{(ns - self.recorded_ns) * 1e-9:.3f} s behind, for "
+                        f"{self.values['recorder_timeout_s']:g} s: going on without it (the "
+                        "bag may miss samples)")
+                    return
+                self.phase = (f"waiting for the recorder (written up to "
+                              f"t={self.recorded_ns * 1e-9:.3f} s, "
+                              f"{(ns - self.recorded_ns) * 1e-9:.3f} s behind)")
+                executor.spin_once(timeout_sec=0.01)
+        finally:
+            self.phase = phase
 
     # -- events -----------------------------------------------------------------------
     def _events(self):

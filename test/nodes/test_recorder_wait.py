@@ -1,0 +1,74 @@
+"""The simulator's /diagnostics while it holds simulated time for a recorder that is
+behind (issue 22): not OK, saying so and by how much; after `recorder_timeout_s` it goes on
+without the recorder and keeps saying that the bag may miss samples."""
+
+from __future__ import annotations
+
+from diagnostic_msgs.msg import DiagnosticStatus
+
+
+class _Executor:
+    """Stands in for the simulator's executor: each spin, what /diagnostics would say; the
+    recorder reports progress after `report_after` spins (never if None)."""
+
+    def __init__(self, node, report_after: int | None, to_ns: int):
+        self.node, self.report_after, self.to_ns = node, report_after, to_ns
+        self.said: list[tuple[int, str]] = []
+
+    def spin_once(self, timeout_sec: float) -> None:
+        level, message, _ = self.node._status()
+        self.said.append((level, message))
+        if self.report_after is not None and len(self.said) >= self.report_after:
+            self.node.recorded_ns = self.to_ns
+
+
+def _sim(rclpy, timeout_s: float):
+    from sim_node.node import SimNode
+
+    rclpy.init(args=["--ros-args", "-p", "scenario:=s2_otter_circle",
+                     "-p", "wait_for_recorder:=true",
+                     "-p", f"recorder_timeout_s:={timeout_s}"])
+    node = SimNode()
+    node.phase = "stepping"
+    node.recorded_ns = 1_000_000_000  # the recorder has written up to t = 1 s
+    return node
+
+
+def test_waiting_for_the_recorder_is_a_warn_with_how_far_behind(ros_env):
+    import rclpy
+
+    try:
+        node = _sim(rclpy, 30.0)
+        ex = _Executor(node, report_after=3, to_ns=2_500_000_000)
+        node._wait_for_recorder(ex, 4_000_000_000, 1_500_000_000)
+        assert len(ex.said) == 3 and node.recorder_waits == 1
+        assert all(level == DiagnosticStatus.WARN for level, _ in ex.said)
+        assert ex.said[-1][1] == ("waiting for the recorder (written up to t=1.000 s, "
+                                  "3.000 s behind)")
+        level, message, _ = node._status()
+        assert (level, message) == (DiagnosticStatus.OK, "stepping (lockstep)")
+        node._wait_for_recorder(ex, 4_000_000_000, 1_500_000_000)  # caught up: no wait
+        assert node.recorder_waits == 1
+        node.destroy_node()
+    finally:
+        rclpy.try_shutdown()
+
+
+def test_a_recorder_that_never_catches_up_is_left_behind_and_said(ros_env):
+    import rclpy
+
+    try:
+        node = _sim(rclpy, 0.1)
+        ex = _Executor(node, report_after=None, to_ns=0)
+        node._wait_for_recorder(ex, 4_000_000_000, 0)
+        assert ex.said and ex.said[-1][0] == DiagnosticStatus.WARN
+        level, message, _ = node._status()
+        assert level == DiagnosticStatus.WARN
+        assert message == ("the recorder fell behind for 0.1 s and is no longer waited for: "
+                           "the bag may miss samples")
+        n = len(ex.said)
+        node._wait_for_recorder(ex, 5_000_000_000, 0)  # given up: no more waiting
+        assert len(ex.said) == n
+        node.destroy_node()
+    finally:
+        rclpy.try_shutdown()
