@@ -232,8 +232,13 @@ class SimNode(Node):
         self.recorded_ns: int | None = None  # the recorder's progress, once it reports it
         self.recorder_waits = 0
         self._recorder_given_up = False
+        self._recorder_authority: CommandAuthority | None = None
         if v["wait_for_recorder"]:
             self.create_subscription(Time, topics.RECORDED.name, self._on_recorded, 10)
+            # Anyone on the domain can publish a recorder's progress: from two nodes at
+            # once it is not taken (and not waited for), and that is an ERROR.
+            self._recorder_authority = CommandAuthority(self, [topics.RECORDED.name],
+                                                        grace_s=0.0)
         self.diagnostics = DiagnosticsPublisher(self, self._status)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         names = ", ".join(x.name for x in self.vessels)
@@ -254,6 +259,10 @@ class SimNode(Node):
             problems.append(f"the recorder fell behind for {self.values['recorder_timeout_s']:g}"
                             " s and is no longer waited for: the bag may miss samples")
         contested = [p for v in self.vessels for p in v.authority.problems()]
+        recorders = self._recorder_authority and self._recorder_authority.contested
+        for topic, names in (recorders or {}).items():
+            contested.append(f"{topic} has {len(names)} publishing nodes ({', '.join(names)}):"
+                             " the recorder's progress is not taken, nor waited for")
         if contested:
             level, message = ERROR, "; ".join(contested)
         elif self.phase != "stepping":
@@ -281,6 +290,10 @@ class SimNode(Node):
         return result(True)
 
     def _on_recorded(self, msg: Time) -> None:
+        auth = self._recorder_authority
+        if auth is not None and not auth.single_writer(auth.topics[0]):
+            self.recorded_ns = None  # a recorder that does not report: no waiting
+            return
         self.recorded_ns = stamp_to_ns(msg)
 
     def _wait_for_recorder(self, executor, ns: int, lag_ns: int) -> None:
@@ -295,7 +308,8 @@ class SimNode(Node):
         t0 = time.monotonic()
         phase, self.phase = self.phase, "waiting for the recorder"
         try:
-            while running() and self.recorded_ns < ns - lag_ns:
+            # None again: its progress came from two nodes (`_on_recorded`), stop waiting.
+            while running() and self.recorded_ns is not None and self.recorded_ns < ns - lag_ns:
                 if time.monotonic() - t0 > self.values["recorder_timeout_s"]:
                     self._recorder_given_up = True
                     self.get_logger().warn(

@@ -72,3 +72,41 @@ def test_a_recorder_that_never_catches_up_is_left_behind_and_said(ros_env):
         node.destroy_node()
     finally:
         rclpy.try_shutdown()
+
+
+def test_progress_from_two_nodes_is_not_taken_and_is_an_error(ros_env):
+    import time
+
+    import rclpy
+    from builtin_interfaces.msg import Time
+    from rclpy.executors import SingleThreadedExecutor
+
+    try:
+        node = _sim(rclpy, 30.0)
+        recorder = rclpy.create_node("recorder")
+        intruder = rclpy.create_node("not_the_recorder")
+        executor = SingleThreadedExecutor()
+        for n in (node, recorder, intruder):
+            executor.add_node(n)
+        pubs = [n.create_publisher(Time, "/recorder/recorded_until", 10)
+                for n in (recorder, intruder)]
+        deadline = time.monotonic() + 10.0
+        contested = ""
+        while time.monotonic() < deadline and "publishing nodes" not in contested:
+            pubs[0].publish(Time(sec=7))
+            executor.spin_once(timeout_sec=0.05)
+            level, contested, _ = node._status()
+        assert level == DiagnosticStatus.ERROR, contested
+        assert contested == ("/recorder/recorded_until has 2 publishing nodes (/not_the_recorder,"
+                             " /recorder): the recorder's progress is not taken, nor waited for")
+        while time.monotonic() < deadline and node.recorded_ns is not None:
+            pubs[0].publish(Time(sec=8))  # from the recorder, but two nodes publish
+            executor.spin_once(timeout_sec=0.05)
+        assert node.recorded_ns is None
+        n0 = node.recorder_waits
+        node._wait_for_recorder(executor, 60_000_000_000, 0)
+        assert node.recorder_waits == n0
+        for n in (recorder, intruder, node):
+            n.destroy_node()
+    finally:
+        rclpy.try_shutdown()
