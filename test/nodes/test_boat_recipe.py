@@ -31,6 +31,7 @@ import time
 import numpy as np
 import yaml
 from conftest import REPO
+from test_boat_launch import _arm
 from test_launch import RUNNER, pytestmark  # noqa: F401 - skipped where launch is absent
 
 from heol_usv_ros.config_files import read_yaml, resolve_scenario_path
@@ -213,19 +214,6 @@ class WallClockVrx:
         self._k = k
 
 
-def _arm(node, executor, name: str) -> None:
-    from std_srvs.srv import SetBool
-
-    client = node.create_client(SetBool, f"/{NS}/{name}/arm")
-    assert client.wait_for_service(timeout_sec=30), f"/{NS}/{name}/arm never came"
-    fut = client.call_async(SetBool.Request(data=True))
-    deadline = time.monotonic() + 10
-    while not fut.done():
-        assert time.monotonic() < deadline, f"/{NS}/{name}/arm did not answer"
-        executor.spin_once(timeout_sec=0.05)
-    assert fut.result().success, fut.result().message
-
-
 def test_the_readme_boat_recipe_with_gnss_and_a_mission_in_wgs84(ros_env, tmp_path):
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
@@ -260,7 +248,7 @@ def test_the_readme_boat_recipe_with_gnss_and_a_mission_in_wgs84(ros_env, tmp_pa
               f"first report: {warned[0][1]}")
         boat.velocity = True
         for name in ("guidance", "autopilot"):
-            _arm(boat.node, executor, name)
+            _arm(boat.node, executor, f"{NS}/{name}")
         boat.run(executor, MISSION_AFTER_S - VELOCITY_AFTER_S - 2.0)
         start = complex(*boat.sim.state[:2])
         t0 = boat.send_mission()
