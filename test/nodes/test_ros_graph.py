@@ -8,11 +8,14 @@ import subprocess
 import sys
 import time
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 from conftest import processes_mentioning
 
+from heol_usv_ros.config_files import resolve_scenario_path
 from heol_usv_ros.control.reference import Offset
 from heol_usv_ros.tools.bags import read_run
 from heol_usv_ros.tools.scenario import load_scenario
@@ -88,7 +91,14 @@ def test_two_vessels_each_reproduce_their_own_offline_run(ros_env, tmp_path):
 @pytest.mark.parametrize("scenario", ["s1_hovercraft_line", "s4_otter_survey"])
 def test_composed_controllers_reproduce_offline_for_each_vessel(scenario, ros_env, tmp_path):
     # Guidance, autopilot (and allocator, S4) of two vessels in one process: the same
-    # run as the separate processes give, each vessel its own offline run.
+    # run as the separate processes give, each vessel its own offline run. S4's first 90 s
+    # (of 240): the whole of it through the separate nodes is
+    # test_lockstep_run_reproduces_offline_simulation's.
+    if scenario == "s4_otter_survey":
+        data = yaml.safe_load(resolve_scenario_path(scenario).read_text())
+        data["duration_s"] = 90.0
+        scenario = str(tmp_path / "s4_otter_survey.yaml")
+        Path(scenario).write_text(yaml.safe_dump(data))
     out = tmp_path / "run"
     proc = _run(["run", scenario, "--vessels", "2", "--composed", "--out", str(out),
                  "--no-figures"], ros_env)
