@@ -43,7 +43,7 @@ def test_heol_told_the_cg_tracks_the_full_otter_within_2_cm_ahead_of_flatness_pi
     pid = runs["flatness-pid"][1]
     assert heol["rms_error_m"] < 0.02, heol["rms_error_m"]
     assert heol["rms_error_m"] < 0.75 * pid["rms_error_m"], (heol, pid)
-    assert heol["limit_share"] < 0.05
+    assert heol["actuator_limit_share"] < 0.05
 
 
 def test_told_the_cg_at_base_link_the_heading_chatters(runs):

@@ -184,4 +184,6 @@ def test_s3_as_shipped_with_rtk_noise_meets_issue_10(seed):
     s = s.with_plant(environment=replace(s.environment, noise=noise))
     m = run_metrics(s, "heol", run_offline(s))
     assert m["rms_error_m"] <= 0.015, m
-    assert m["time_at_limit_s"] < 0.05 * (s.duration_s - s.settle_after_s), m
+    # The propellers at a limit under 5 % of the window (limit_share also counts the
+    # heading error beyond heading_error_max: about 6 % here).
+    assert m["actuator_limit_share"] < 0.05, m
