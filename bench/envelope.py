@@ -69,7 +69,8 @@ def run_case(args) -> tuple[str, str, int, float, float]:
         ctrl["law"] = "pid"
     s = scenario_from_dict(data, base.name)
     m = run_metrics(s, controller, run_offline(s))
-    return case, controller, seed, 100.0 * m["rms_error_m"], m["time_at_limit_s"]
+    at_limit = m["actuator_limit_share"] * (s.duration_s - s.settle_after_s)  # propellers
+    return case, controller, seed, 100.0 * m["rms_error_m"], at_limit
 
 
 def main() -> None:

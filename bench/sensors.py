@@ -73,8 +73,8 @@ def run_case(args):
         s = replace(s, autopilot=replace(s.autopilot, **autopilot).validated())
     t0 = time.perf_counter()
     m = run_metrics(s, controller, run_offline(s))
-    return case, controller, seed, m["rms_error_m"], m["time_at_limit_s"], \
-        time.perf_counter() - t0
+    at_limit = m["actuator_limit_share"] * (s.duration_s - s.settle_after_s)  # propellers
+    return case, controller, seed, m["rms_error_m"], at_limit, time.perf_counter() - t0
 
 
 def main() -> None:
