@@ -517,6 +517,10 @@ def summary(campaign: Campaign, rows: list[dict]) -> str:
              "held most: the actuators (a propeller's thrust, or the wrench, at its limit) or "
              "the yaw authority (the yaw moment at its limit, or the heading error beyond "
              "heading_error_max, where that limit holds the turn).", ""]
+    older = sum(1 for r in rows if r.get("status") == "ok" and "yaw_limit_share" not in r)
+    if older:
+        lines += [f"{older} of the rows were recorded before the yaw authority counted as a "
+                  "limit: their share is the actuators' alone.", ""]
     if campaign.design == "one_at_a_time":
         lines += ["Each axis moves alone; the others keep the base scenario's values.", ""]
     several = len(campaign.scenarios) > 1

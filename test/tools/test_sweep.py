@@ -163,6 +163,11 @@ def test_summary_marks_a_case_held_at_a_limit_and_gives_a_verdict():
     assert "worse at 1 level(s) (`controller.m_u` = x2)" in text
     assert "median flatness-pid / median HEOL = 1.00" in text  # 0.05 / 0.05
     assert "HEOL runs over 0.05: 1, of which 0 without" in text
+    # Rows without the yaw authority's share (a campaign resumed across the change) say so.
+    assert "4 of the rows were recorded before the yaw authority counted" in text
+    for r in rows:
+        r.update(actuator_limit_share=r["limit_share"], yaw_limit_share=0.0)
+    assert "recorded before" not in summary(c, rows)
 
 
 @pytest.mark.parametrize("path", sorted((Path(__file__).parents[2] / "config" / "campaigns")
