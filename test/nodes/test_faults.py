@@ -43,6 +43,7 @@ def _s2_variant(tmp_path: Path, name: str, **top) -> Path:
     return path
 
 
+@pytest.mark.lockstep
 def test_lockstep_run_with_10_percent_of_odometry_lost(ros_env, tmp_path):
     scenario = _s2_variant(tmp_path, "s2_dropout",
                            disturbances={"dropout": {"probability": 0.1, "seed": 1}})
@@ -156,6 +157,7 @@ def test_killed_autopilot_means_zero_yaw_moment_and_a_restart_recovers(ros_env, 
     assert m["rms_error_m"] < S2_BAR_M, m
 
 
+@pytest.mark.lockstep
 def test_a_vessel_paused_in_a_lockstep_fleet_changes_neither_run(ros_env, tmp_path):
     # One vessel's guidance stopped (SIGSTOP) for longer than odom_timeout_s: the simulator
     # waits for it and re-sends its odometry; simulated time stands still, so neither

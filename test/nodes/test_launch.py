@@ -32,6 +32,7 @@ def _launch(args: list[str], env: dict[str, str], cwd: Path, timeout: float = 30
                           timeout=timeout)
 
 
+@pytest.mark.lockstep
 def test_launch_runs_s1_in_lockstep_and_its_bag_meets_the_error_bar(ros_env, tmp_path):
     bag = tmp_path / "bag"
     proc = _launch(["scenario:=s1_hovercraft_line", f"bag:={bag}"], ros_env, tmp_path)

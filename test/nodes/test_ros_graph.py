@@ -62,6 +62,7 @@ def _assert_same_run(bag_log, offline_log, tol=1e-6, out=None):
 
 @pytest.mark.parametrize("scenario", ["s1_hovercraft_line", "s2_otter_circle",
                                       "s4_otter_survey"])
+@pytest.mark.lockstep
 def test_lockstep_run_reproduces_offline_simulation(scenario, ros_env, tmp_path):
     out = tmp_path / "run"
     _run(["run", scenario, "--out", str(out), "--no-figures"], ros_env)
@@ -75,6 +76,7 @@ def test_lockstep_run_reproduces_offline_simulation(scenario, ros_env, tmp_path)
     assert processes_mentioning(str(out)) == []
 
 
+@pytest.mark.lockstep
 def test_two_vessels_each_reproduce_their_own_offline_run(ros_env, tmp_path):
     # Any message crossing namespaces would make a vessel differ from its offline twin.
     out = tmp_path / "fleet"
@@ -88,6 +90,7 @@ def test_two_vessels_each_reproduce_their_own_offline_run(ros_env, tmp_path):
                          out=out)
 
 
+@pytest.mark.lockstep
 @pytest.mark.parametrize("scenario", ["s1_hovercraft_line", "s4_otter_survey"])
 def test_composed_controllers_reproduce_offline_for_each_vessel(scenario, ros_env, tmp_path):
     # Guidance, autopilot (and allocator, S4) of two vessels in one process: the same
@@ -139,6 +142,7 @@ def test_sigint_stops_every_process_of_the_run(ros_env, tmp_path):
     assert (out / "bag" / "metadata.yaml").exists()  # the recorder closed its bag
 
 
+@pytest.mark.lockstep
 def test_otter_through_the_allocator_reproduces_offline_and_respects_thrust_limits(
         ros_env, tmp_path):
     import yaml
@@ -184,6 +188,7 @@ def test_otter_through_the_allocator_reproduces_offline_and_respects_thrust_limi
         np.testing.assert_allclose(values, off.thrust[:, col], atol=1e-9)
 
 
+@pytest.mark.lockstep
 def test_full_otter_with_a_plain_driver_in_the_graph_reproduces_offline(ros_env, tmp_path):
     # Fossen's 6-DOF Otter taking the wrench as a plain driver does (no allocator node):
     # the graph runs the same plant and driver as `simulate`.
@@ -202,6 +207,7 @@ def test_full_otter_with_a_plain_driver_in_the_graph_reproduces_offline(ros_env,
     _assert_same_run(read_run(out / "bag"), run_offline(load_scenario(str(scenario))))
 
 
+@pytest.mark.lockstep
 def test_baseline_guidance_executables_run_the_baselines(ros_env, tmp_path):
     from heol_usv_ros.tools.compare import controller_setup, run_metrics
 
@@ -220,6 +226,7 @@ def test_baseline_guidance_executables_run_the_baselines(ros_env, tmp_path):
         assert m["rms_error_m"] == pytest.approx(offline["rms_error_m"], abs=1e-6)
 
 
+@pytest.mark.lockstep
 def test_lockstep_with_real_sensors_reproduces_offline(ros_env, tmp_path):
     # RTK noise, 50 Hz odometry with 3 ms of stamp jitter, 0.1 s + up to 20 ms of latency,
     # the plant integrated at 5 ms: the graph and the offline loop share one timeline.
