@@ -7,7 +7,10 @@ the velocity to the sample's stamp, so that the heading loop runs at the IMU's r
 position in the local ENU frame `odom` anchored at the datum (the first fix
 by default; pymap3d's geodetic2enu), orientation from the IMU sample nearest the fix,
 twist in `base_link`: the world velocity (velocity topic, else the least-squares slope of
-the recent fixes) turned by −ψ, r from the IMU. The velocity topic's type is
+the recent fixes) turned by −ψ, r from the IMU. A fix and its epoch's velocity (stamped
+within EPOCH_S) arrive on two topics in either order: a velocity that comes after its fix
+replaces the older one the fix was given (`publish_on: fix` then waits for it, at most
+until the next IMU sample). The velocity topic's type is
 `velocity_type` (TwistWithCovarianceStamped, TwistStamped or Vector3Stamped, as drivers
 publish it); when it gives nothing for 3 s, /diagnostics says so and names the type the
 topic carries. Covariances are carried through: the fix's ENU position covariance, the
@@ -65,6 +68,9 @@ VELOCITY_TYPES = {
 }
 #: [s] with a velocity_topic and no velocity for this long, /diagnostics says so
 VELOCITY_SILENCE_S = 3.0
+#: [s] a velocity stamped this close to a fix is of the fix's epoch (a receiver stamps
+#: both from one solution; they arrive on two topics, in either order)
+EPOCH_S = 0.005
 
 
 def slope(samples: deque) -> complex | None:
@@ -102,6 +108,13 @@ class GnssOdometryNode(Node):
         #: the last fix: (ns, east, north, up, v_east, v_north, 2x2 velocity covariance,
         #: 3x3 position covariance), the antenna's
         self._fix_state: tuple | None = None
+        #: whether the last fix's velocity is of its own epoch (else the previous
+        #: velocity or the slope, until the epoch's velocity arrives)
+        self._fix_paired = False
+        #: publish_on fix: the fix waiting for its epoch's velocity (stamp, fix's IMU),
+        #: once a velocity has come after its fix
+        self._pending: tuple | None = None
+        self._late_velocity = False
         self.published = self.skipped = 0
         self.problem: tuple[Status, str] | None = (WARN, "waiting for a fix and the IMU")
         self.pub = self.create_publisher(Odometry, topics.ODOM.name, QOS_PUB)
@@ -191,6 +204,9 @@ class GnssOdometryNode(Node):
             return
         self._imu.append((stamp_to_ns(msg.header.stamp), (q.x, q.y, q.z, q.w), w.z,
                           msg.orientation_covariance[8], msg.angular_velocity_covariance[8]))
+        if self._pending is not None and stamp_to_ns(msg.header.stamp) > (
+                self._fix_state[0] + EPOCH_S * 1e9):
+            self._publish_pending()  # the fix's own velocity did not come in time
         if self.values["publish_on"] == "imu":
             self._carry(msg)
 
@@ -206,8 +222,16 @@ class GnssOdometryNode(Node):
             cov = np.array([[c[0], c[1]], [c[6], c[7]]])
         if not (math.isfinite(lin.x) and math.isfinite(lin.y)):
             return
-        self._velocity = (stamp_to_ns(msg.header.stamp), lin.x, lin.y, cov)
+        ns = stamp_to_ns(msg.header.stamp)
+        self._velocity = (ns, lin.x, lin.y, cov)
         self._velocity_since = time.monotonic()
+        fs = self._fix_state
+        if fs is not None and not self._fix_paired and abs(ns - fs[0]) <= EPOCH_S * 1e9:
+            # The last fix's own velocity, come after it: carry the position with it.
+            self._fix_state = (*fs[:4], lin.x, lin.y, cov, fs[7])
+            self._fix_paired = self._late_velocity = True
+            if self._pending is not None:
+                self._publish_pending()
 
     def _nearest_imu(self, ns: int):
         if not self._imu:
@@ -217,6 +241,8 @@ class GnssOdometryNode(Node):
 
     def _on_fix(self, msg: NavSatFix) -> None:
         ns = stamp_to_ns(msg.header.stamp)
+        if self._pending is not None:  # the previous fix's velocity never came
+            self._publish_pending()
         if msg.status.status < NavSatStatus.STATUS_FIX:
             self._skip_warn("GNSS receiver reports no fix: no odometry")
             return
@@ -244,23 +270,39 @@ class GnssOdometryNode(Node):
         fixes.append((t, complex(e, n)))
         while fixes and fixes[0][0] < t - self.values["velocity_window_s"]:
             fixes.popleft()
-        _, quat, r, yaw_var, r_var = imu
         vel = self._velocity
         if vel is not None and abs(vel[0] - ns) <= self.values["imu_timeout_s"] * 1e9:
             v_e, v_n, cov_v = vel[1], vel[2], vel[3]
+            paired = abs(vel[0] - ns) <= EPOCH_S * 1e9
         else:
+            paired = False
             s = slope(fixes)
-            if s is None:
+            if s is None and not self.values["velocity_topic"]:
                 self._skip_warn("velocity: waiting for three fixes")
                 return
-            v_e, v_n = s.real, s.imag
-            cov_v = slope_covariance(fixes, msg.position_covariance,
-                                     msg.position_covariance_type)
+            # None: nothing yet but this epoch's velocity, which may come after the fix
+            v_e, v_n = (math.nan, math.nan) if s is None else (s.real, s.imag)
+            cov_v = np.zeros((2, 2)) if s is None else slope_covariance(
+                fixes, msg.position_covariance, msg.position_covariance_type)
         self._fix_state = (ns, e, n, u, v_e, v_n, cov_v,
                            np.reshape(np.asarray(msg.position_covariance, dtype=float), (3, 3)))
+        self._fix_paired = paired
         if self.values["publish_on"] == "fix":
-            self._publish(msg.header.stamp, e, n, u, v_e, v_n, cov_v,
-                          self._fix_state[7], quat, r, yaw_var, r_var)
+            self._pending = (msg.header.stamp, imu)
+            # Where the epoch's velocity has come after its fix before, wait for it; the
+            # next IMU sample or fix publishes with the older one if it does not come.
+            if paired or not (self._late_velocity or math.isnan(v_e)):
+                self._publish_pending()
+
+    def _publish_pending(self) -> None:
+        """publish_on fix: the odometry of the last fix, with the velocity it has."""
+        stamp, (_, quat, r, yaw_var, r_var) = self._pending
+        self._pending = None
+        _, e, n, u, v_e, v_n, cov_v, pos_cov = self._fix_state
+        if math.isnan(v_e):
+            self._skip_warn("velocity: waiting for three fixes or the velocity topic")
+            return
+        self._publish(stamp, e, n, u, v_e, v_n, cov_v, pos_cov, quat, r, yaw_var, r_var)
 
     def _carry(self, msg: Imu) -> None:
         """publish_on imu: odometry at this IMU sample, the position of the last fix
@@ -269,6 +311,9 @@ class GnssOdometryNode(Node):
         if self._fix_state is None:
             return
         t_fix, e, n, u, v_e, v_n, cov_v, pos_cov = self._fix_state
+        if math.isnan(v_e):
+            self._skip_warn("velocity: waiting for three fixes or the velocity topic")
+            return
         dt = (ns - t_fix) * 1e-9
         if not abs(dt) <= self.values["fix_timeout_s"]:
             self._skip_error(f"no fix within {self.values['fix_timeout_s']} s of the IMU "

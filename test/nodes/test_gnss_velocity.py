@@ -222,3 +222,68 @@ def test_publish_on_imu_gives_odometry_at_the_imus_rate_carried_between_fixes(ma
     n = len(node.out)
     node._on_imu(_imu(2.0 + 1.5))
     assert len(node.out) == n and "no fix within 1" in node._status()[1]
+
+
+@pytest.mark.parametrize("publish_on", ["fix", "imu"])
+def test_a_velocity_after_its_fix_is_the_one_the_fix_is_carried_with(make_node, publish_on):
+    # Reproduction: a driver that publishes the fix, then the velocity of the same epoch
+    # (two topics: either order reaches the adapter). The fix took the previous epoch's
+    # velocity, one fix period old: in a turn, that velocity points the old way.
+    from geometry_msgs.msg import Vector3Stamped
+
+    from heol_usv_ros.contract.geodesy import Datum, fix_of_enu
+
+    node = make_node("velocity_topic:=gps/fix_velocity", "velocity_type:=vector3",
+                     f"publish_on:={publish_on}")
+    datum = Datum(DATUM[0], DATUM[1], 0.0)
+
+    def v_at(t: float) -> complex:  # a velocity that turns: each epoch's differs
+        return complex(math.cos(0.5 * t), math.sin(0.5 * t))
+
+    for k in range(30):  # IMU at 50 Hz; fix, then its velocity, at 10 Hz
+        t = 0.02 * k
+        node._on_imu(_imu(t))
+        if k % 5 == 0:
+            lat, lon, _ = fix_of_enu(t, 0.0, 0.0, datum)
+            node._on_fix(_fix(t, lat, lon))
+            vel = Vector3Stamped()
+            vel.vector.x, vel.vector.y = v_at(t).real, v_at(t).imag
+            node._on_velocity(_stamped(vel, t))
+    fix_t = {0.0, 0.1, 0.2, 0.3, 0.4, 0.5}
+    seen = 0
+    for m in node.out:
+        t = m.header.stamp.sec + m.header.stamp.nanosec * 1e-9
+        # The IMU sample at a fix's epoch came before that fix: carried from the one before.
+        t_fix = max(f for f in fix_t if f <= t + 1e-9 - (0.01 if publish_on == "imu" else 0))
+        tw = m.twist.twist.linear  # ψ = 0: body = world
+        assert complex(tw.x, tw.y) == pytest.approx(v_at(t_fix), abs=1e-9), (t, t_fix)
+        if publish_on == "imu":
+            p = m.pose.pose.position  # the fix's position carried by its own velocity
+            assert p.x == pytest.approx(t_fix + v_at(t_fix).real * (t - t_fix), abs=1e-6)
+        seen += 1
+    assert seen >= (5 if publish_on == "fix" else 25)
+
+
+def test_a_velocity_that_never_matches_its_fix_delays_nothing_beyond_an_imu_sample(
+        make_node):
+    # A driver stamping the velocity on receipt (never the fix's epoch): after a velocity
+    # has once come after its fix, a fix waits for its own at most until the next IMU
+    # sample, then goes out with the latest velocity; no fix is lost.
+    from geometry_msgs.msg import Vector3Stamped
+
+    node = make_node("velocity_topic:=gps/fix_velocity", "velocity_type:=vector3")
+    vel = Vector3Stamped()
+    vel.vector.x = 1.0
+    node._on_imu(_imu(0.0))
+    node._on_fix(_fix(0.0))
+    node._on_velocity(_stamped(vel, 0.0))  # once, the fix's own
+    assert len(node.out) == 1
+    for k in range(1, 10):
+        t = 0.1 * k
+        node._on_velocity(_stamped(vel, t - 0.03))
+        node._on_imu(_imu(t))
+        node._on_fix(_fix(t))
+        node._on_imu(_imu(t + 0.02))
+        assert len(node.out) == k + 1
+        stamp = node.out[-1].header.stamp
+        assert stamp.sec + stamp.nanosec * 1e-9 == pytest.approx(t)
