@@ -3,7 +3,8 @@
 For drivers that publish no nav_msgs/Odometry (VRX's WAM-V: `gps/fix` NavSatFix and
 `imu/data` Imu; u-blox receivers: `fix` and `fix_velocity`). One `odom` per fix, stamped
 with the fix (`publish_on: imu`: one per IMU sample, the last fix's position carried by
-the velocity to the sample's stamp, so that the heading loop runs at the IMU's rate):
+the velocity to the sample's stamp, the velocity turned with the boat by the IMU's yaw
+rate since the fix, so that the heading loop runs at the IMU's rate):
 position in the local ENU frame `odom` anchored at the datum (the first fix
 by default; pymap3d's geodetic2enu), orientation from the IMU sample nearest the fix,
 twist in `base_link`: the world velocity (velocity topic, else the least-squares slope of
@@ -108,6 +109,10 @@ class GnssOdometryNode(Node):
         #: the last fix: (ns, east, north, up, v_east, v_north, 2x2 velocity covariance,
         #: 3x3 position covariance), the antenna's
         self._fix_state: tuple | None = None
+        #: ∫ r dt of the IMU's yaw rate [rad] at the latest IMU sample: (ns, value, r), and
+        #: its value at the last fix's stamp (the boat's turn since the fix)
+        self._turned: tuple[int, float, float] | None = None
+        self._turn_epoch = 0  # counts the restarts of that integral
         #: whether the last fix's velocity is of its own epoch (else the previous
         #: velocity or the slope, until the epoch's velocity arrives)
         self._fix_paired = False
@@ -202,8 +207,16 @@ class GnssOdometryNode(Node):
         if problem is not None:
             self._skip_error(f"IMU sample refused: {problem}")
             return
-        self._imu.append((stamp_to_ns(msg.header.stamp), (q.x, q.y, q.z, q.w), w.z,
+        ns = stamp_to_ns(msg.header.stamp)
+        self._imu.append((ns, (q.x, q.y, q.z, q.w), w.z,
                           msg.orientation_covariance[8], msg.angular_velocity_covariance[8]))
+        turned = self._turned
+        if turned is None or not ns > turned[0] or ns - turned[0] > 1e9:
+            self._turned = (ns, 0.0, w.z)  # the start, time going back, or a gap: anew
+            self._turn_epoch += 1
+        else:  # trapezoid: the yaw rate is far quieter than the heading over 0.1 s
+            self._turned = (ns, turned[1] + 0.5 * (turned[2] + w.z) * (ns - turned[0]) * 1e-9,
+                            w.z)
         if self._pending is not None and stamp_to_ns(msg.header.stamp) > (
                 self._fix_state[0] + EPOCH_S * 1e9):
             self._publish_pending()  # the fix's own velocity did not come in time
@@ -228,7 +241,7 @@ class GnssOdometryNode(Node):
         fs = self._fix_state
         if fs is not None and not self._fix_paired and abs(ns - fs[0]) <= EPOCH_S * 1e9:
             # The last fix's own velocity, come after it: carry the position with it.
-            self._fix_state = (*fs[:4], lin.x, lin.y, cov, fs[7])
+            self._fix_state = (*fs[:4], lin.x, lin.y, cov, *fs[7:])
             self._fix_paired = self._late_velocity = True
             if self._pending is not None:
                 self._publish_pending()
@@ -284,8 +297,11 @@ class GnssOdometryNode(Node):
             v_e, v_n = (math.nan, math.nan) if s is None else (s.real, s.imag)
             cov_v = np.zeros((2, 2)) if s is None else slope_covariance(
                 fixes, msg.position_covariance, msg.position_covariance_type)
+        turned = self._turned  # ∫ r dt at the fix's stamp, from the nearest IMU sample on
+        at_fix = 0.0 if turned is None else turned[1] + turned[2] * (ns - turned[0]) * 1e-9
         self._fix_state = (ns, e, n, u, v_e, v_n, cov_v,
-                           np.reshape(np.asarray(msg.position_covariance, dtype=float), (3, 3)))
+                           np.reshape(np.asarray(msg.position_covariance, dtype=float), (3, 3)),
+                           (self._turn_epoch, at_fix))
         self._fix_paired = paired
         if self.values["publish_on"] == "fix":
             self._pending = (msg.header.stamp, imu)
@@ -298,7 +314,7 @@ class GnssOdometryNode(Node):
         """publish_on fix: the odometry of the last fix, with the velocity it has."""
         stamp, (_, quat, r, yaw_var, r_var) = self._pending
         self._pending = None
-        _, e, n, u, v_e, v_n, cov_v, pos_cov = self._fix_state
+        _, e, n, u, v_e, v_n, cov_v, pos_cov, _ = self._fix_state
         if math.isnan(v_e):
             self._skip_warn("velocity: waiting for three fixes or the velocity topic")
             return
@@ -310,7 +326,7 @@ class GnssOdometryNode(Node):
         ns = stamp_to_ns(msg.header.stamp)
         if self._fix_state is None:
             return
-        t_fix, e, n, u, v_e, v_n, cov_v, pos_cov = self._fix_state
+        t_fix, e, n, u, v_e, v_n, cov_v, pos_cov, (epoch, at_fix) = self._fix_state
         if math.isnan(v_e):
             self._skip_warn("velocity: waiting for three fixes or the velocity topic")
             return
@@ -322,7 +338,15 @@ class GnssOdometryNode(Node):
         q, w = msg.orientation, msg.angular_velocity
         pos_cov = pos_cov.copy()
         pos_cov[:2, :2] += cov_v * dt * dt  # the carried position is as good as v dt
-        self._publish(msg.header.stamp, e + v_e * dt, n + v_n * dt, u, v_e, v_n, cov_v,
+        # The velocity turns with the boat since the fix (by the integrated yaw rate: a
+        # boat's velocity through the water keeps its place in the body frame); the
+        # position moves along the chord, the velocity at half the turn.
+        turn = (self._turned[1] - at_fix if self._turned is not None
+                and epoch == self._turn_epoch else 0.0)
+        v = complex(v_e, v_n)
+        p = complex(e, n) + v * dt * complex(math.cos(turn / 2), math.sin(turn / 2))
+        v *= complex(math.cos(turn), math.sin(turn))
+        self._publish(msg.header.stamp, p.real, p.imag, u, v.real, v.imag, cov_v,
                       pos_cov, (q.x, q.y, q.z, q.w), w.z, msg.orientation_covariance[8],
                       msg.angular_velocity_covariance[8])
 

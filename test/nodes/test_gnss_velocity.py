@@ -287,3 +287,45 @@ def test_a_velocity_that_never_matches_its_fix_delays_nothing_beyond_an_imu_samp
         assert len(node.out) == k + 1
         stamp = node.out[-1].header.stamp
         assert stamp.sec + stamp.nanosec * 1e-9 == pytest.approx(t)
+
+
+def test_between_fixes_the_velocity_turns_with_the_boat(make_node):
+    # A boat in a steady turn (r constant, body velocity (u, 0)): between 10 Hz fixes the
+    # world velocity is the fix's turned by ∫ r dt of the IMU, the body twist stays (u, 0),
+    # and the position follows the circle within the chord's error |v| dt (r dt)² / 24.
+    from geometry_msgs.msg import Vector3Stamped
+
+    from heol_usv_ros.contract.geodesy import Datum, fix_of_enu
+
+    node = make_node("velocity_topic:=gps/fix_velocity", "velocity_type:=vector3",
+                     "publish_on:=imu")
+    datum = Datum(DATUM[0], DATUM[1], 0.0)
+    u, r, R = 1.5, 0.5, 3.0  # [m/s], [rad/s], u / r [m]
+
+    def pose(t: float) -> tuple[complex, complex, float]:  # centre at (0, R), from 0
+        psi = r * t
+        return complex(R * math.sin(psi), R * (1 - math.cos(psi))), u * complex(
+            math.cos(psi), math.sin(psi)), psi
+
+    for k in range(50):
+        t = 0.02 * k
+        p, v, psi = pose(t)
+        imu = _imu(t)
+        imu.orientation.z, imu.orientation.w = math.sin(psi / 2), math.cos(psi / 2)
+        imu.angular_velocity.z = r
+        node._on_imu(imu)
+        if k % 5 == 0:
+            vel = Vector3Stamped()
+            vel.vector.x, vel.vector.y = v.real, v.imag
+            node._on_velocity(_stamped(vel, t))
+            lat, lon, _ = fix_of_enu(p.real, p.imag, 0.0, datum)
+            node._on_fix(_fix(t, lat, lon))
+    assert len(node.out) >= 40
+    for m in node.out:
+        t = m.header.stamp.sec + m.header.stamp.nanosec * 1e-9
+        tw = m.twist.twist.linear
+        assert (tw.x, tw.y) == pytest.approx((u, 0.0), abs=1e-9)
+        p_true = pose(t)[0]
+        pos = m.pose.pose.position
+        dt = 0.1  # at most a fix period carried
+        assert abs(complex(pos.x, pos.y) - p_true) < 1e-6 + u * dt * (r * dt) ** 2 / 24
