@@ -244,9 +244,9 @@ def test_vrx_10_hz_fixes_50_hz_imu_vector3_velocity_odometry_at_the_imus_rate(ro
     50 Hz). Prints the RMS: 2.81, 3.14 and 2.81 cm in three runs on 18 Dec 2026 with the
     velocity turned with the boat between fixes (2.93, 3.73, 2.99 without; seed 1), about
     the issue's 3 cm: the stand-in's best-effort sensor topics make runs differ a little,
-    and declaring a larger velocity_std or fhat_std did not help (3.12-3.38). It reached 7.1 m with the velocity topic unmatched and one odometry per
-    fix; 3.7 cm with the velocity relayed by hand and odometry at 10 Hz. The bar holds what
-    it reaches."""
+    and declaring a larger velocity_std or fhat_std did not help (3.12-3.38). It reached
+    7.1 m with the velocity topic unmatched and one odometry per fix; 3.7 cm with the
+    velocity relayed by hand and odometry at 10 Hz. The bar holds what it reaches."""
     rms = _rms_through_the_graph(
         ros_env, installed, ["-p", "velocity_type:=vector3", "-p", "publish_on:=imu"], 0.02,
         fix_period_s=0.1, imu_period_s=0.02, vector3=True, reply_per_imu=True)
