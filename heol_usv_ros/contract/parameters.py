@@ -90,6 +90,12 @@ TRAJECTORY = (
     Param("mission_speed_mps", 1.0, "missions: cruise speed along the path [m/s]", 0.01, 20.0),
     Param("mission_accel_mps2", 0.1, "missions: peak acceleration of each change of speed "
           "[m/s^2] (joining from rest to 1 m/s takes 1.875 / this seconds)", 1e-3, 10.0),
+    Param("mission_corner_m", 0.0, "missions: each turn at a waypoint begins and ends this "
+          "far from it [m] (at most 0.4 of either leg), the legs between kept straight; a "
+          "90 deg turn's radius is about 0.9 times this and passes about 0.35 times this "
+          "inside the waypoint, at the cruise speed (slow down for tight turns); 0: one "
+          "spline through the waypoints, gentle turns but it overshoots between sharp "
+          "corners (22 m off a lawnmower with legs 12 m apart)", 0.0, 1000.0),
     Param("datum_from_adapter", True, "missions in wgs84: take the datum gnss/datum carries "
           "(false: datum_latitude_deg, datum_longitude_deg, datum_altitude_m; a different "
           "one on gnss/datum is an ERROR naming both)"),

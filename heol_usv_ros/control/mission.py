@@ -1,7 +1,9 @@
 """Missions: waypoints become a timed reference that starts where the boat is.
 
 A mission that arrives at t0 [s] while the boat is at ζ0 [m] moving at ζ̇0 [m/s] is the
-C² path through ζ0 and the waypoints (`WaypointPath`'s geometry), travelled along its arc
+C² path through ζ0 and the waypoints (`WaypointPath`'s geometry; with `corner_m`, along
+the straight legs between them, each corner turned within corner_m of its waypoint:
+`corner_knots`), travelled along its arc
 length s(t): from the boat's speed along the path to the cruise speed, then to rest at
 the last waypoint, each change of speed a quintic smoothstep whose peak acceleration is
 `accel_max`, so the boat is never asked for a full-thrust chase. The rest of the boat's
@@ -14,6 +16,7 @@ world frame `odom` (ENU).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -24,6 +27,40 @@ from heol_usv_ros.control.reference import WaypointPath
 SMOOTHSTEP_PEAK = 1.875
 #: Waypoints closer than this to the previous point [m] are dropped (the boat is there).
 MIN_SPACING_M = 0.05
+#: A corner's turn begins and ends at most this share of either leg from its waypoint.
+CORNER_SHARE = 0.4
+#: Knots along a leg at most this many corner_m apart: a cubic spline rings between sparse
+#: knots (spaced 2 corner_m, a lawnmower's legs were 0.33 m off 6 m from a turn; spaced
+#: corner_m / 2, 1 cm).
+KNOT_SPACING = 0.5
+
+
+def corner_knots(points: Sequence[complex], corner_m: float) -> list[complex]:
+    """Knots [m] for a C² spline that keeps each leg of the polyline `points` straight and
+    turns at each interior waypoint between corner_m before it and corner_m after it (at
+    most CORNER_SHARE of either leg): the corner is cut, not overshot. Knots along a leg
+    lie at most KNOT_SPACING corner_m apart, so the spline has no room to bulge between
+    corners (a cubic spline through the waypoints alone swung 22 m off a lawnmower's 12 m
+    legs). A 90° corner's radius is then about 0.9 corner_m. The
+    first and last points are kept; corner_m = 0 gives the points themselves."""
+    pts = [complex(q) for q in points]
+    if corner_m <= 0.0 or len(pts) < 3:
+        return pts
+    legs = [abs(b - a) for a, b in zip(pts[:-1], pts[1:])]
+
+    def cut(i: int) -> float:  # at waypoint i (interior), between legs i - 1 and i
+        return min(corner_m, CORNER_SHARE * legs[i - 1], CORNER_SHARE * legs[i])
+
+    knots = [pts[0]]
+    last = len(pts) - 1
+    for i, (a, b) in enumerate(zip(pts[:-1], pts[1:])):
+        u = (b - a) / legs[i]
+        s0 = cut(i) if i > 0 else 0.0
+        s1 = legs[i] - (cut(i + 1) if i + 1 < last else 0.0)
+        n = max(1, math.ceil((s1 - s0) / (KNOT_SPACING * corner_m)))
+        for k in range(0 if i > 0 else 1, n + 1):
+            knots.append(a + u * (s0 + (s1 - s0) * k / n))
+    return knots
 
 
 @dataclass(frozen=True)
@@ -106,7 +143,8 @@ class Mission:
     """The timed reference of a mission (a `Reference`): `sample(t)` on the node's clock."""
 
     def __init__(self, waypoints: Sequence[complex], t0: float, position: complex,
-                 velocity: complex, cruise: float, accel_max: float):
+                 velocity: complex, cruise: float, accel_max: float,
+                 corner_m: float = 0.0):
         pts = [complex(position)]
         for w in waypoints:
             if abs(complex(w) - pts[-1]) > MIN_SPACING_M:
@@ -118,7 +156,7 @@ class Mission:
             self.drift = DriftBlend(complex(velocity), accel_max)
             self.duration_s = self.drift.T
             return
-        self.path = WaypointPath(pts, 1.0)
+        self.path = WaypointPath(corner_knots(pts, corner_m), 1.0)
         _, tangent, _ = self.path.kinematics(0.0, 1.0, 0.0)
         along = max(0.0, (velocity * tangent.conjugate()).real)  # boat's speed along it
         self.profile = SpeedProfile(along, cruise, self.path.length, accel_max)

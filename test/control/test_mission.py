@@ -95,3 +95,55 @@ def test_a_drifting_boat_is_carried_then_brought_onto_the_path():
     hold = Mission([], t0=0.0, position=2 + 1j, velocity=0.2 + 0j, cruise=1.0, accel_max=0.1)
     assert hold.sample(0.0) == (2 + 1j, 0.2 + 0j, pytest.approx(-6 * 0.2 / hold.drift.T))
     assert hold.sample(hold.duration_s + 1.0) == (2 + 1j, 0j, 0j)
+
+
+LAWNMOWER = [5 + 0j, 45 + 0j, 45 + 12j, 5 + 12j, 5 + 24j, 45 + 24j]
+
+
+def _distance_to_polyline(p: complex, pts) -> float:
+    best = math.inf
+    for a, b in zip(pts[:-1], pts[1:]):
+        ab = b - a
+        t = min(1.0, max(0.0, ((p - a) * ab.conjugate()).real / abs(ab) ** 2))
+        best = min(best, abs(p - (a + t * ab)))
+    return best
+
+
+def test_a_lawnmower_keeps_its_legs_and_cuts_its_corners():
+    # Reproduction: one cubic spline through a lawnmower's waypoints swung 21.9 m off its
+    # 12 m-apart legs (y from -5.4 to 45.8 for legs at 0, 12 and 24 m).
+    start, c = 1.5 + 0j, 4.0
+    pts = [start, *LAWNMOWER]
+    old = Mission(LAWNMOWER, 0.0, start, 0j, cruise=1.0, accel_max=0.1)
+    new = Mission(LAWNMOWER, 0.0, start, 0j, cruise=1.0, accel_max=0.1, corner_m=c)
+    s = np.linspace(0.0, 1.0, 3001)
+    off_old = max(_distance_to_polyline(old.path.kinematics(x * old.path.length, 1, 0)[0],
+                                        pts) for x in s)
+    assert off_old > 20.0
+    on_new = [new.path.kinematics(x * new.path.length, 1.0, 0.0) for x in s]
+    off = np.array([_distance_to_polyline(p, pts) for p, _, _ in on_new])
+    # A 90° corner turned between knots c before and after it: the path passes about
+    # 0.35 c inside the waypoint.
+    assert off.max() < 0.4 * c
+    corners = LAWNMOWER[:-1]
+    far = np.array([min(abs(p - w) for w in corners) > 1.5 * c for p, _, _ in on_new])
+    assert off[far].max() < 0.02  # the legs are straight, not only near
+    # C² and at unit speed along its arc length, the turn's radius about 0.9 c.
+    accel = np.array([abs(a) for _, _, a in on_new])
+    assert 1.0 / accel.max() > 0.8 * c
+    assert all(abs(abs(v) - 1.0) < 1e-6 for _, v, _ in on_new)
+    # The mission still starts where the boat is and ends on the last waypoint.
+    assert new.sample(0.0)[0] == pytest.approx(start, abs=1e-9)
+    assert new.sample(new.duration_s + 1.0) == (45 + 24j, 0j, 0j)
+
+
+def test_corner_knots_limits_each_cut_to_its_legs_and_zero_keeps_the_waypoints():
+    from heol_usv_ros.control.mission import CORNER_SHARE, corner_knots
+
+    pts = [0j, 2 + 0j, 2 + 40j]  # a 2 m first leg: its corner is cut 0.8 m, not 3
+    knots = corner_knots(pts, 3.0)
+    assert knots[0] == 0j and knots[-1] == 2 + 40j
+    assert 2 + 0j not in knots
+    assert min(abs(k - (2 + 0j)) for k in knots) == pytest.approx(CORNER_SHARE * 2.0)
+    assert max(abs(b - a) for a, b in zip(knots[:-1], knots[1:])) <= 0.5 * 3.0 + 1e-12
+    assert corner_knots(pts, 0.0) == pts
