@@ -96,6 +96,10 @@ TRAJECTORY = (
           "inside the waypoint, at the cruise speed (slow down for tight turns); 0: one "
           "spline through the waypoints, gentle turns but it overshoots between sharp "
           "corners (22 m off a lawnmower with legs 12 m apart)", 0.0, 1000.0),
+    Param("mission_turn_accel_mps2", 0.0, "missions: where the path turns, the speed is "
+          "lowered so that the lateral acceleration speed^2 * curvature stays within this "
+          "[m/s^2], down by the turn and back up after it at mission_accel_mps2; 0: the "
+          "cruise speed throughout", 0.0, 10.0),
     Param("datum_from_adapter", True, "missions in wgs84: take the datum gnss/datum carries "
           "(false: datum_latitude_deg, datum_longitude_deg, datum_altitude_m; a different "
           "one on gnss/datum is an ERROR naming both)"),

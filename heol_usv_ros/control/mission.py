@@ -63,6 +63,37 @@ def corner_knots(points: Sequence[complex], corner_m: float) -> list[complex]:
     return knots
 
 
+def turn_zones(path: WaypointPath, cruise: float, turn_accel: float, accel_max: float,
+               ds: float = 0.05) -> list[tuple[float, float, float]]:
+    """Where the path turns too tightly for `cruise` [m/s] at a lateral acceleration of
+    `turn_accel` [m/s²]: (s_a, s_b, v) arc-length intervals [m] and the speed there,
+    v = √(turn_accel / κ_max) over the interval (κ = |ζ̈| at unit speed, sampled every ds
+    [m]). Intervals too close to change speed between them at accel_max are merged."""
+    n = max(2, math.ceil(path.length / ds) + 1)
+    zones: list[list[float]] = []
+    for i in range(n):
+        s = path.length * i / (n - 1)
+        kappa = abs(path.kinematics(s, 1.0, 0.0)[2])
+        if kappa * cruise * cruise <= turn_accel:
+            continue
+        v = (turn_accel / kappa) ** 0.5
+        if zones and s - zones[-1][1] <= 1.5 * ds:
+            zones[-1][1], zones[-1][2] = s, min(zones[-1][2], v)
+        else:
+            zones.append([s, s, v])
+    k = SMOOTHSTEP_PEAK / accel_max
+    merged: list[list[float]] = []
+    for z in zones:
+        if merged:
+            last = merged[-1]
+            lo, hi = sorted((last[2], z[2]))
+            if z[0] - last[1] < 0.5 * k * (hi * hi - lo * lo) + 0.5 * k * (cruise - hi) ** 2:
+                last[1], last[2] = z[1], lo
+                continue
+        merged.append(z)
+    return [tuple(z) for z in merged]
+
+
 @dataclass(frozen=True)
 class _Phase:
     t0: float  # start [s], from the mission's start
@@ -76,28 +107,46 @@ class SpeedProfile:
     """Arc length s(t) [m] from speed v0 to `cruise` and to rest after `length` [m], each
     speed change a quintic smoothstep peaking at `accel_max` [m/s²]. The cruise speed is
     lowered when the path is too short to reach it; a boat too fast to stop within the path
-    decelerates over the whole of it (then harder than accel_max)."""
+    decelerates over the whole of it (then harder than accel_max). `slow` zones (s_a, s_b,
+    v) [m, m, m/s], in order and apart, are travelled at v: the speed is down to v by s_a
+    and back up after s_b (the turns of a path, `turn_zones`)."""
 
-    def __init__(self, v0: float, cruise: float, length: float, accel_max: float):
+    def __init__(self, v0: float, cruise: float, length: float, accel_max: float,
+                 slow: Sequence[tuple[float, float, float]] = ()):
         if not (cruise > 0.0 and length > 0.0 and accel_max > 0.0 and v0 >= 0.0):
             raise ValueError("speed profile: need cruise, length, accel_max > 0, v0 >= 0")
-        k = SMOOTHSTEP_PEAK / accel_max  # [s²/m]: T = k |Δv|, distance (v_a + v_b) T / 2
-        stop = 0.5 * k * v0 * v0
-        if stop >= length:  # no room to speed up: slow down over the whole path
-            self.phases = [_Phase(0.0, 0.0, v0, 0.0, 2.0 * length / v0)]
-        else:
-            V = cruise
-            if V >= v0 and k * (V * V - 0.5 * v0 * v0) > length:
-                V = ((length / k) + 0.5 * v0 * v0) ** 0.5  # peak speed the path allows
-            d1 = 0.5 * (v0 + V) * k * abs(V - v0)
-            d3 = 0.5 * V * k * V
-            T1, T3 = k * abs(V - v0), k * V
-            T2 = max(0.0, length - d1 - d3) / V
-            self.phases = [_Phase(0.0, 0.0, v0, V, T1), _Phase(T1, d1, V, V, T2),
-                           _Phase(T1 + T2, length - d3, V, 0.0, T3)]
+        self._k = SMOOTHSTEP_PEAK / accel_max  # [s²/m]: T = k |Δv|, distance (v_a+v_b) T / 2
+        self.phases: list[_Phase] = []
+        t, s, v = 0.0, 0.0, v0
+        for s_a, s_b, v_t in slow:
+            t, s, v = self._reach(t, s, v, cruise, s_a, v_t)
+            if s_b > s:
+                self.phases.append(_Phase(t, s, v, v, (s_b - s) / v))
+                t, s = t + (s_b - s) / v, s_b
+        self._reach(t, s, v, cruise, length, 0.0)
         self.length = length
         last = self.phases[-1]
         self.duration_s = last.t0 + last.T
+
+    def _reach(self, t: float, s: float, v: float, cruise: float, s_end: float,
+               v_end: float) -> tuple[float, float, float]:
+        """Phases from (t, s, v) to speed v_end at arc length s_end: up to `cruise` (lower
+        if the distance is short) and down, or one change over the whole distance (harder
+        than accel_max) when even that does not fit. Returns the (t, s, v) reached."""
+        k, L = self._k, s_end - s
+        if L <= 0.0:
+            return t, s, v
+        V = min(cruise, (L / k + 0.5 * (v * v + v_end * v_end)) ** 0.5)
+        d1, d3 = 0.5 * k * abs(V * V - v * v), 0.5 * k * abs(V * V - v_end * v_end)
+        if d1 + d3 > L:  # no room: one change over the whole distance
+            T = 2.0 * L / (v + v_end)
+            self.phases.append(_Phase(t, s, v, v_end, T))
+            return t + T, s_end, v_end
+        T1, T3 = k * abs(V - v), k * abs(V - v_end)
+        T2 = max(0.0, L - d1 - d3) / V
+        self.phases += [_Phase(t, s, v, V, T1), _Phase(t + T1, s + d1, V, V, T2),
+                        _Phase(t + T1 + T2, s_end - d3, V, v_end, T3)]
+        return t + T1 + T2 + T3, s_end, v_end
 
     def __call__(self, t: float) -> tuple[float, float, float]:
         """(s [m], ṡ [m/s], s̈ [m/s²]) at t [s] from the start (rest at the ends)."""
@@ -144,7 +193,7 @@ class Mission:
 
     def __init__(self, waypoints: Sequence[complex], t0: float, position: complex,
                  velocity: complex, cruise: float, accel_max: float,
-                 corner_m: float = 0.0):
+                 corner_m: float = 0.0, turn_accel: float = 0.0):
         pts = [complex(position)]
         for w in waypoints:
             if abs(complex(w) - pts[-1]) > MIN_SPACING_M:
@@ -159,7 +208,9 @@ class Mission:
         self.path = WaypointPath(corner_knots(pts, corner_m), 1.0)
         _, tangent, _ = self.path.kinematics(0.0, 1.0, 0.0)
         along = max(0.0, (velocity * tangent.conjugate()).real)  # boat's speed along it
-        self.profile = SpeedProfile(along, cruise, self.path.length, accel_max)
+        slow = (turn_zones(self.path, cruise, turn_accel, accel_max) if turn_accel > 0.0
+                else [])
+        self.profile = SpeedProfile(along, cruise, self.path.length, accel_max, slow)
         self.drift = DriftBlend(complex(velocity) - along * tangent, accel_max)
         self.duration_s = max(self.profile.duration_s, self.drift.T)
 

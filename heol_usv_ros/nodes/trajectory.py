@@ -255,7 +255,8 @@ class TrajectoryNode(Node):
             _, position, velocity = self._boat
             v = self.values
             mission = Mission(waypoints, 0.0, position, velocity, v["mission_speed_mps"],
-                              v["mission_accel_mps2"], v["mission_corner_m"])
+                              v["mission_accel_mps2"], v["mission_corner_m"],
+                              v["mission_turn_accel_mps2"])
             sampled = sample_reference(mission, mission.duration_s + v["duration_s"],
                                        v["sample_period_s"], now)
         except (ConfigError, ValueError) as exc:  # a path the spline cannot be built of

@@ -147,3 +147,43 @@ def test_corner_knots_limits_each_cut_to_its_legs_and_zero_keeps_the_waypoints()
     assert min(abs(k - (2 + 0j)) for k in knots) == pytest.approx(CORNER_SHARE * 2.0)
     assert max(abs(b - a) for a, b in zip(knots[:-1], knots[1:])) <= 0.5 * 3.0 + 1e-12
     assert corner_knots(pts, 0.0) == pts
+
+
+def test_turns_are_travelled_at_the_speed_their_curvature_allows():
+    from heol_usv_ros.control.mission import turn_zones
+
+    a_turn, cruise, accel = 0.05, 1.0, 0.1
+    m = Mission(LAWNMOWER, 0.0, 1.5 + 0j, 0j, cruise=cruise, accel_max=accel, corner_m=4.0,
+                turn_accel=a_turn)
+    zones = turn_zones(m.path, cruise, a_turn, accel)
+    assert len(zones) == 2  # the two U-turns (each of two corners, merged)
+    prof = m.profile
+    ts = np.linspace(0.0, prof.duration_s, 40001)
+    s, v, acc = map(np.array, zip(*(prof(t) for t in ts)))
+    assert np.all(np.diff(s) >= -1e-12) and s[-1] == pytest.approx(m.path.length)
+    # Within every zone the speed is the zone's, and the lateral acceleration within
+    # a_turn everywhere the curvature is sampled.
+    for s_a, s_b, v_z in zones:
+        inside = (s >= s_a) & (s <= s_b)
+        assert inside.any() and np.all(v[inside] <= v_z + 1e-9)
+    kappa = np.array([abs(m.path.kinematics(x, 1.0, 0.0)[2]) for x in s[::40]])
+    assert np.all(v[::40] ** 2 * kappa <= a_turn * (1 + 1e-6) + 1e-9)
+    # C²: speed and acceleration continuous at every phase boundary, the acceleration
+    # within accel_max (there is room for every change on this path).
+    for ph in prof.phases[1:]:
+        assert np.allclose(prof(ph.t0 - 1e-9), prof(ph.t0 + 1e-9), atol=1e-6)
+    assert np.abs(acc).max() <= accel * (1 + 1e-9)
+    # ṡ and s̈ are the derivatives of s and ṡ.
+    for t in ts[1:-1:2003]:
+        assert _numeric(lambda x: prof(x)[0], t) == pytest.approx(prof(t)[1], abs=1e-6)
+        assert _numeric(lambda x: prof(x)[1], t) == pytest.approx(prof(t)[2], abs=1e-5)
+
+
+def test_without_slow_zones_the_profile_is_the_cruise_profile():
+    # The general construction gives the closed-form three phases exactly.
+    prof = SpeedProfile(0.5, 1.0, 60.0, 0.1)
+    k = SMOOTHSTEP_PEAK / 0.1
+    assert [(p.v_a, p.v_b) for p in prof.phases] == [(0.5, 1.0), (1.0, 1.0), (1.0, 0.0)]
+    assert prof.phases[0].T == pytest.approx(k * 0.5)
+    d1, d3 = 0.5 * k * (1.0 - 0.25), 0.5 * k * 1.0
+    assert prof.phases[1].T == pytest.approx(60.0 - d1 - d3)
