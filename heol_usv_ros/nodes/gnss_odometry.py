@@ -107,10 +107,10 @@ class GnssOdometryNode(Node):
         self._velocity = None  # (ns, v_east, v_north, 2x2 covariance)
         self._fixes: deque = deque()  # (t s, e + i n) for the velocity slope
         #: the last fix: (ns, east, north, up, v_east, v_north, 2x2 velocity covariance,
-        #: 3x3 position covariance), the antenna's
+        #: 3x3 position covariance, (turn epoch, ∫ r dt at its stamp)), the antenna's
         self._fix_state: tuple | None = None
-        #: ∫ r dt of the IMU's yaw rate [rad] at the latest IMU sample: (ns, value, r), and
-        #: its value at the last fix's stamp (the boat's turn since the fix)
+        #: ∫ r dt of the IMU's yaw rate [rad] at the latest IMU sample: (ns, value, r); the
+        #: boat's turn since a fix is its value now less its value at the fix
         self._turned: tuple[int, float, float] | None = None
         self._turn_epoch = 0  # counts the restarts of that integral
         #: whether the last fix's velocity is of its own epoch (else the previous
@@ -217,8 +217,7 @@ class GnssOdometryNode(Node):
         else:  # trapezoid: the yaw rate is far quieter than the heading over 0.1 s
             self._turned = (ns, turned[1] + 0.5 * (turned[2] + w.z) * (ns - turned[0]) * 1e-9,
                             w.z)
-        if self._pending is not None and stamp_to_ns(msg.header.stamp) > (
-                self._fix_state[0] + EPOCH_S * 1e9):
+        if self._pending is not None and ns > self._fix_state[0] + EPOCH_S * 1e9:
             self._publish_pending()  # the fix's own velocity did not come in time
         if self.values["publish_on"] == "imu":
             self._carry(msg)
@@ -346,8 +345,9 @@ class GnssOdometryNode(Node):
         v = complex(v_e, v_n)
         p = complex(e, n) + v * dt * complex(math.cos(turn / 2), math.sin(turn / 2))
         v *= complex(math.cos(turn), math.sin(turn))
-        self._publish(msg.header.stamp, p.real, p.imag, u, v.real, v.imag, cov_v,
-                      pos_cov, (q.x, q.y, q.z, q.w), w.z, msg.orientation_covariance[8],
+        self._publish(msg.header.stamp, p.real, p.imag, u, v.real, v.imag,
+                      rotated_covariance(cov_v, turn) if turn else cov_v, pos_cov,
+                      (q.x, q.y, q.z, q.w), w.z, msg.orientation_covariance[8],
                       msg.angular_velocity_covariance[8])
 
     def _publish(self, stamp, e: float, n: float, u: float, v_e: float, v_n: float,

@@ -292,13 +292,13 @@ def test_a_velocity_that_never_matches_its_fix_delays_nothing_beyond_an_imu_samp
 def test_between_fixes_the_velocity_turns_with_the_boat(make_node):
     # A boat in a steady turn (r constant, body velocity (u, 0)): between 10 Hz fixes the
     # world velocity is the fix's turned by ∫ r dt of the IMU, the body twist stays (u, 0),
-    # and the position follows the circle within the chord's error |v| dt (r dt)² / 24.
-    from geometry_msgs.msg import Vector3Stamped
+    # and the position follows the circle within the chord's error |v| dt (r dt)² / 24;
+    # the velocity's covariance turns with it (constant in the body frame).
+    from geometry_msgs.msg import TwistWithCovarianceStamped
 
     from heol_usv_ros.contract.geodesy import Datum, fix_of_enu
 
-    node = make_node("velocity_topic:=gps/fix_velocity", "velocity_type:=vector3",
-                     "publish_on:=imu")
+    node = make_node("velocity_topic:=gps/fix_velocity", "publish_on:=imu")
     datum = Datum(DATUM[0], DATUM[1], 0.0)
     u, r, R = 1.5, 0.5, 3.0  # [m/s], [rad/s], u / r [m]
 
@@ -315,8 +315,14 @@ def test_between_fixes_the_velocity_turns_with_the_boat(make_node):
         imu.angular_velocity.z = r
         node._on_imu(imu)
         if k % 5 == 0:
-            vel = Vector3Stamped()
-            vel.vector.x, vel.vector.y = v.real, v.imag
+            vel = TwistWithCovarianceStamped()
+            vel.twist.twist.linear.x, vel.twist.twist.linear.y = v.real, v.imag
+            # 0.04 m²/s² along the track, 0.01 across it, in the world frame
+            c, sn = math.cos(psi), math.sin(psi)
+            rot = np.array([[c, -sn], [sn, c]])
+            cov = rot @ np.diag([0.04, 0.01]) @ rot.T
+            vel.twist.covariance[0], vel.twist.covariance[1] = cov[0, 0], cov[0, 1]
+            vel.twist.covariance[6], vel.twist.covariance[7] = cov[1, 0], cov[1, 1]
             node._on_velocity(_stamped(vel, t))
             lat, lon, _ = fix_of_enu(p.real, p.imag, 0.0, datum)
             node._on_fix(_fix(t, lat, lon))
@@ -325,6 +331,8 @@ def test_between_fixes_the_velocity_turns_with_the_boat(make_node):
         t = m.header.stamp.sec + m.header.stamp.nanosec * 1e-9
         tw = m.twist.twist.linear
         assert (tw.x, tw.y) == pytest.approx((u, 0.0), abs=1e-9)
+        tc = m.twist.covariance
+        assert (tc[0], tc[1], tc[7]) == pytest.approx((0.04, 0.0, 0.01), abs=1e-12)
         p_true = pose(t)[0]
         pos = m.pose.pose.position
         dt = 0.1  # at most a fix period carried
