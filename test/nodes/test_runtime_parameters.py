@@ -144,3 +144,22 @@ def test_safety_critical_parameters_are_not_changed_while_commanding(ros_env):
         allocator.destroy_node()
     finally:
         rclpy.try_shutdown()
+
+
+def test_the_simulators_command_timeout_is_not_set_from_outside(ros_env):
+    # Reproduction: `set_parameters` from any node set the simulator's cmd_timeout_s to
+    # 3600 s; then a dead allocator's last thrust was applied for 6 s. The simulated
+    # vessel, like a driver, keeps the timeout it started with.
+    import rclpy
+
+    from sim_node.node import SimNode
+
+    rclpy.init(args=["--ros-args", "-p", "scenario:=s2_otter_circle"])
+    try:
+        node = SimNode()
+        r = _set(node, cmd_timeout_s=3600.0)[0]
+        assert not r.successful and "cmd_timeout_s" in r.reason, r.reason
+        assert node.values["cmd_timeout_s"] == 0.5
+        node.destroy_node()
+    finally:
+        rclpy.try_shutdown()
