@@ -39,6 +39,20 @@ def test_the_shipped_boat_params_file_is_what_the_generator_writes():
     assert sim["/**/guidance"]["ros__parameters"]["cg_x_m"] == 0.0
 
 
+def follow_reference(owner) -> None:
+    """`owner.reference` becomes the latest `reference/trajectory` (latched, as published),
+    sampled as the guidance samples it; None until one comes."""
+    from trajectory_msgs.msg import MultiDOFJointTrajectory
+
+    from heol_usv_ros.control.reference import SampledReference
+    from heol_usv_ros.nodes.runtime import QOS_LATCHED
+
+    owner.reference = None
+    owner.node.create_subscription(
+        MultiDOFJointTrajectory, "reference/trajectory",
+        lambda m: setattr(owner, "reference", SampledReference.from_msg(m)), QOS_LATCHED)
+
+
 class StandInDriver:
     """S1's hovercraft behind the contract on the wall clock, as a vessel driver: odom at
     100 Hz stamped now, the latest cmd/surge_force and cmd/yaw_moment applied (zero once
@@ -47,10 +61,6 @@ class StandInDriver:
     def __init__(self, rclpy, state):
         from geometry_msgs.msg import WrenchStamped
         from nav_msgs.msg import Odometry
-        from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-        from trajectory_msgs.msg import MultiDOFJointTrajectory
-
-        from heol_usv_ros.control.reference import SampledReference
 
         self.node = rclpy.create_node("driver")
         self.Odometry = Odometry
@@ -60,12 +70,7 @@ class StandInDriver:
                                       lambda m: self._take("surge", m.wrench.force.x), 10)
         self.node.create_subscription(WrenchStamped, "cmd/yaw_moment",
                                       lambda m: self._take("yaw", m.wrench.torque.z), 10)
-        self.reference = None
-        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
-        self.node.create_subscription(
-            MultiDOFJointTrajectory, "reference/trajectory",
-            lambda m: setattr(self, "reference", SampledReference.from_msg(m)), latched)
+        follow_reference(self)
         self.state = list(state)
         self.surge_seen: list[float] = []
         self._stamp_ns: int | None = None

@@ -32,7 +32,7 @@ import time
 import numpy as np
 import yaml
 from conftest import REPO
-from test_boat_launch import _arm
+from test_boat_launch import _arm, follow_reference
 from test_launch import RUNNER, pytestmark  # noqa: F401 - skipped where launch is absent
 
 from heol_usv_ros.config_files import read_yaml, resolve_scenario_path
@@ -80,13 +80,10 @@ class WallClockVrx:
         from diagnostic_msgs.msg import DiagnosticArray
         from geometry_msgs.msg import Vector3Stamped
         from nav_msgs.msg import Path
-        from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
         from rclpy.qos import qos_profile_sensor_data as sensor
         from sensor_msgs.msg import Imu, NavSatFix
         from std_msgs.msg import Float64
-        from trajectory_msgs.msg import MultiDOFJointTrajectory
 
-        from heol_usv_ros.control.reference import SampledReference
         from sim_node.environment import Noise
         from sim_node.otter_full import make_simulator
 
@@ -115,12 +112,7 @@ class WallClockVrx:
         for side in self.thrust:
             self.node.create_subscription(Float64, f"thrusters/{side}/thrust",
                                           lambda m, s=side: self._take(s, m.data), 10)
-        self.reference = None
-        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
-        self.node.create_subscription(
-            MultiDOFJointTrajectory, "reference/trajectory",
-            lambda m: setattr(self, "reference", SampledReference.from_msg(m)), latched)
+        follow_reference(self)
         self.diagnostics: list[tuple[float, str, int, str]] = []
         self.node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diag, 50)
         self.velocity = False
