@@ -13,6 +13,7 @@ import sys
 import time
 
 from conftest import REPO
+from service_calls import call
 from test_launch import RUNNER, pytestmark  # noqa: F401 - skipped where launch is absent
 from test_nodes import ContractVessel
 
@@ -119,14 +120,8 @@ class StandInDriver:
 def _arm(node, executor, name: str) -> None:
     from std_srvs.srv import SetBool
 
-    client = node.create_client(SetBool, f"/{name}/arm")
-    assert client.wait_for_service(timeout_sec=20), f"/{name}/arm never came"
-    fut = client.call_async(SetBool.Request(data=True))
-    deadline = time.monotonic() + 10
-    while not fut.done():
-        assert time.monotonic() < deadline, f"/{name}/arm did not answer"
-        executor.spin_once(timeout_sec=0.05)
-    assert fut.result().success, fut.result().message
+    res = call(node, executor, SetBool, f"/{name}/arm", SetBool.Request(data=True))
+    assert res.success, res.message
 
 
 def test_boat_bringup_starts_disarmed_arms_tracks_and_stops_cleanly(ros_env, tmp_path):

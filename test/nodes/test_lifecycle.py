@@ -3,21 +3,9 @@ commands, and the arm service and parameter moving the same state machine."""
 
 from __future__ import annotations
 
-import time
-
 import pytest
+from service_calls import call, warm
 from test_nodes import ContractVessel, _end, _start
-
-
-def _call(node, executor, srv_type, name: str, request, timeout_s: float = 20.0):
-    client = node.create_client(srv_type, name)
-    assert client.wait_for_service(timeout_sec=timeout_s), name
-    future = client.call_async(request)
-    deadline = time.monotonic() + timeout_s
-    while not future.done() and time.monotonic() < deadline:
-        executor.spin_once(timeout_sec=0.05)
-    assert future.done(), name
-    return future.result()
 
 
 def test_transitions_by_label_and_inactive_nodes_command_zero(ros_env, installed):
@@ -35,13 +23,19 @@ def test_transitions_by_label_and_inactive_nodes_command_zero(ros_env, installed
         ex.add_node(vessel.node)
 
         def state(target: str) -> str:
-            return _call(vessel.node, ex, GetState, f"/{target}/get_state",
-                         GetState.Request()).current_state.label
+            return call(vessel.node, ex, GetState, f"/{target}/get_state",
+                        GetState.Request()).current_state.label
 
         def change(target: str, label: str) -> bool:
             req = ChangeState.Request()
             req.transition.label = label
-            return _call(vessel.node, ex, ChangeState, f"/{target}/change_state", req).success
+            return call(vessel.node, ex, ChangeState, f"/{target}/change_state", req,
+                        attempt_s=None).success
+
+        for target in ("guidance", "autopilot", "allocator"):
+            refused = ChangeState.Request()
+            refused.transition.id = 99  # no such transition: refused, nothing moves
+            warm(vessel.node, ex, ChangeState, f"/{target}/change_state", refused)
 
         # Started disarmed: configured, inactive; the allocator (no `armed`) is active.
         assert state("guidance") == state("autopilot") == "inactive"
@@ -60,7 +54,7 @@ def test_transitions_by_label_and_inactive_nodes_command_zero(ros_env, installed
         # A transition that is not valid from here is refused, and the node lives on.
         assert not change("guidance", "deactivate")
         # The arm service drives the same state machine.
-        res = _call(vessel.node, ex, SetBool, "/guidance/arm", SetBool.Request(data=True))
+        res = call(vessel.node, ex, SetBool, "/guidance/arm", SetBool.Request(data=True))
         assert res.success and state("guidance") == "active"
         # The allocator deactivates too (its _publish then sends zero thrust).
         assert change("allocator", "deactivate") and state("allocator") == "inactive"

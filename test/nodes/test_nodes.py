@@ -9,6 +9,7 @@ import time
 
 import pytest
 from conftest import REPO
+from service_calls import call
 
 PARAMS_S1 = REPO / "config" / "s1_hovercraft_line.params.yaml"
 
@@ -145,15 +146,9 @@ def _set(rclpy, node, executor, target: str, **values):
     from rcl_interfaces.srv import SetParameters
     from rclpy.parameter import Parameter
 
-    client = node.create_client(SetParameters, f"/{target}/set_parameters")
-    assert client.wait_for_service(timeout_sec=20.0)
     req = SetParameters.Request(parameters=[Parameter(k, value=v).to_parameter_msg()
                                             for k, v in values.items()])
-    future = client.call_async(req)
-    deadline = time.monotonic() + 10
-    while not future.done() and time.monotonic() < deadline:
-        executor.spin_once(timeout_sec=0.05)
-    return future.result().results[0]
+    return call(node, executor, SetParameters, f"/{target}/set_parameters", req).results[0]
 
 
 def test_installed_guidance_and_autopilot_drive_a_contract_vessel(ros_env, installed):
@@ -323,18 +318,13 @@ def test_stale_odometry_zero_commands_error_then_recovery(ros_env, installed):
             vessel.run(executor, 0.5)
         assert diag.levels["/guidance"][-1] == 0, diag.levels["/guidance"][-5:]
         # Disarmed: zero commands on every sample; armed again: tracking resumes.
-        client = vessel.node.create_client(SetBool, "/guidance/arm")
-        assert client.wait_for_service(timeout_sec=10)
-        fut = client.call_async(SetBool.Request(data=False))
-        while not fut.done():
-            executor.spin_once(timeout_sec=0.05)
-        assert fut.result().success
+        assert call(vessel.node, executor, SetBool, "/guidance/arm",
+                    SetBool.Request(data=False)).success
         k0 = vessel.k
         vessel.run(executor, 0.5)
         assert all(vessel_surge == 0.0 for vessel_surge in vessel.surge_log[k0:])
-        fut = client.call_async(SetBool.Request(data=True))
-        while not fut.done():
-            executor.spin_once(timeout_sec=0.05)
+        assert call(vessel.node, executor, SetBool, "/guidance/arm",
+                    SetBool.Request(data=True)).success
         again = vessel.run(executor, 8.0)
         assert again[-1][1] < 0.2 and again[-1][1] < 0.1 * max(e for _, e in again)
     finally:
