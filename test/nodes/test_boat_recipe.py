@@ -30,6 +30,7 @@ import sys
 import time
 
 import numpy as np
+import pytest
 import yaml
 from conftest import REPO
 from test_boat_launch import _arm, follow_reference
@@ -207,6 +208,8 @@ class WallClockVrx:
         self._k = k
 
 
+@pytest.mark.long_realtime
+@pytest.mark.xdist_group("recipe")  # the longest: a worker of its own
 def test_the_readme_boat_recipe_with_gnss_and_a_mission_in_wgs84(ros_env, tmp_path):
     import rclpy
     from rclpy.executors import SingleThreadedExecutor

@@ -85,6 +85,8 @@ def _diagnostics(bag: Path) -> list[tuple[int, str, int, str]]:
     return out
 
 
+@pytest.mark.long_realtime
+@pytest.mark.xdist_group("s2_realtime")
 def test_killed_autopilot_means_zero_yaw_moment_and_a_restart_recovers(ros_env, tmp_path):
     kill_at_s, down_s = 25.0, 5.0
     scenario = load_scenario("s2_otter_circle")

@@ -112,6 +112,8 @@ def test_composed_controllers_reproduce_offline_for_each_vessel(scenario, ros_en
     assert processes_mentioning(str(out)) == []
 
 
+@pytest.mark.long_realtime
+@pytest.mark.xdist_group("s2_realtime")
 def test_realtime_run_meets_the_s2_bar(ros_env, tmp_path):
     out = tmp_path / "rt"
     _run(["run", "s2_otter_circle", "--mode", "realtime", "--out", str(out), "--no-figures"],
