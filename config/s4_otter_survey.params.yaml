@@ -23,6 +23,7 @@
     actuator_lag_s: 0.1
     odom_latency_s: 0.0
     velocity_std: 0.03
+    velocity_period_s: 0.0
     position_std: 0.0
     Kp: 1.0
     Kd: 2.0
@@ -96,6 +97,7 @@
     actuator_lag_s: 0.1
     odom_latency_s: 0.0
     velocity_std: 0.03
+    velocity_period_s: 0.0
     position_std: 0.0
     Kp_pid: 3.0
     Kd_pid: 3.0

@@ -83,6 +83,12 @@ class GuidanceParams:
         0.0, "declared odometry velocity noise [m/s], 1 sigma per axis: sets the velocity "
         "estimator's automatic window (window_s = 0) and the position filter's gain",
         0.0, 10.0)
+    velocity_period_s: float = declared(
+        0.0, "how often the odometry's velocity is a new measurement [s]: a GNSS receiver's "
+        "fix period when the odometry comes faster and carries the fix's velocity between "
+        "fixes (gnss_odometry publish_on: imu; 0.1 at 10 Hz). The automatic window counts "
+        "one independent velocity per velocity_period_s (0: every odometry sample)",
+        0.0, 10.0)
     position_std: float = declared(
         0.0, "declared odometry position noise [m], 1 sigma per axis; > 0 blends the "
         "position with the integrated velocity (steady-state Kalman gain, needs "
@@ -96,7 +102,8 @@ class GuidanceParams:
             )
         require_numbers(self, ("beta", "period_s", "q_min", "m_u", "surge_force_max",
                                "surge_force_min", "actuator_lag_s", "odom_latency_s",
-                               "velocity_std", "position_std", "heading_reach_rad",
+                               "velocity_std", "velocity_period_s", "position_std",
+                               "heading_reach_rad",
                                "heading_lead_s", "cg_x_m", "hold_beyond_rad"))
         if not self.hold_beyond_rad > 0.0:
             raise ConfigError(f"hold_beyond_rad: must be > 0 rad (inf: never), got "
@@ -105,7 +112,7 @@ class GuidanceParams:
             raise ConfigError(f"heading_reach_rad: must be > 0 rad (inf: no reach), got "
                               f"{self.heading_reach_rad}")
         for name in ("beta", "q_min", "actuator_lag_s", "odom_latency_s", "velocity_std",
-                     "position_std", "heading_lead_s"):
+                     "velocity_period_s", "position_std", "heading_lead_s"):
             if getattr(self, name) < 0.0 or math.isinf(getattr(self, name)):
                 raise ConfigError(f"{name}: must be finite and >= 0, got {getattr(self, name)}")
         if self.position_std > 0.0 and not self.velocity_std > 0.0:
@@ -164,7 +171,7 @@ class FlatnessGuidance:
     def __init__(self, params: GuidanceParams, law: Law):
         self.params = params.validated()
         self.law = law
-        law.set_sensors(params.actuator_lag_s, params.velocity_std)
+        law.set_sensors(params.actuator_lag_s, params.velocity_std, params.velocity_period_s)
         self._heading = HeadingSetpoint(params.q_min)
         self._position = PositionFilter(params.position_std, params.velocity_std)
         self._predictor = Predictor(params.odom_latency_s, params.actuator_lag_s)
@@ -217,7 +224,8 @@ class FlatnessGuidance:
             raise ConfigError("period_s: a new control period needs a new law (its taps)")
         self.params = params
         self._heading.q_min = params.q_min
-        self.law.set_sensors(params.actuator_lag_s, params.velocity_std)
+        self.law.set_sensors(params.actuator_lag_s, params.velocity_std,
+                             params.velocity_period_s)
         if (params.position_std, params.velocity_std) != (
                 self._position.position_std, self._position.velocity_std):
             self._position = PositionFilter(params.position_std, params.velocity_std)

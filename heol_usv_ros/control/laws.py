@@ -66,9 +66,10 @@ class IpdParams(PdParams):
         "integrated input (nu = 1, SPEC section 8), exact for any stamps, for real sensors")
     fhat_std: float = declared(
         0.08, "F_hat noise [m/s^2] the automatic window (window_s = 0) aims at: T^3 = "
-        "12 T_s velocity_std^2 / fhat_std^2, velocity_std the declared odometry velocity "
-        "noise (0.26 s for RTK-grade 0.03 m/s at 100 Hz); psi* moves by about fhat_std / "
-        "abs(q) rad (Fossen's Otter, abs(q) about 0.9: 0.04)", 1e-4, 10.0)
+        "12 T_v velocity_std^2 / fhat_std^2, velocity_std the declared odometry velocity "
+        "noise, T_v the period of new velocity values (the guidance's velocity_period_s, "
+        "at least the control period; 0.26 s for RTK-grade 0.03 m/s at 100 Hz); psi* "
+        "moves by about fhat_std / abs(q) rad (Fossen's Otter, abs(q) about 0.9: 0.04)", 1e-4, 10.0)
     fhat_max: float = declared(
         math.inf, "bound on abs(F_hat) [m/s^2] (inf: none): the largest disturbance the "
         "vessel can meet; stops F_hat running away when the vessel cannot follow the "
@@ -103,12 +104,15 @@ class IpdParams(PdParams):
             raise ConfigError(f"window_s: {exc}") from None
         return self
 
-    def window(self, period_s: float, velocity_std: float = 0.0) -> float:
+    def window(self, period_s: float, velocity_std: float = 0.0,
+               velocity_period_s: float = 0.0) -> float:
         """The estimator window T [s]: window_s, or the automatic one (window_s = 0) for
-        the declared velocity noise [m/s]."""
+        the declared velocity noise [m/s], new every velocity_period_s [s] (0: every
+        sample)."""
         if self.window_s > 0.0:
             return self.window_s
-        return auto_window(period_s, velocity_std, self.fhat_std)
+        return auto_window(period_s, velocity_std, self.fhat_std,
+                           velocity_period_s=velocity_period_s)
 
 
 @dataclass(frozen=True)
@@ -164,7 +168,8 @@ class Law(Protocol):
 
     def applied(self, t: float, w: complex) -> None: ...
 
-    def set_sensors(self, lag_s: float, velocity_std: float) -> None: ...
+    def set_sensors(self, lag_s: float, velocity_std: float,
+                    velocity_period_s: float = 0.0) -> None: ...
 
     def reset(self) -> None: ...
 
@@ -210,7 +215,8 @@ class Pd:
     def applied(self, t: float, w: complex) -> None:
         pass
 
-    def set_sensors(self, lag_s: float, velocity_std: float) -> None:
+    def set_sensors(self, lag_s: float, velocity_std: float,
+                    velocity_period_s: float = 0.0) -> None:
         pass
 
     def reset(self) -> None:
@@ -247,17 +253,19 @@ class Ipd:
     `lag_s`: first-order lag of the actuators [s]. The position estimator is fed the mean
     of the lagged input over each period; the velocity estimator integrates it exactly
     from the time each command acts (`applied(t, w)`: the stamp plus a known latency).
-    `velocity_std`: the declared velocity noise [m/s] (the automatic window follows)."""
+    `velocity_std`: the declared velocity noise [m/s], new every `velocity_period_s` [s]
+    (0: every sample; the automatic window follows both)."""
 
     name = "heol"
     estimates = True
 
     def __init__(self, params: IpdParams, period_s: float, lag_s: float = 0.0,
-                 velocity_std: float = 0.0):
+                 velocity_std: float = 0.0, velocity_period_s: float = 0.0):
         self.params = params.validated(period_s)
         self.period_s = period_s
         self.lag_s = lag_s
         self.velocity_std = velocity_std
+        self.velocity_period_s = velocity_period_s
         self.reset()
 
     bounded = 0  # samples whose F̂ was brought back to its bound
@@ -271,7 +279,7 @@ class Ipd:
         # [s] Until then F̂ stays at its last value while the window goes on filling (the
         # guidance sets it while what the estimator is told is not what the vessel gets).
         self.hold_until = -math.inf
-        self.window_s = p.window(self.period_s, self.velocity_std)
+        self.window_s = p.window(self.period_s, self.velocity_std, self.velocity_period_s)
         self._lag = FirstOrderLag(self.lag_s, self.period_s)
         if p.estimator == "velocity":
             self.estimator = VelocityEstimator(self.window_s, self.period_s, self.lag_s)
@@ -281,20 +289,22 @@ class Ipd:
                                                 gap_policy=p.gap_policy)
             self._velocity = False
 
-    def set_sensors(self, lag_s: float, velocity_std: float) -> None:
-        """The actuators' lag [s] and the declared velocity noise [m/s]; the window
-        restarts if either changed."""
-        if (lag_s, velocity_std) != (self.lag_s, self.velocity_std):
-            self.lag_s, self.velocity_std = lag_s, velocity_std
+    def set_sensors(self, lag_s: float, velocity_std: float,
+                    velocity_period_s: float = 0.0) -> None:
+        """The actuators' lag [s], the declared velocity noise [m/s] and how often the
+        velocity is new [s]; the window restarts if any changed."""
+        now = (lag_s, velocity_std, velocity_period_s)
+        if now != (self.lag_s, self.velocity_std, self.velocity_period_s):
+            self.lag_s, self.velocity_std, self.velocity_period_s = now
             self.reset()
 
     def set_params(self, params: IpdParams) -> None:
         """New gains; the window restarts only if the estimator, its window or gap policy
         changed."""
         old, self.params = self.params, params.validated(self.period_s)
-        vs = self.velocity_std
-        if (params.window(self.period_s, vs), params.gap_policy, params.estimator) != (
-                old.window(self.period_s, vs), old.gap_policy, old.estimator):
+        sensors = (self.period_s, self.velocity_std, self.velocity_period_s)
+        if (params.window(*sensors), params.gap_policy, params.estimator) != (
+                old.window(*sensors), old.gap_policy, old.estimator):
             self.reset()
 
     @property

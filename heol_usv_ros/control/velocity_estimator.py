@@ -27,20 +27,26 @@ from heol_usv_ros.control.actuators import FirstOrderLag
 from heol_usv_ros.control.estimator import WindowEvent
 
 
-def velocity_noise_of_window(window_s: float, period_s: float, velocity_std: float) -> float:
-    """Standard deviation [m/s²] of F̂ per axis for white velocity noise σ_v [m/s]."""
-    return velocity_std * math.sqrt(12.0 * period_s / window_s**3)
+def velocity_noise_of_window(window_s: float, period_s: float, velocity_std: float,
+                             velocity_period_s: float = 0.0) -> float:
+    """Standard deviation [m/s²] of F̂ per axis for velocity noise σ_v [m/s], white from one
+    velocity measurement to the next: every sample (period_s [s]) or, when the odometry
+    carries a receiver's velocity between its fixes, every `velocity_period_s` [s] (the
+    window then holds T / velocity_period_s independent values, not T / period_s)."""
+    return velocity_std * math.sqrt(12.0 * max(period_s, velocity_period_s) / window_s**3)
 
 
 def auto_window(period_s: float, velocity_std: float, fhat_std: float,
-                lo_s: float = 0.1, hi_s: float = 2.0) -> float:
+                lo_s: float = 0.1, hi_s: float = 2.0, velocity_period_s: float = 0.0) -> float:
     """The shortest window [s] whose F̂ noise is at most `fhat_std` [m/s²] for velocity
-    noise σ_v (T³ = 12 T_s σ_v² / σ_F²), within [lo_s, hi_s], rounded up to an even
+    noise σ_v (T³ = 12 T_v σ_v² / σ_F², T_v the period of new velocity measurements: the
+    larger of period_s and velocity_period_s), within [lo_s, hi_s], rounded up to an even
     number of periods. The lag of F̂ (about T/2) is what a longer window costs."""
     if velocity_std <= 0.0:
         T = lo_s
     else:
-        T = (12.0 * period_s * velocity_std**2 / fhat_std**2) ** (1.0 / 3.0)
+        T_v = max(period_s, velocity_period_s)
+        T = (12.0 * T_v * velocity_std**2 / fhat_std**2) ** (1.0 / 3.0)
     T = min(hi_s, max(lo_s, T))
     n = math.ceil(T / period_s - 1e-9)
     n += n % 2

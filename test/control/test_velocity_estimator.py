@@ -110,6 +110,33 @@ def test_noise_follows_spec_8_and_the_automatic_window():
     assert auto_window(h, 10.0, 0.01) == pytest.approx(2.0)  # capped
 
 
+def test_a_velocity_held_between_fixes_counts_once_per_fix():
+    # gnss_odometry with publish_on: imu carries a 10 Hz receiver's velocity over five 50 Hz
+    # samples: the window holds T / 0.1 independent values, not T / 0.02. The noise formula
+    # with velocity_period_s bounds what the estimator gives (it is the continuous-limit
+    # slope noise, a little above the staircase's), √5 above the per-sample formula.
+    T, h, T_v, sigma = 0.76, 0.02, 0.1, 0.03
+    rng = np.random.default_rng(3)
+    est = VelocityEstimator(T, h)
+    out, hold = [], round(T_v / h)
+    for k in range(40000):
+        if k % hold == 0:
+            z = complex(*rng.normal(0.0, sigma, 2))
+        est.update(k * h, z)
+        est.apply(k * h, 0j)
+        if est.live and k % 97 == 0:
+            out.append(est.F_hat.real)
+    held = velocity_noise_of_window(T, h, sigma, T_v)
+    assert held == pytest.approx(velocity_noise_of_window(T, h, sigma) * 5 ** 0.5)
+    assert 0.75 * held < np.std(out) < 1.02 * held
+    # The automatic window for that receiver meets the target on the control grid, and a
+    # velocity period shorter than the control period is the control period.
+    Ta = auto_window(h, sigma, 0.05, velocity_period_s=T_v)
+    assert Ta == pytest.approx(0.76) and round(Ta / h) % 2 == 0
+    assert velocity_noise_of_window(Ta, h, sigma, T_v) <= 0.05
+    assert auto_window(h, sigma, 0.05, velocity_period_s=0.001) == auto_window(h, sigma, 0.05)
+
+
 def test_gaps_restart_only_beyond_the_window_and_time_going_back_restarts():
     est = VelocityEstimator(0.2, 0.01)
     for k in range(40):
@@ -144,3 +171,26 @@ def test_live_through_stamp_jitter_of_half_a_period():
             assert est.live
             worst = max(worst, abs(est.F_hat - F))
     assert worst < 1e-9
+
+
+def test_the_guidance_hands_the_velocity_period_to_its_law():
+    from heol_usv_ros.control.guidance import FlatnessGuidance, GuidanceParams
+    from heol_usv_ros.control.laws import IpdParams, make_law
+    from heol_usv_ros.validation import ConfigError
+
+    def window(**sensors) -> float:
+        params = GuidanceParams(period_s=0.02, velocity_std=0.03, **sensors)
+        law = make_law("heol", IpdParams(estimator="velocity", window_s=0.0, fhat_std=0.05),
+                       0.02)
+        return FlatnessGuidance(params, law).law.window_s
+
+    assert window() == pytest.approx(auto_window(0.02, 0.03, 0.05))
+    assert window(velocity_period_s=0.1) == pytest.approx(0.76)
+    g = FlatnessGuidance(GuidanceParams(period_s=0.02, velocity_std=0.03),
+                         make_law("heol", IpdParams(estimator="velocity", window_s=0.0,
+                                                    fhat_std=0.05), 0.02))
+    g.set_params(GuidanceParams(period_s=0.02, velocity_std=0.03, velocity_period_s=0.1))
+    assert g.law.window_s == pytest.approx(0.76)  # a new receiver: the window follows
+    for bad in (-0.1, math.inf, math.nan):
+        with pytest.raises(ConfigError, match="velocity_period_s"):
+            GuidanceParams(velocity_period_s=bad).validated()
