@@ -48,6 +48,14 @@ CASES = {
     "RTK, 10 Hz odometry (plant at 100 Hz)": (RTK, None, {"period_s": 0.1,
                                                           "integration_step_s": 0.01}, {}),
     "RTK, gusts 15 N (three times S3's)": (RTK, None, {}, {}, {"gust_std": 15.0}),
+    # A 10 Hz receiver behind 50 Hz odometry (gnss_odometry publish_on: imu: the fix's
+    # position and velocity carried to each IMU sample), the fix period declared or not.
+    "RTK receiver 10 Hz, 50 Hz odometry, fix period not declared": (
+        {**RTK, "fix_period_s": 0.1}, None, {"period_s": 0.02, "integration_step_s": 0.01},
+        {}),
+    "RTK receiver 10 Hz, 50 Hz odometry, velocity_period_s declared": (
+        {**RTK, "fix_period_s": 0.1}, None, {"period_s": 0.02, "integration_step_s": 0.01},
+        {"velocity_period_s": 0.1}),
 }
 CONTROLLERS = {"heol": {}, "flatness-pid": {"law": "pid"}}
 

@@ -14,6 +14,7 @@ stages see the thrust at their own time.
 
 from __future__ import annotations
 
+import cmath
 import math
 
 import numpy as np
@@ -27,6 +28,7 @@ from heol_usv_ros.model.thrusters import (
     wrench,
 )
 from heol_usv_ros.model.vessel import VesselParams
+from sim_node.receiver import CarriedFix
 
 from .environment import Environment
 from .timeline import substeps
@@ -62,6 +64,7 @@ class VesselSimulator:
         self.state: State = tuple(float(v) for v in state)  # type: ignore[assignment]
         self.t = float(t0)
         self._rng = np.random.default_rng(self.env.noise.seed)
+        self._receiver: CarriedFix | None = None
         self.propeller_speeds = (0.0, 0.0)  # [rad/s] (left, right), thruster vessels only
         self.thrust_command = (0.0, 0.0)  # [N] (left, right), the latest
         self.applied_wrench = (0.0, 0.0)  # (τ_u, τ_r) commanded for the latest step, limited
@@ -185,15 +188,26 @@ class VesselSimulator:
         return self.state
 
     def measure(self) -> State:
-        """The state as a sensor reports it (with the configured Gaussian noise)."""
+        """The state as a sensor reports it (with the configured Gaussian noise; with a
+        receiver's fix period, its position and velocity carried between fixes)."""
         n = self.env.noise
-        if not n.active:
+        if not n.active and n.fix_period_s <= 0.0:
             return self.state
         e = self._rng.standard_normal(6)
         x, y, psi, u, v, r = self.state
-        return (x + n.position_std * e[0], y + n.position_std * e[1],
-                psi + n.heading_std * e[2], u + n.velocity_std * e[3],
-                v + n.velocity_std * e[4], r + n.yaw_rate_std * e[5])
+        measured = (x + n.position_std * e[0], y + n.position_std * e[1],
+                    psi + n.heading_std * e[2], u + n.velocity_std * e[3],
+                    v + n.velocity_std * e[4], r + n.yaw_rate_std * e[5])
+        if n.fix_period_s <= 0.0:
+            return measured
+        if self._receiver is None:
+            self._receiver = CarriedFix(n.fix_period_s)
+        psi_m, r_m = measured[2], measured[5]
+        heading = cmath.exp(1j * psi)
+        p, v_world = self._receiver.sample(self.t, complex(measured[0], measured[1]),
+                                           complex(measured[3], measured[4]) * heading, r_m)
+        v_body = v_world * cmath.exp(-1j * psi_m)  # as the adapter turns it: by its yaw
+        return (p.real, p.imag, psi_m, v_body.real, v_body.imag, r_m)
 
     def odom_dropped(self) -> bool:
         """Whether this step's odometry message is lost (one draw per step, seeded)."""

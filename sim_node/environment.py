@@ -57,13 +57,18 @@ class Wind:
 
 @dataclass(frozen=True)
 class Noise:
-    """Gaussian measurement noise (standard deviations), seeded for reproducibility."""
+    """Gaussian measurement noise (standard deviations), seeded for reproducibility.
+
+    `fix_period_s` > 0: position and velocity come from a receiver that fixes that often,
+    carried between fixes as gnss_odometry does (`sim_node.receiver`); heading and yaw rate
+    at every sample. 0: every quantity measured at every sample."""
 
     position_std: float = 0.0
     heading_std: float = 0.0
     velocity_std: float = 0.0
     yaw_rate_std: float = 0.0
     seed: int = 0
+    fix_period_s: float = 0.0
 
     @property
     def active(self) -> bool:
@@ -131,7 +136,8 @@ def environment_from_dict(data: Mapping[str, Any], prefix: str = "disturbances."
     reject_unknown(n, set(Noise.__dataclass_fields__), np_)
     noise = Noise(**{k: number(n, k, np_, default=0.0, lo=0.0) for k in
                      ("position_std", "heading_std", "velocity_std", "yaw_rate_std")},
-                  seed=int(number(n, "seed", np_, default=0, lo=0)))
+                  seed=int(number(n, "seed", np_, default=0, lo=0)),
+                  fix_period_s=number(n, "fix_period_s", np_, default=0.0, lo=0.0, hi=10.0))
     d = section(data.get("dropout"), prefix + "dropout")
     dp = prefix + "dropout."
     reject_unknown(d, set(Dropout.__dataclass_fields__), dp)
