@@ -53,6 +53,9 @@ CASES = {
     "RTK receiver 10 Hz, 50 Hz odometry, fix period not declared": (
         {**RTK, "fix_period_s": 0.1}, None, {"period_s": 0.02, "integration_step_s": 0.01},
         {}),
+    "RTK receiver 10 Hz, 50 Hz odometry, position_std declared, fix period not": (
+        {**RTK, "fix_period_s": 0.1}, None, {"period_s": 0.02, "integration_step_s": 0.01},
+        {"position_std": 0.02}),
     "RTK receiver 10 Hz, 50 Hz odometry, velocity_period_s declared": (
         {**RTK, "fix_period_s": 0.1}, None, {"period_s": 0.02, "integration_step_s": 0.01},
         {"velocity_period_s": 0.1}),

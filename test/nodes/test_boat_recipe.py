@@ -11,11 +11,13 @@ adapter says so (WARN) within 5 s. The mission comes 20 s after power-on: it is 
 without a full-thrust chase (surge force below 80 % of its limit) and within 5 cm RMS from
 30 s after it came.
 
-Measured on 18 Dec 2026, quiet machine, three runs: the WARN 0.8-1.8 s after the
-adapter's first report; joining at 131-143 N of 239; 2.2-2.8 cm RMS over 30-35 s after the
-mission came; 3.09-3.23 cm RMS over 100-165 s against the 3 cm the issue asks (4.17 / 5.00
-before the adapter paired each fix with its own epoch's velocity, which this stand-in
-publishes just after the fix). The same controller on S3's own figure-eight behind the
+Measured on 18 Dec 2026, quiet machine, three runs with the receiver's fix period declared
+(`velocity_period_s: 0.1`, no `position_std`): the WARN 1.5-1.8 s after the adapter's
+first report; joining at 112-126 N of 239; 1.9-2.9 cm RMS over 30-35 s after the mission
+came; 2.61-2.98 cm RMS over 100-165 s, the 3 cm the issue asks. The same day with
+`position_std: 0.02` and the fix period not declared: 3.09-3.23 cm (4.17 / 5.00 before
+the adapter paired each fix with its own epoch's velocity, which this stand-in publishes
+just after the fix). The same controller on S3's own figure-eight behind the
 same sensors in lockstep gives about 3 cm (test_gnss_adapter.py); offline, missions with
 100 Hz RTK-grade odometry 2.5-3.0 cm
 (test_missions_offline.py)."""
@@ -58,10 +60,11 @@ def _boat_params(path) -> None:
     subprocess.run(HEOL_USV + ["params", "s3_otter_figure8", "--boat", "--out", str(path)],
                    check=True, timeout=60)
     data = yaml.safe_load(path.read_text())
-    # Odometry comes at the IMU's rate (publish_on: imu); the receiver's noise declared.
-    # This boat is the project's 3-DOF Otter: its centre of gravity at base_link.
-    data["/**/guidance"]["ros__parameters"].update(period_s=IMU_PERIOD_S, position_std=0.02,
-                                                   velocity_std=0.03, cg_x_m=0.0)
+    # Odometry comes at the IMU's rate (publish_on: imu), a new velocity with each fix;
+    # the receiver's velocity noise declared. This boat is the project's 3-DOF Otter: its
+    # centre of gravity at base_link.
+    data["/**/guidance"]["ros__parameters"].update(
+        period_s=IMU_PERIOD_S, velocity_period_s=FIX_PERIOD_S, velocity_std=0.03, cg_x_m=0.0)
     # The site's datum declared (a first-fix datum would differ from it by the fix's
     # noise, and the error measured here is in the site's frame).
     data["/**/gnss_odometry"] = {"ros__parameters": {

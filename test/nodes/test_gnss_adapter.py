@@ -191,10 +191,12 @@ class VrxStandIn:
 
 
 def _rms_through_the_graph(ros_env, installed, adapter: list[str], period_s: float,
+                           guidance: tuple[str, ...] = ("-p", "position_std:=0.02"),
                            **stand_in) -> float:
     """The installed gnss_odometry (with `adapter`'s parameters), guidance (at period_s,
-    the receiver's noise declared), autopilot, allocator and trajectory behind a VRX-style
-    stand-in for 120 s: RMS of the true position's error after 60 s [m]."""
+    with `guidance`'s parameters: the receiver's numbers), autopilot, allocator and
+    trajectory behind a VRX-style stand-in for 120 s: RMS of the true position's error
+    after 60 s [m]."""
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
 
@@ -203,7 +205,7 @@ def _rms_through_the_graph(ros_env, installed, adapter: list[str], period_s: flo
              "-p", f"datum_longitude_deg:={DATUM.lon_deg}"]
     nodes = {
         "gnss_odometry": ["-p", "velocity_topic:=gps/fix_velocity", *datum, *adapter],
-        "guidance": ["-p", f"period_s:={period_s}", "-p", "position_std:=0.02"],
+        "guidance": ["-p", f"period_s:={period_s}", *guidance],
         "autopilot": [],
         "allocator": [],
         "trajectory": [],
@@ -241,14 +243,16 @@ def test_vrx_10_hz_fixes_50_hz_imu_vector3_velocity_odometry_at_the_imus_rate(ro
                                                                             installed):
     """Issue 21's VRX-style case: NavSatFix 10 Hz, gps/fix_velocity as Vector3Stamped, Imu
     50 Hz, RTK noise, with `velocity_type: vector3` and `publish_on: imu` (the guidance at
-    50 Hz). Prints the RMS: 2.81, 3.14 and 2.81 cm in three runs on 18 Dec 2026 with the
-    velocity turned with the boat between fixes (2.93, 3.73, 2.99 without; seed 1), about
-    the issue's 3 cm: the stand-in's best-effort sensor topics make runs differ a little,
-    and declaring a larger velocity_std or fhat_std did not help (3.12-3.38). It reached
-    7.1 m with the velocity topic unmatched and one odometry per fix; 3.7 cm with the
-    velocity relayed by hand and odometry at 10 Hz. The bar holds what it reaches."""
+    50 Hz), the guidance told the receiver's fix period (`velocity_period_s: 0.1`: its
+    window counts one independent velocity per fix). Prints the RMS: 2.71 cm in three runs
+    on 18 Dec 2026; 2.81, 3.14 and 2.81 the same day with `position_std: 0.02` declared and
+    the fix period not (2.93, 3.73, 2.99 before the velocity turned with the boat between
+    fixes). It reached 7.1 m with the velocity topic unmatched and one odometry per fix;
+    3.7 cm with the velocity relayed by hand and odometry at 10 Hz. The bar holds what it
+    reaches."""
     rms = _rms_through_the_graph(
         ros_env, installed, ["-p", "velocity_type:=vector3", "-p", "publish_on:=imu"], 0.02,
+        guidance=("-p", "velocity_period_s:=0.1"),
         fix_period_s=0.1, imu_period_s=0.02, vector3=True, reply_per_imu=True)
     print(f"VRX-style stand-in, S3, 10 Hz fixes + 50 Hz IMU, Vector3Stamped velocity, "
           f"odometry per IMU sample, RTK noise: RMS after 60 s {rms * 100:.2f} cm")
