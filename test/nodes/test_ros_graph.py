@@ -230,8 +230,9 @@ def test_baseline_guidance_executables_run_the_baselines(ros_env, tmp_path):
 
 @pytest.mark.lockstep
 def test_lockstep_with_real_sensors_reproduces_offline(ros_env, tmp_path):
-    # RTK noise, 50 Hz odometry with 3 ms of stamp jitter, 0.1 s + up to 20 ms of latency,
-    # the plant integrated at 5 ms: the graph and the offline loop share one timeline.
+    # RTK noise from a 10 Hz receiver carried to 50 Hz odometry (its fix period declared),
+    # 3 ms of stamp jitter, 0.1 s + up to 20 ms of latency, the plant integrated at 5 ms:
+    # the graph and the offline loop share one timeline and one sensor model.
     import yaml
 
     from heol_usv_ros.config_files import resolve_scenario_path
@@ -241,10 +242,11 @@ def test_lockstep_with_real_sensors_reproduces_offline(ros_env, tmp_path):
                 control_period_s=0.02, integration_step_s=0.005)
     data["disturbances"].update(
         noise={"position_std": 0.02, "heading_std": 0.005, "velocity_std": 0.03,
-               "yaw_rate_std": 0.01, "seed": 3},
+               "yaw_rate_std": 0.01, "seed": 3, "fix_period_s": 0.1},
         odometry={"latency_s": 0.1, "latency_jitter_s": 0.02, "stamp_jitter_s": 0.003,
                   "seed": 5})
-    data["controller"].update(estimator="velocity", window_s=0.3, odom_latency_s=0.11)
+    data["controller"].update(estimator="velocity", window_s=0.0, velocity_std=0.03,
+                              velocity_period_s=0.1, odom_latency_s=0.11)
     scenario = tmp_path / "s3_sensors.yaml"
     scenario.write_text(yaml.safe_dump(data))
     out = tmp_path / "run"
