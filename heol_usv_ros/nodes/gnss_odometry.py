@@ -120,6 +120,8 @@ class GnssOdometryNode(Node):
         #: once a velocity has come after its fix
         self._pending: tuple | None = None
         self._late_velocity = False
+        self._fix_stamps: deque = deque(maxlen=21)  # ns of the last accepted fixes
+        self._period_said = False  # the velocity_period_s hint, logged once
         self.published = self.skipped = 0
         self.problem: tuple[Status, str] | None = (WARN, "waiting for a fix and the IMU")
         self.pub = self.create_publisher(Odometry, topics.ODOM.name, QOS_PUB)
@@ -157,9 +159,30 @@ class GnssOdometryNode(Node):
         fix.position_covariance_type = NavSatFix.COVARIANCE_TYPE_UNKNOWN
         self.pub_datum.publish(fix)
 
+    def _periods(self) -> tuple[float, float] | None:
+        """The median fix and IMU periods [s] seen, once there are ten of each."""
+        fixes, imu = self._fix_stamps, [s[0] for s in self._imu][-21:]
+        if len(fixes) < 11 or len(imu) < 11:
+            return None
+        return (float(np.median(np.diff(np.asarray(fixes)))) * 1e-9,
+                float(np.median(np.diff(np.asarray(imu)))) * 1e-9)
+
     def _status(self) -> Status:
         values = {"published": str(self.published), "skipped_fixes": str(self.skipped),
                   "datum": "" if self.datum is None else str(tuple(self.datum))}
+        periods = self._periods()
+        if periods is not None:
+            values["fix_period_s"], values["imu_period_s"] = (f"{x:.3f}" for x in periods)
+            fix_s, imu_s = periods
+            if (self.values["publish_on"] == "imu" and fix_s > 1.5 * imu_s
+                    and not self._period_said):
+                # What the guidance must be told: its odometry comes at the IMU's rate,
+                # but a new velocity only with each fix (doc/tuning.md).
+                self._period_said = True
+                self.get_logger().info(
+                    f"fixes every {fix_s:.3f} s, odometry at the IMU's {imu_s:.3f} s: "
+                    f"declare velocity_period_s: {fix_s:.3g} to the guidance (its "
+                    f"estimator window counts one velocity per fix)")
         if self.problem is not None:
             return self.problem[0], self.problem[1], values
         silent = self._velocity_silence()
@@ -275,6 +298,9 @@ class GnssOdometryNode(Node):
             self.get_logger().info(f"ENU datum: first fix {tuple(self.datum)}")
             self._publish_datum()
         e, n, u = enu_of_fix(msg.latitude, msg.longitude, msg.altitude, self.datum)
+        if self._fix_stamps and ns <= self._fix_stamps[-1]:
+            self._fix_stamps.clear()  # time went back
+        self._fix_stamps.append(ns)
         t = ns * 1e-9
         fixes = self._fixes
         if fixes and t <= fixes[-1][0]:

@@ -337,3 +337,36 @@ def test_between_fixes_the_velocity_turns_with_the_boat(make_node):
         pos = m.pose.pose.position
         dt = 0.1  # at most a fix period carried
         assert abs(complex(pos.x, pos.y) - p_true) < 1e-6 + u * dt * (r * dt) ** 2 / 24
+
+
+class _Said:
+    """A logger stand-in that keeps what the node says."""
+
+    def __init__(self):
+        self.lines: list[tuple[str, str]] = []
+
+    def __getattr__(self, level):
+        return lambda text, **_: self.lines.append((level, text))
+
+
+@pytest.mark.parametrize("publish_on", ["imu", "fix"])
+def test_the_receivers_fix_period_is_reported_and_named_for_the_guidance(make_node,
+                                                                        publish_on):
+    # A 10 Hz receiver behind a 50 Hz IMU: /diagnostics carries both periods, and with
+    # publish_on imu the adapter says once what the guidance must be told.
+    node = make_node(f"publish_on:={publish_on}")
+    said = _Said()
+    node.get_logger = lambda: said
+    for k in range(150):
+        t = 1.0 + 0.02 * k
+        node._on_imu(_imu(t))
+        if k % 5 == 0:
+            node._on_fix(_fix(t))
+    for _ in range(3):
+        values = node._status()[2]
+    assert (values["fix_period_s"], values["imu_period_s"]) == ("0.100", "0.020")
+    hints = [text for level, text in said.lines if "velocity_period_s" in text]
+    if publish_on == "imu":
+        assert len(hints) == 1 and "velocity_period_s: 0.1 " in hints[0], said.lines
+    else:
+        assert hints == []
