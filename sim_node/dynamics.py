@@ -64,7 +64,8 @@ class VesselSimulator:
         self.state: State = tuple(float(v) for v in state)  # type: ignore[assignment]
         self.t = float(t0)
         self._rng = np.random.default_rng(self.env.noise.seed)
-        self._receiver: CarriedFix | None = None
+        fix_period_s = self.env.noise.fix_period_s
+        self._receiver = CarriedFix(fix_period_s) if fix_period_s > 0.0 else None
         self.propeller_speeds = (0.0, 0.0)  # [rad/s] (left, right), thruster vessels only
         self.thrust_command = (0.0, 0.0)  # [N] (left, right), the latest
         self.applied_wrench = (0.0, 0.0)  # (τ_u, τ_r) commanded for the latest step, limited
@@ -191,17 +192,15 @@ class VesselSimulator:
         """The state as a sensor reports it (with the configured Gaussian noise; with a
         receiver's fix period, its position and velocity carried between fixes)."""
         n = self.env.noise
-        if not n.active and n.fix_period_s <= 0.0:
+        if not n.active and self._receiver is None:
             return self.state
         e = self._rng.standard_normal(6)
         x, y, psi, u, v, r = self.state
         measured = (x + n.position_std * e[0], y + n.position_std * e[1],
                     psi + n.heading_std * e[2], u + n.velocity_std * e[3],
                     v + n.velocity_std * e[4], r + n.yaw_rate_std * e[5])
-        if n.fix_period_s <= 0.0:
-            return measured
         if self._receiver is None:
-            self._receiver = CarriedFix(n.fix_period_s)
+            return measured
         psi_m, r_m = measured[2], measured[5]
         heading = cmath.exp(1j * psi)
         p, v_world = self._receiver.sample(self.t, complex(measured[0], measured[1]),

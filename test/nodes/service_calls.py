@@ -6,8 +6,9 @@ response dropped, and the future never completes (seen once in CI on
 `/guidance/get_state`; ros2/rclcpp#2760 and MarcoMatteoBassa/reproduce_client_bug describe
 the same: "called again after the timeout, it will usually respond"). So an idempotent
 request is sent again every `attempt_s` until one answer arrives. A request that is not
-idempotent (a lifecycle transition) goes once, after `warm` has had one answer from the
-same service, which proves both directions matched.
+idempotent (a lifecycle transition) goes once (`attempt_s=None`), after a request that
+changes nothing has had one answer from the same service, which proves both directions
+matched.
 """
 
 from __future__ import annotations
@@ -39,8 +40,3 @@ def call(node, executor, srv_type, name: str, request, timeout_s: float = 20.0,
     finally:
         node.destroy_client(client)
 
-
-def warm(node, executor, srv_type, name: str, harmless_request) -> None:
-    """Have one answer from `name` to a request that changes nothing (sent again until it
-    answers), so that the next, non-idempotent request is not lost."""
-    call(node, executor, srv_type, name, harmless_request)

@@ -4,7 +4,7 @@ commands, and the arm service and parameter moving the same state machine."""
 from __future__ import annotations
 
 import pytest
-from service_calls import call, warm
+from service_calls import call
 from test_nodes import ContractVessel, _end, _start
 
 
@@ -35,7 +35,8 @@ def test_transitions_by_label_and_inactive_nodes_command_zero(ros_env, installed
         for target in ("guidance", "autopilot", "allocator"):
             refused = ChangeState.Request()
             refused.transition.id = 99  # no such transition: refused, nothing moves
-            warm(vessel.node, ex, ChangeState, f"/{target}/change_state", refused)
+            # Answered (re-sent until it is), so the transitions below are not lost.
+            call(vessel.node, ex, ChangeState, f"/{target}/change_state", refused)
 
         # Started disarmed: configured, inactive; the allocator (no `armed`) is active.
         assert state("guidance") == state("autopilot") == "inactive"
