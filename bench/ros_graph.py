@@ -296,6 +296,7 @@ def _fleet_run(base: dict, n: int, seconds: float, composed: bool) -> dict | Non
     s["cpu_per_vessel"] = cpu / seconds / n
     s["steady_per_vessel"] = sum(steady.values()) / n
     s["stack_per_vessel"] = sum(v for k, v in steady.items() if k in CONTROL_STACK) / n
+    s["by_executable"] = steady
     return s
 
 
@@ -326,6 +327,9 @@ def bench_fleet(args) -> None:
                   f"{s['rms']:10.4f}{'' if ok else '  <- missed steps'}")
             if ok:
                 best[composed] = max(best[composed], n)
+            print("      while stepping, % of a core: " + ", ".join(
+                f"{k} {v * 100:.0f}" for k, v in sorted(s["by_executable"].items(),
+                                                        key=lambda kv: -kv[1])))
     for composed, n in best.items():
         print(f"  largest fleet with no missed tick and <= 0.1 % late replies "
               f"({'controllers in one process' if composed else 'one process per node'}): {n}")

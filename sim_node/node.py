@@ -29,15 +29,14 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
-from heol_usv_ros.contract import topics
-from heol_usv_ros.contract.messages import set_yaw_quaternion, stamp_to_ns, thrust_command
+from heol_usv_ros.contract import cdr, topics
+from heol_usv_ros.contract.messages import stamp_to_ns, thrust_command, yaw_quaternion
 from heol_usv_ros.nodes.authority import CommandAuthority
 from heol_usv_ros.nodes.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, Status
 from heol_usv_ros.nodes.runtime import (
     NODE_OPTIONS,
     QOS_PUB,
     declare_all,
-    ns_to_stamp,
     result,
     run_node,
     running,
@@ -53,13 +52,11 @@ from .plant import load_plant
 from .timeline import SAMPLE, events
 
 
-def _fill(msg: Odometry, state) -> None:
-    """Pose and twist of an Odometry message from (x, y, ψ, u, v, r)."""
+def odometry_cdr(ns: int, frame_id: str, child_frame_id: str, state) -> bytes:
+    """nav_msgs/Odometry (raw CDR) of the state (x, y, ψ, u, v, r) stamped ns [ns]."""
     x, y, psi, u, v, r = state
-    msg.pose.pose.position.x, msg.pose.pose.position.y = x, y
-    set_yaw_quaternion(msg.pose.pose.orientation, psi)
-    msg.twist.twist.linear.x, msg.twist.twist.linear.y = u, v
-    msg.twist.twist.angular.z = r
+    return cdr.odometry(ns, frame_id, child_frame_id, (x, y, 0.0), yaw_quaternion(psi),
+                        (u, v, 0.0), (0.0, 0.0, r))
 
 
 class PlantDiverged(RuntimeError):
@@ -82,8 +79,6 @@ class _Vessel:
                                               prefix + topics.TRUE_DISTURBANCE.name, QOS_PUB)
         self.pub_applied = node.create_publisher(WrenchStamped,
                                                  prefix + topics.APPLIED_WRENCH.name, QOS_PUB)
-        self.applied = WrenchStamped()
-        self.applied.header.frame_id = "base_link"
         self.odom_topic = self.pub_odom.topic_name
         self.cmd_topics = (prefix + topics.SURGE_FORCE.name, prefix + topics.YAW_MOMENT.name)
         self.surge = (-1, 0.0)  # (stamp ns, τ_u), or (stamp ns, T_L) for thrusters
@@ -108,13 +103,13 @@ class _Vessel:
         self.authority = CommandAuthority(node, list(self.cmd_topics), grace_s=0.0)
         if thrusters:
             self._resolved = {"thrusts": self.authority.topics[0]}
-            stream_subscription(node, JointState, self.cmd_topics[0], self._on_thrusts)
+            stream_subscription(node, JointState, self.cmd_topics[0], self._on_thrusts, view=True)
             return
         self._resolved = dict(zip(("surge", "yaw"), self.authority.topics))
         stream_subscription(node, WrenchStamped, self.cmd_topics[0],
-                            lambda m: self._on_command("surge", m, m.wrench.force.x))
+                            lambda m: self._on_command("surge", m, m.wrench.force.x), view=True)
         stream_subscription(node, WrenchStamped, self.cmd_topics[1],
-                            lambda m: self._on_command("yaw", m, m.wrench.torque.z))
+                            lambda m: self._on_command("yaw", m, m.wrench.torque.z), view=True)
 
     def _on_thrusts(self, msg: JointState) -> None:
         got = thrust_command(msg)
@@ -217,11 +212,7 @@ class SimNode(Node):
                                         keep_first=v["mode"] == "lockstep"))
         self.pub_clock = self.create_publisher(Clock, topics.CLOCK.name, QOS_PUB)
         self._clock_ns = -1
-        self._odom = Odometry()
-        self._odom.header.frame_id = v["frame_id"]
-        self._odom.child_frame_id = v["child_frame_id"]
-        self._dist = Vector3Stamped()
-        self._dist.header.frame_id = v["frame_id"]
+        self.frame_id, self.child_frame_id = v["frame_id"], v["child_frame_id"]
         self.missed_ticks = 0
         self.resends = 0
         self.timeouts = 0
@@ -337,14 +328,12 @@ class SimNode(Node):
             return
         self._clock_ns = ns
         self.sim_time_s = ns * 1e-9
-        self.pub_clock.publish(Clock(clock=ns_to_stamp(ns)))
+        self.pub_clock.publish(cdr.clock(ns))
 
     def _sample(self, k: int, stamp_s: float) -> None:
         """Sample k of every vessel: measured (noise drawn even when lost, as offline),
         kept until it arrives; ground truth and disturbance published at once."""
-        stamp = ns_to_stamp(round(stamp_s * 1e9))
-        msg = self._odom
-        msg.header.stamp = stamp
+        ns = round(stamp_s * 1e9)
         for vessel in self.vessels:
             sim = vessel.sim
             measured = sim.measure()
@@ -353,12 +342,11 @@ class SimNode(Node):
             vessel.drops += dropped
             if not dropped:
                 vessel.samples[k] = measured
-            _fill(msg, sim.state)
-            vessel.pub_truth.publish(msg)
+            vessel.pub_truth.publish(odometry_cdr(ns, self.frame_id, self.child_frame_id,
+                                                  sim.state))
             d = sim.disturbance_world()
-            self._dist.header.stamp = stamp
-            self._dist.vector.x, self._dist.vector.y = d.real, d.imag
-            vessel.pub_dist.publish(self._dist)
+            vessel.pub_dist.publish(cdr.vector3_stamped(ns, self.frame_id,
+                                                        (d.real, d.imag, 0.0)))
 
     def _arrive(self, k: int, stamp_s: float) -> int:
         """Sample k reaches the controllers: its odometry is published (where not lost)."""
@@ -372,10 +360,8 @@ class SimNode(Node):
         return ns
 
     def _publish_odom(self, vessel: _Vessel, ns: int) -> None:
-        msg = self._odom
-        msg.header.stamp = ns_to_stamp(ns)
-        _fill(msg, vessel.last_odom)
-        vessel.pub_odom.publish(msg)
+        vessel.pub_odom.publish(odometry_cdr(ns, self.frame_id, self.child_frame_id,
+                                             vessel.last_odom))
 
     def _advance_all(self, t_to: float) -> None:
         """Integrate every vessel to t_to with the commands in force since its time."""
@@ -397,10 +383,8 @@ class SimNode(Node):
                     "it diverged (declare the vessel's limits: a plant without them takes "
                     "any finite command)")
             tau_u, tau_r = sim.applied_wrench
-            msg = vessel.applied
-            msg.header.stamp = ns_to_stamp(now_ns)
-            msg.wrench.force.x, msg.wrench.torque.z = tau_u, tau_r
-            vessel.pub_applied.publish(msg)
+            vessel.pub_applied.publish(cdr.wrench_stamped(now_ns, "base_link", (tau_u, 0.0, 0.0),
+                                                          (0.0, 0.0, tau_r)))
 
     # -- loops --------------------------------------------------------------------------
     def _wait_for_graph(self, executor) -> bool:

@@ -11,6 +11,8 @@ from typing import Any
 
 import numpy as np
 
+from heol_usv_ros.contract import cdr
+
 
 def stamp_to_ns(stamp: Any) -> int:
     """builtin_interfaces/Time (or Duration) as integer nanoseconds."""
@@ -37,12 +39,14 @@ def yaw_of_quaternion(x, y, z, w):
     return np.arctan2(num, den)
 
 
+def yaw_quaternion(psi: float) -> tuple[float, float, float, float]:
+    """(x, y, z, w) of the quaternion of a pure yaw ψ [rad]."""
+    return 0.0, 0.0, math.sin(0.5 * psi), math.cos(0.5 * psi)
+
+
 def set_yaw_quaternion(q: Any, psi: float) -> None:
     """Write the quaternion of a pure yaw ψ [rad] into q (geometry_msgs/Quaternion)."""
-    q.x = 0.0
-    q.y = 0.0
-    q.z = math.sin(0.5 * psi)
-    q.w = math.cos(0.5 * psi)
+    q.x, q.y, q.z, q.w = yaw_quaternion(psi)
 
 
 def odometry_state(msg: Any) -> tuple[float, float, float, float, float, float]:
@@ -58,11 +62,10 @@ def odometry_state(msg: Any) -> tuple[float, float, float, float, float, float]:
 THRUSTER_NAMES = ("left", "right")
 
 
-def fill_thrust_command(msg: Any, ns: int, left: float, right: float) -> None:
-    """Write both thrusts [N] of the step stamped ns [ns] into a sensor_msgs/JointState."""
-    msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(ns, 1_000_000_000)
-    msg.name = list(THRUSTER_NAMES)
-    msg.effort = [float(left), float(right)]
+def thrust_command_cdr(ns: int, left: float, right: float) -> bytes:
+    """`thrusters/command` (sensor_msgs/JointState, raw CDR) of both thrusts [N] of the step
+    stamped ns [ns]."""
+    return cdr.joint_state(ns, "", THRUSTER_NAMES, (float(left), float(right)))
 
 
 def thrust_command(msg: Any) -> tuple[int, float, float] | str:

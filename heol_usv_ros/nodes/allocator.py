@@ -20,8 +20,8 @@ from rclpy.clock import Clock, ClockType
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
-from heol_usv_ros.contract import parameters, topics
-from heol_usv_ros.contract.messages import fill_thrust_command, stamp_to_ns
+from heol_usv_ros.contract import cdr, parameters, topics
+from heol_usv_ros.contract.messages import stamp_to_ns, thrust_command_cdr
 from heol_usv_ros.model.thrusters import TwinThrusters, allocate
 from heol_usv_ros.nodes.authority import CommandAuthority
 from heol_usv_ros.nodes.command_pair import CommandPair
@@ -72,22 +72,26 @@ class AllocatorNode(ArmedLifecycle):
         self.pub_right = self.create_publisher(Float64, topics.THRUST_RIGHT.name, QOS_PUB)
         self.pub_command = self.create_publisher(JointState, topics.THRUST_COMMAND.name,
                                                  QOS_PUB)
-        self._command = JointState()  # the last stamped command (re-sent on a re-send)
+        self._command = b""  # the last stamped command, raw (re-sent on a re-send)
         self._command_ns = -1
         self.resent = 0
         self._simulated = bool(self.get_parameter("use_sim_time").value)
         if message_info:
             stream_subscription(self, WrenchStamped, topics.SURGE_FORCE.name,
                                 lambda m, info: self._on_command("surge", m,
-                                                                 m.wrench.force.x, info))
+                                                                 m.wrench.force.x, info),
+                                view=True)
             stream_subscription(self, WrenchStamped, topics.YAW_MOMENT.name,
                                 lambda m, info: self._on_command("yaw", m,
-                                                                 m.wrench.torque.z, info))
+                                                                 m.wrench.torque.z, info),
+                                view=True)
         else:
             stream_subscription(self, WrenchStamped, topics.SURGE_FORCE.name,
-                                lambda m: self._on_command("surge", m, m.wrench.force.x))
+                                lambda m: self._on_command("surge", m, m.wrench.force.x),
+                                view=True)
             stream_subscription(self, WrenchStamped, topics.YAW_MOMENT.name,
-                                lambda m: self._on_command("yaw", m, m.wrench.torque.z))
+                                lambda m: self._on_command("yaw", m, m.wrench.torque.z),
+                                view=True)
         self.authority = CommandAuthority(self, [topics.SURGE_FORCE.name,
                                                  topics.YAW_MOMENT.name])
         self._resolved = dict(zip(("surge", "yaw"), self.authority.topics))
@@ -160,9 +164,9 @@ class AllocatorNode(ArmedLifecycle):
             th.thrust_min_n, th.thrust_max_n)
         self.limited += at_limit
         self._since.add(at_limit=at_limit)
-        self.pub_left.publish(Float64(data=left))
-        self.pub_right.publish(Float64(data=right))
-        fill_thrust_command(self._command, ns, left, right)
+        self.pub_left.publish(cdr.float64(left))
+        self.pub_right.publish(cdr.float64(right))
+        self._command = thrust_command_cdr(ns, left, right)
         self._command_ns = ns
         self.pub_command.publish(self._command)
         self.count += 1
@@ -181,12 +185,10 @@ class AllocatorNode(ArmedLifecycle):
         if self._last_new.elapsed() > self.pair.timeout_s:
             self.zeroed = True
             self.get_logger().error(f"{self._why_zero()}: zero thrust")
-            self.pub_left.publish(Float64(data=0.0))
-            self.pub_right.publish(Float64(data=0.0))
+            self.pub_left.publish(cdr.float64(0.0))
+            self.pub_right.publish(cdr.float64(0.0))
             # Stamped after every command seen, so that it answers no step's odometry.
-            zero = JointState()
-            fill_thrust_command(zero, self._newest_ns + 1, 0.0, 0.0)
-            self.pub_command.publish(zero)
+            self.pub_command.publish(thrust_command_cdr(self._newest_ns + 1, 0.0, 0.0))
 
     def _why_zero(self) -> str:
         if self.repeats:

@@ -17,7 +17,7 @@ from dataclasses import fields
 from geometry_msgs.msg import QuaternionStamped, WrenchStamped
 from nav_msgs.msg import Odometry
 
-from heol_usv_ros.contract import parameters, topics
+from heol_usv_ros.contract import cdr, parameters, topics
 from heol_usv_ros.contract.messages import stamp_to_ns, yaw_of_quaternion
 from heol_usv_ros.control.autopilot import AutopilotParams, HeadingAutopilot
 from heol_usv_ros.nodes.health import Health, SinceReport, has_listener
@@ -62,11 +62,13 @@ class AutopilotNode(ArmedLifecycle):
         self._psi_ref: float | None = None
         self._psi_ref_ns: int | None = None
         self._done: int | None = None
-        self._last_msg: WrenchStamped | None = None
+        self._last_msg: bytes | None = None  # the last yaw moment (a retry re-sends it)
+        self._last_header: tuple[int, str] | None = None  # its stamp [ns], body frame
         self._since = SinceReport("saturated", "clipped", "integral_held")
         self.pub = self.create_publisher(WrenchStamped, topics.YAW_MOMENT.name, QOS_PUB)
-        stream_subscription(self, Odometry, topics.ODOM.name, self._on_odom)
-        stream_subscription(self, QuaternionStamped, topics.HEADING.name, self._on_heading)
+        stream_subscription(self, Odometry, topics.ODOM.name, self._on_odom, view=True)
+        stream_subscription(self, QuaternionStamped, topics.HEADING.name, self._on_heading,
+                            view=True)
         p = self.core.params
         self.get_logger().info(f"{p.type} autopilot, k_psi {p.k_psi}, k_r {p.k_r}, "
                                f"gamma {p.gamma} 1/s, sync_heading {self.sync}")
@@ -122,11 +124,9 @@ class AutopilotNode(ArmedLifecycle):
 
     def _publish_zero(self) -> None:
         """Zero yaw moment, stamped with the last odometry."""
-        if self._last_msg is None:
+        if self._last_header is None:
             return
-        out = WrenchStamped()
-        out.header = self._last_msg.header
-        self.pub.publish(out)
+        self.pub.publish(_yaw_moment(*self._last_header, 0.0))
 
     def _on_odom(self, msg: Odometry) -> None:
         if self.health.odometry_refusal(msg, self.frame_id) is not None:
@@ -149,16 +149,14 @@ class AutopilotNode(ArmedLifecycle):
             return
         last = next(reversed(self._odom), None)
         if not self.health.odometry():
-            out = WrenchStamped()  # disarmed: zero yaw moment for this sample
-            out.header.stamp = msg.header.stamp
-            out.header.frame_id = msg.child_frame_id or "base_link"
-            self.pub.publish(out)
+            # Disarmed: zero yaw moment for this sample.
+            self.pub.publish(_yaw_moment(ns, msg.child_frame_id or "base_link", 0.0))
             return
         if self.health.fresh_start or (last is not None and ns < last):
             self.health.fresh_start = False
             self.core.reset()
             self._odom.clear()
-        self._odom[ns] = (msg.header.stamp, psi, r, msg.child_frame_id)
+        self._odom[ns] = (psi, r, msg.child_frame_id or "base_link")
         while len(self._odom) > 50:
             self._odom.popitem(last=False)
         # The heading of this stamp may have overtaken its odometry on the way here.
@@ -180,18 +178,20 @@ class AutopilotNode(ArmedLifecycle):
         if not self.health.armed or self.health.stale:
             return
         t0 = time.perf_counter()
-        stamp, psi, r, child = self._odom[ns]
+        psi, r, body_frame = self._odom[ns]
         t = ns / 1e9
         tau_r = self.core.step(t, psi, r, self._psi_ref)
         self._since.add(saturated=self.core.saturated, clipped=self.core.clipped,
                         integral_held=self.core.integral_held)
-        out = WrenchStamped()
-        out.header.stamp = stamp
-        out.header.frame_id = child or "base_link"
-        out.wrench.torque.z = tau_r
+        out = _yaw_moment(ns, body_frame, tau_r)
         self.pub.publish(out)
-        self._done, self._last_msg = ns, out
+        self._done, self._last_msg, self._last_header = ns, out, (ns, body_frame)
         self.health.took(time.perf_counter() - t0)
+
+
+def _yaw_moment(ns: int, body_frame: str, tau_r: float) -> bytes:
+    """cmd/yaw_moment of stamp ns [ns]: torque.z = τ_r [N.m] in body_frame."""
+    return cdr.wrench_stamped(ns, body_frame, (0.0, 0.0, 0.0), (0.0, 0.0, tau_r))
 
 
 def main(args: list[str] | None = None) -> int:

@@ -23,12 +23,12 @@ from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
-from heol_usv_ros.contract import parameters, topics
+from heol_usv_ros.contract import cdr, parameters, topics
 from heol_usv_ros.contract.messages import (
     odometry_state,
     reference_problem,
-    set_yaw_quaternion,
     stamp_to_ns,
+    yaw_quaternion,
 )
 from heol_usv_ros.control.controller import make_guidance, update_guidance
 from heol_usv_ros.control.guidance import LEAD_MAX_RAD, GuidanceParams
@@ -119,7 +119,8 @@ class GuidanceNode(ArmedLifecycle):
         self._last_cmd = None
         self.reference: SampledReference | None = None
         self._last_stamp: int | None = None
-        self._last_msgs: tuple | None = None
+        self._last_msgs: tuple[bytes, bytes] | None = None  # surge, heading (re-sent)
+        self._last_header: tuple[int, str] | None = None  # their stamp [ns], body frame
         self._warned_end = False
         self.pub_surge = self.create_publisher(WrenchStamped, topics.SURGE_FORCE.name, QOS_PUB)
         self.pub_heading = self.create_publisher(QuaternionStamped, topics.HEADING.name,
@@ -130,7 +131,7 @@ class GuidanceNode(ArmedLifecycle):
         self._reference_topic = self.resolve_topic_name(topics.TRAJECTORY.name)
         self.create_subscription(MultiDOFJointTrajectory, topics.TRAJECTORY.name,
                                  self._on_reference, QOS_LATCHED)
-        stream_subscription(self, Odometry, topics.ODOM.name, self._on_odom)
+        stream_subscription(self, Odometry, topics.ODOM.name, self._on_odom, view=True)
         self._yaw_seen = Stopwatch(self, self.health.clock)  # since the last cmd/yaw_moment
         # Liveness only: best effort, and raw (no deserialization at 100 Hz).
         self.create_subscription(WrenchStamped, topics.YAW_MOMENT.name, self._on_yaw_moment,
@@ -256,24 +257,28 @@ class GuidanceNode(ArmedLifecycle):
 
     def _publish_disarmed(self, odom: Odometry) -> None:
         """Disarmed: zero surge force, heading setpoint = the measured heading."""
-        surge = WrenchStamped()
-        surge.header.stamp = odom.header.stamp
-        surge.header.frame_id = odom.child_frame_id or "base_link"
-        heading = QuaternionStamped()
-        heading.header.stamp = odom.header.stamp
-        heading.header.frame_id = self.frame_id
-        heading.quaternion = odom.pose.pose.orientation
+        ns = stamp_to_ns(odom.header.stamp)
+        q = odom.pose.pose.orientation
+        self._publish_setpoints(ns, odom.child_frame_id or "base_link", 0.0,
+                                (q.x, q.y, q.z, q.w))
+        self._last_stamp = None
+
+    def _publish_setpoints(self, ns: int, body_frame: str, tau_u: float,
+                           quaternion: tuple[float, float, float, float]) -> None:
+        """Surge force τ_u* [N] in body_frame and heading setpoint of stamp ns [ns]."""
+        surge = cdr.wrench_stamped(ns, body_frame, (tau_u, 0.0, 0.0), (0.0, 0.0, 0.0))
+        heading = cdr.quaternion_stamped(ns, self.frame_id, quaternion)
         self.pub_surge.publish(surge)
         self.pub_heading.publish(heading)
-        self._last_stamp, self._last_msgs = None, (surge, heading)
+        self._last_msgs, self._last_header = (surge, heading), (ns, body_frame)
 
     def _publish_zero(self) -> None:
         """Zero surge force (stamped with the last odometry); the heading is held."""
-        if self._last_msgs is None:
+        if self._last_header is None:
             return
-        surge = WrenchStamped()
-        surge.header = self._last_msgs[0].header
-        self.pub_surge.publish(surge)
+        ns, body_frame = self._last_header
+        self.pub_surge.publish(cdr.wrench_stamped(ns, body_frame, (0.0, 0.0, 0.0),
+                                                  (0.0, 0.0, 0.0)))
 
     def _reference_refusal(self, msg: MultiDOFJointTrajectory) -> tuple[SampledReference |
                                                                          None, str | None]:
@@ -313,8 +318,7 @@ class GuidanceNode(ArmedLifecycle):
     def _on_odom(self, msg: Odometry) -> None:
         if self.health.odometry_refusal(msg, self.frame_id) is not None:
             return
-        stamp = msg.header.stamp
-        ns = stamp_to_ns(stamp)
+        ns = stamp_to_ns(msg.header.stamp)
         if ns == self._last_stamp and self._last_msgs is not None:
             if self.health.retry(ns):
                 for pub, m in zip((self.pub_surge, self.pub_heading), self._last_msgs):
@@ -355,28 +359,14 @@ class GuidanceNode(ArmedLifecycle):
                 f"estimator window restarted ({core.estimate_counts().restarts} so far): "
                 f"{cmd.event}", throttle_duration_sec=1.0)
 
-        surge = WrenchStamped()
-        surge.header.stamp = stamp
-        surge.header.frame_id = msg.child_frame_id or "base_link"
-        surge.wrench.force.x = cmd.tau_u
-        heading = QuaternionStamped()
-        heading.header.stamp = stamp
-        heading.header.frame_id = self.frame_id
-        set_yaw_quaternion(heading.quaternion, cmd.psi_ref)
-        self.pub_surge.publish(surge)
-        self.pub_heading.publish(heading)
-        self._last_stamp, self._last_msgs = ns, (surge, heading)
-
-        fhat = Vector3Stamped()
-        fhat.header.stamp = stamp
-        fhat.header.frame_id = self.frame_id
-        fhat.vector.x, fhat.vector.y = cmd.F_hat.real, cmd.F_hat.imag
-        fhat.vector.z = 1.0 if cmd.estimate_live else 0.0
-        err = Vector3Stamped()
-        err.header = fhat.header
-        err.vector.x, err.vector.y, err.vector.z = cmd.error.real, cmd.error.imag, abs(cmd.error)
-        self.pub_fhat.publish(fhat)
-        self.pub_error.publish(err)
+        self._publish_setpoints(ns, msg.child_frame_id or "base_link", cmd.tau_u,
+                                yaw_quaternion(cmd.psi_ref))
+        self._last_stamp = ns
+        self.pub_fhat.publish(cdr.vector3_stamped(
+            ns, self.frame_id, (cmd.F_hat.real, cmd.F_hat.imag,
+                                1.0 if cmd.estimate_live else 0.0)))
+        self.pub_error.publish(cdr.vector3_stamped(
+            ns, self.frame_id, (cmd.error.real, cmd.error.imag, abs(cmd.error))))
         self._last_cmd = cmd
         _, restarts, bounded = core.estimate_counts()
         self._since.add(saturated=cmd.saturated, not_live=not cmd.estimate_live,

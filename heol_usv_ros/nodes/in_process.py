@@ -12,8 +12,11 @@ executor, rewires what stays inside the process:
   and QoS, whose callback calls every local one in turn.
 
 Callbacks run in the order the nodes were built (guidance, autopilot, allocator), so a
-stage still gets its inputs in the order a separate node would see them arrive. Only
-plain (not raw), volatile subscriptions on a local topic are rewired; a latched topic and
+stage still gets its inputs in the order a separate node would see them arrive. What a
+publisher publishes (the raw CDR of `contract.cdr`, or a message object) reaches each local
+reader in the form it reads: a `runtime.Decoding` callback takes either, another raw one
+gets bytes, a plain one a message object (converted by rclpy where they differ). Only
+volatile subscriptions on a local topic, plain or `Decoding`, are rewired; a latched topic and
 a topic whose local subscribers differ in type are left on DDS. A second, foreign
 publisher on a rewired topic is no longer heard message by message here; the graph check
 (`authority.CommandAuthority`, publishers by node name) still reports it and stops that
@@ -27,7 +30,10 @@ from typing import Any
 
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy
+from rclpy.serialization import deserialize_message, serialize_message
 from rclpy.subscription import Subscription
+
+from heol_usv_ros.nodes.runtime import Decoding
 
 _MESSAGE_ONLY = Subscription.CallbackType.MessageOnly
 
@@ -55,6 +61,19 @@ def _fan_out(callbacks: list[Callable[[Any], None]]) -> Callable[[Any], None]:
             callback(msg)
 
     return deliver
+
+
+def _reader(sub: Any) -> Callable[[Any], None]:
+    """The callback of a local subscription, taking what a local publisher publishes."""
+    callback = sub.callback
+    if isinstance(callback, Decoding):
+        return callback
+    msg_type = sub.msg_type
+    if sub.raw:
+        return lambda msg: callback(msg if isinstance(msg, bytes)
+                                    else bytes(serialize_message(msg)))
+    return lambda msg: callback(deserialize_message(msg, msg_type)
+                                if isinstance(msg, bytes) else msg)
 
 
 def _publish_locally(publisher, deliver: Callable[[Any], None]) -> None:
@@ -86,12 +105,18 @@ def share(nodes: list[Node]) -> dict[str, int]:
     for key, group in subs.items():
         topic, msg_type, raw, _ = key
         local = [p for p in pubs.get(topic, []) if p.msg_type is msg_type]
-        if local and not raw and all(
-                s.qos_profile.durability == DurabilityPolicy.VOLATILE for _, s in group):
+        if local and (not raw or all(isinstance(s.callback, Decoding) for _, s in group)) \
+                and all(s.qos_profile.durability == DurabilityPolicy.VOLATILE for _, s in group):
             local_topics.setdefault(topic, []).append((key, group))
         elif len(group) > 1:  # one DDS subscription for every local reader
             keep = group[0][1]
-            keep.callback = _fan_out([s.callback for _, s in group])
+            callbacks = [s.callback for _, s in group]
+            if all(type(c) is Decoding for c in callbacks):  # the message is read once
+                first = callbacks[0]
+                keep.callback = Decoding(first.node, first.topic, first.decode,
+                                         _fan_out([c.callback for c in callbacks]))
+            else:
+                keep.callback = _fan_out(callbacks)
             for node, sub in group[1:]:
                 node.destroy_subscription(sub)
             replaced[topic] = replaced.get(topic, 0) + len(group) - 1
@@ -99,7 +124,7 @@ def share(nodes: list[Node]) -> dict[str, int]:
         if len(groups) > 1:  # readers of one topic that disagree on QoS: left on DDS
             continue
         _, group = groups[0]
-        deliver = _fan_out([s.callback for _, s in group])
+        deliver = _fan_out([_reader(s) for _, s in group])
         for pub in pubs[topic]:
             _publish_locally(pub, deliver)
         for node, sub in group:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import difflib
 import faulthandler
 import gc
+import inspect
 import math
 import signal
 import sys
@@ -26,6 +27,7 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 
+from heol_usv_ros.contract import cdr
 from heol_usv_ros.declare import NO_LIMIT, Param, declares_limit, range_problem
 from heol_usv_ros.validation import ConfigError
 
@@ -186,12 +188,74 @@ def check_no_unknown_overrides(node: Node) -> None:
         raise ConfigError(f"{node.get_fully_qualified_name()}: unknown parameter '{name}'{hint}")
 
 
+class Decoding:
+    """A raw subscription's callback that reads the message with `contract.cdr` first and
+    hands the callback its view; handed a message object (in-process delivery), it passes
+    it on as it is. A message nothing can read is dropped with a one-line error."""
+
+    def __init__(self, node: Node, topic: str, decode: Callable[[Any], Any],
+                 callback: Callable):
+        self.node, self.topic, self.decode, self.callback = node, topic, decode, callback
+
+    def refused(self) -> None:
+        self.node.get_logger().error(f"{self.topic}: a message that does not deserialize: "
+                                     "dropped", throttle_duration_sec=1.0)
+
+    def __call__(self, data: Any) -> None:
+        msg = self.decode(data)
+        if msg is None:
+            return self.refused()
+        self.callback(msg)
+
+
+class DecodingWithInfo(Decoding):
+    """`Decoding` for a callback that also takes the MessageInfo."""
+
+    def __call__(self, data: Any, info: Any) -> None:  # type: ignore[override]
+        msg = self.decode(data)
+        if msg is None:
+            return self.refused()
+        self.callback(msg, info)
+
+
+def deserializer(msg_type: type) -> Callable[[bytes], Any]:
+    """rclpy's reader of msg_type's CDR: a message object, or None if it cannot read it."""
+    from rclpy.serialization import deserialize_message
+
+    def deserialize(data: bytes) -> Any:
+        try:
+            return deserialize_message(data, msg_type)
+        except Exception:  # rclpy raises its RMWError (or a TypeError) on malformed bytes
+            return None
+
+    return deserialize
+
+
+def _takes_info(callback: Callable) -> bool:
+    try:
+        inspect.signature(callback).bind(object())
+        return False
+    except TypeError:
+        return True
+
+
 def stream_subscription(node: Node, msg_type: type, topic: str, callback: Callable,
-                        **kwargs: Any):
+                        view: bool = False, **kwargs: Any):
     """A QOS_STREAM subscription whose history, depth, reliability and durability can be
-    overridden by parameters (`qos_overrides.<topic>.subscription.reliability: reliable`)."""
+    overridden by parameters (`qos_overrides.<topic>.subscription.reliability: reliable`).
+
+    `view`: a type `contract.cdr` reads (odometry, the stamped commands) is taken raw and
+    read there: the callback gets a read-only view with the message's field names, in a
+    few µs instead of rclpy's tens (doc/benchmarks.md); for callbacks that read fields,
+    not for those that copy a sub-message into another message."""
     from rclpy.qos_overriding_options import QoSOverridingOptions
 
+    decode = cdr.decoder(cdr.type_name(msg_type), deserializer(msg_type)) \
+        if view and not kwargs.get("raw") else None
+    if decode is not None:
+        kind = DecodingWithInfo if _takes_info(callback) else Decoding
+        callback = kind(node, topic, decode, callback)
+        kwargs["raw"] = True
     return node.create_subscription(
         msg_type, topic, callback, QOS_STREAM,
         qos_overriding_options=QoSOverridingOptions.with_default_policies(), **kwargs)

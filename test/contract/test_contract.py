@@ -9,7 +9,6 @@ import pytest
 from heol_usv_ros.contract import topics
 from heol_usv_ros.contract.fleet import fleet_namespaces, topic_in, vessel_offset
 from heol_usv_ros.contract.messages import (
-    fill_thrust_command,
     odometry_state,
     set_yaw_quaternion,
     stamp_to_ns,
@@ -61,18 +60,6 @@ def test_stamps_are_exact_nanoseconds():
     assert stamp_to_s(NS(sec=0, nanosec=300_000_000)) == 0.3
 
 
-def _joint_state():
-    return NS(header=NS(stamp=NS(sec=0, nanosec=0)), name=[], effort=[])
-
-
-def test_thrust_command_round_trip_keeps_the_stamp_to_the_nanosecond():
-    msg = _joint_state()
-    ns = 123_456_789_012
-    fill_thrust_command(msg, ns, 119.7, -66.7)
-    assert (msg.header.stamp.sec, msg.header.stamp.nanosec) == (123, 456_789_012)
-    assert thrust_command(msg) == (ns, 119.7, -66.7)
-
-
 @pytest.mark.parametrize("names, effort, why", [
     (["right", "left"], [1.0, 2.0], "joints ['right', 'left']"),
     (["left"], [1.0], "joints ['left']"),
@@ -82,8 +69,7 @@ def test_thrust_command_round_trip_keeps_the_stamp_to_the_nanosecond():
 ])
 def test_a_thrust_command_that_is_not_two_finite_thrusts_is_refused_with_its_reason(
         names, effort, why):
-    msg = _joint_state()
-    msg.name, msg.effort = names, effort
+    msg = NS(header=NS(stamp=NS(sec=0, nanosec=0)), name=names, effort=effort)
     got = thrust_command(msg)
     assert isinstance(got, str) and why in got and "\n" not in got
 

@@ -8,6 +8,7 @@ import math
 import time
 
 import pytest
+from published import decoded
 from test_frozen_stamps import _odom, _reference, rclpy_args  # noqa: F401 - fixture
 
 from heol_usv_ros.nodes.diagnostics import ERROR
@@ -22,8 +23,8 @@ def _guidance():
 
     node = GuidanceNode(HEOL)
     out = []
-    node.pub_surge.publish = lambda m: out.append(m.wrench.force.x)
-    node.pub_heading.publish = lambda m: None
+    node.pub_surge.publish = decoded(node.pub_surge, lambda m: out.append(m.wrench.force.x))
+    node.pub_heading.publish = decoded(node.pub_heading, lambda m: None)
     node._on_reference(_reference())
     return node, out
 
@@ -82,7 +83,7 @@ def test_autopilot_refuses_the_same(rclpy_args):  # noqa: F811
     node = AutopilotNode()
     try:
         out = []
-        node.pub.publish = lambda m: out.append(m)
+        node.pub.publish = decoded(node.pub, lambda m: out.append(m))
         m = _odom(_now_ns(node), 0.0, 0.0)
         m.pose.pose.orientation.w = 0.0
         node._on_odom(m)
@@ -100,7 +101,7 @@ def test_ned_odometry_forwards_neither_nan_nor_zero_quaternions(rclpy_args):  # 
     node = NedOdometryNode()
     try:
         out = []
-        node.pub.publish = out.append
+        node.pub.publish = decoded(node.pub, out.append)
         for spoil in (lambda m: setattr(m.pose.pose.position, "x", math.nan),
                       lambda m: setattr(m.pose.pose.orientation, "w", 0.0)):
             m = Odometry()

@@ -12,6 +12,7 @@ import time
 
 import pytest
 from conftest import REPO
+from published import decoded
 
 from heol_usv_ros.contract.messages import thrust_command
 from heol_usv_ros.nodes.diagnostics import ERROR, OK
@@ -94,8 +95,8 @@ def _guidance_with_reference():
         surge.append(m.wrench.force.x)
         node.published_at.append(time.monotonic())
 
-    node.pub_surge.publish = publish
-    node.pub_heading.publish = lambda m: None
+    node.pub_surge.publish = decoded(node.pub_surge, publish)
+    node.pub_heading.publish = decoded(node.pub_heading, lambda m: None)
     node._on_reference(_reference())
     return node, surge
 
@@ -201,7 +202,7 @@ def test_autopilot_gives_only_zero_yaw_moment_once_the_stamps_freeze(rclpy_args)
     node = AutopilotNode()
     try:
         out = []
-        node.pub.publish = lambda m: out.append(m.wrench.torque.z)
+        node.pub.publish = decoded(node.pub, lambda m: out.append(m.wrench.torque.z))
         psi_ref = 0.5
         t0 = node.get_clock().now().nanoseconds
         for k in range(20):
@@ -230,9 +231,10 @@ def _captured_allocator(rclpy_args, *params: str):
     rclpy_args(*params)
     node = AllocatorNode()
     left, stamped = [], []
-    node.pub_left.publish = lambda m: left.append(m.data)
-    node.pub_right.publish = lambda m: None
-    node.pub_command.publish = lambda m: stamped.append(thrust_command(m))
+    node.pub_left.publish = decoded(node.pub_left, lambda m: left.append(m.data))
+    node.pub_right.publish = decoded(node.pub_right, lambda m: None)
+    node.pub_command.publish = decoded(node.pub_command,
+                                       lambda m: stamped.append(thrust_command(m)))
     node.authority.allowed = lambda topic: True  # one publisher: no graph here
     return node, left, stamped
 

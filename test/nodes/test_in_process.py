@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+from published import decoded
+
 
 def test_controllers_read_odometry_once_and_hand_stages_their_inputs_in_process(ros_env):
     import rclpy
     from geometry_msgs.msg import QuaternionStamped, WrenchStamped
     from nav_msgs.msg import Odometry
 
+    from heol_usv_ros.contract import cdr
     from heol_usv_ros.model.thrusters import allocate
     from heol_usv_ros.nodes import in_process
     from heol_usv_ros.nodes.composed import controller_nodes
@@ -57,7 +60,7 @@ def test_controllers_read_odometry_once_and_hand_stages_their_inputs_in_process(
         # Surge and yaw moment reach the allocator, which pairs them by stamp and allocates.
         allocator = by_name["/usv1/allocator"]
         sent = []
-        allocator.pub_command.publish = sent.append
+        allocator.pub_command.publish = decoded(allocator.pub_command, sent.append)
         surge, yaw = WrenchStamped(), WrenchStamped()
         surge.header.stamp.sec = yaw.header.stamp.sec = 7
         surge.wrench.force.x, yaw.wrench.torque.z = 10.0, 3.0
@@ -65,6 +68,22 @@ def test_controllers_read_odometry_once_and_hand_stages_their_inputs_in_process(
         autopilot1.pub.publish(yaw)
         assert len(sent) == 1 and sent[0].header.stamp.sec == 7
         assert list(sent[0].effort) == list(allocate(10.0, 3.0, allocator.thrusters))
+        # What the nodes publish at the control rate, raw CDR (`contract.cdr`), takes the
+        # same ways: the shared odometry reader reads it once, the stages get their views.
+        ns = 8 * 10**9
+        shared.callback(cdr.odometry(ns, "odom", "base_link", (0.0, 0.0, 0.0),
+                                     (0.0, 0.0, 0.0, 1.0), (0.0,) * 3, (0.0, 0.0, 0.25)))
+        assert autopilot1._odom[ns][1] == 0.25
+        by_name["/usv1/guidance"].pub_heading.publish(
+            cdr.quaternion_stamped(ns, "odom", (0.0, 0.0, 0.0, 1.0)))
+        assert autopilot1._psi_ref_ns == ns
+        # (the next step's stamp, which no odometry had: the stages answered 8 s themselves)
+        ns = 8 * 10**9 + 10_000_000
+        autopilot1.pub.publish(cdr.wrench_stamped(ns, "base_link", (0.0,) * 3, (0.0, 0.0, -2.0)))
+        by_name["/usv1/guidance"].pub_surge.publish(
+            cdr.wrench_stamped(ns, "base_link", (20.0, 0.0, 0.0), (0.0,) * 3))
+        assert (sent[-1].header.stamp.sec, sent[-1].header.stamp.nanosec) == (8, 10_000_000)
+        assert list(sent[-1].effort) == list(allocate(20.0, -2.0, allocator.thrusters))
     finally:
         for node in nodes:
             node.destroy_node()

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import time
 
+from published import decoded
 from test_frozen_stamps import _spin_for, rclpy_args  # noqa: F401 - the fixture
 
 from heol_usv_ros.nodes.diagnostics import ERROR, OK
@@ -18,8 +19,8 @@ def _allocator():
 
     node = AllocatorNode()
     left = []
-    node.pub_left.publish = lambda m: left.append(m.data)
-    node.pub_right.publish = lambda m: None
+    node.pub_left.publish = decoded(node.pub_left, lambda m: left.append(m.data))
+    node.pub_right.publish = decoded(node.pub_right, lambda m: None)
     node.authority.allowed = lambda topic: True  # the graph check aside
     return node, left
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 
+from published import decoded
 from test_frozen_stamps import _odom, _reference, rclpy_args  # noqa: F401 - the fixture
 
 from heol_usv_ros.nodes.diagnostics import OK, WARN
@@ -18,8 +19,8 @@ def _guidance_bow_astern(rclpy_args, y: float, *params: str):  # noqa: F811
 
     rclpy_args("use_sim_time:=false", *params)
     node = GuidanceNode(HEOL)
-    node.pub_surge.publish = lambda m: None
-    node.pub_heading.publish = lambda m: None
+    node.pub_surge.publish = decoded(node.pub_surge, lambda m: None)
+    node.pub_heading.publish = decoded(node.pub_heading, lambda m: None)
     node._on_reference(_reference())
     t0 = node.get_clock().now().nanoseconds
     for k in range(40):
@@ -55,8 +56,8 @@ def test_guidance_names_a_heading_lead_held_at_its_bound(rclpy_args):  # noqa: F
     rclpy_args("use_sim_time:=false", "heading_lead_s:=5.0")
     node = GuidanceNode(HEOL)
     try:
-        node.pub_surge.publish = lambda m: None
-        node.pub_heading.publish = lambda m: None
+        node.pub_surge.publish = decoded(node.pub_surge, lambda m: None)
+        node.pub_heading.publish = decoded(node.pub_heading, lambda m: None)
         t0 = node.get_clock().now().nanoseconds
         circle = reference_from_dict({"type": "circle", "centre": [0.0, 0.0], "radius": 5.0,
                                       "omega": 0.5, "phase": 0.0})
@@ -80,7 +81,8 @@ def test_allocator_warns_while_a_propeller_sits_at_its_thrust_limit(rclpy_args):
     rclpy_args()
     node = AllocatorNode()
     try:
-        node.pub_left.publish = node.pub_right.publish = lambda m: None
+        node.pub_left.publish = decoded(node.pub_left, lambda m: None)
+        node.pub_right.publish = decoded(node.pub_right, lambda m: None)
         node.authority.allowed = lambda topic: True  # one publisher: no graph here
         th = node.thrusters
 

@@ -11,6 +11,7 @@ import math
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from published import decoded
 from test_frozen_stamps import rclpy_args  # noqa: F401 - the fixture
 
 FLOATS = st.one_of(st.floats(allow_nan=True, allow_infinity=True),
@@ -64,7 +65,8 @@ def test_allocator_thrusts_are_finite_and_within_the_limits(rclpy_args):  # noqa
     rclpy_args("use_sim_time:=false")
     node = AllocatorNode()
     out = []
-    node.pub_left.publish = node.pub_right.publish = lambda m: out.append(m.data)
+    node.pub_left.publish = decoded(node.pub_left, lambda m: out.append(m.data))
+    node.pub_right.publish = decoded(node.pub_right, lambda m: out.append(m.data))
     th = node.thrusters
     try:
         seq: dict[str, int] = {}
@@ -92,7 +94,8 @@ def test_normalised_wrench_stays_finite_within_minus_one_one(rclpy_args):  # noq
     rclpy_args("use_sim_time:=false")
     node = NormalisedWrenchNode()
     out = []
-    node.pub.publish = lambda m: out.append((m.wrench.force.x, m.wrench.torque.z))
+    node.pub.publish = decoded(
+        node.pub, lambda m: out.append((m.wrench.force.x, m.wrench.torque.z)))
     try:
         seq: dict[str, int] = {}
 
@@ -134,7 +137,7 @@ def test_ned_odometry_forwards_only_finite_unit_quaternion_odometry(rclpy_args):
     rclpy_args("use_sim_time:=false")
     node = NedOdometryNode()
     out = []
-    node.pub.publish = out.append
+    node.pub.publish = decoded(node.pub, out.append)
     try:
         @SETTINGS
         @given(ODOMETRY)
@@ -178,7 +181,7 @@ def test_gnss_odometry_publishes_only_finite_odometry(rclpy_args):  # noqa: F811
     rclpy_args("use_sim_time:=false")
     node = GnssOdometryNode()
     out = []
-    node.pub.publish = out.append
+    node.pub.publish = decoded(node.pub, out.append)
     try:
         @SETTINGS
         @given(GNSS)
@@ -222,7 +225,8 @@ def test_allocator_never_allocates_a_non_finite_command(rclpy_args, value):  # n
     rclpy_args("use_sim_time:=false")
     node = AllocatorNode()
     out = []
-    node.pub_left.publish = node.pub_right.publish = lambda m: out.append(m.data)
+    node.pub_left.publish = decoded(node.pub_left, lambda m: out.append(m.data))
+    node.pub_right.publish = decoded(node.pub_right, lambda m: out.append(m.data))
     try:
         for which in ("surge", "yaw"):
             node._on_command(which, _wrench(10**9, value), value)
@@ -252,7 +256,7 @@ def test_autopilot_yaw_moment_is_finite_and_within_its_limit(rclpy_args):  # noq
     # make every random stamp "too old", the likely cause).
     node.health.max_age_s = node.health.max_lead_s = math.inf
     out = []
-    node.pub.publish = lambda m: out.append(m.wrench.torque.z)
+    node.pub.publish = decoded(node.pub, lambda m: out.append(m.wrench.torque.z))
     try:
         @SETTINGS
         @given(HEADINGS)

@@ -7,6 +7,7 @@ import math
 from dataclasses import replace
 
 import pytest
+from published import decoded
 
 
 @pytest.fixture
@@ -32,7 +33,7 @@ def test_normalised_wrench_scales_and_times_out_with_the_values_set_at_runtime(r
     node = NormalisedWrenchNode()
     try:
         out = []
-        node.pub.publish = out.append
+        node.pub.publish = decoded(node.pub, out.append)
         assert all(r.successful for r in _set(node, surge_force_max=100.0,
                                               yaw_moment_max=25.0, cmd_timeout_s=2.0))
         assert node.pair.timeout_s == 2.0
@@ -75,7 +76,7 @@ def test_autopilot_diagnostics_warn_while_the_heading_loop_works_at_its_limits(r
                      "-p", "yaw_moment_max:=0.5", "-p", "use_sim_time:=true"])
     node = AutopilotNode()
     try:
-        node.pub.publish = lambda msg: None
+        node.pub.publish = decoded(node.pub, lambda msg: None)
 
         def sample(k: float, psi_ref: float) -> None:
             odom, heading = Odometry(), QuaternionStamped()
