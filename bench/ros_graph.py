@@ -136,11 +136,12 @@ def _measure_latency(seconds: float, rate_hz: float, odom_subscribers: int = 1) 
     warm = int(2.0 * rate_hz)
     n = int(seconds * rate_hz) + warm
     start = time.monotonic()
+    t0_ns = time.time_ns()  # stamps on the wall clock: the nodes refuse stale odometry
     msg = Odometry()
     msg.header.frame_id, msg.child_frame_id = "odom", "base_link"
     for k in range(n):
         a = 0.1 * k * h
-        ns = round(k * h * 1e9)
+        ns = t0_ns + round(k * h * 1e9)
         msg.header.stamp = Time(sec=ns // 10**9, nanosec=ns % 10**9)
         msg.pose.pose.position.x, msg.pose.pose.position.y = 20 * math.cos(a), 20 * math.sin(a)
         psi = a + math.pi / 2
@@ -180,9 +181,11 @@ def bench_latency(args) -> None:
             subprocess.run(HEOL_USV + ["params", "s2_otter_circle", "--out", str(params)],
                            env=env, check=True)
             data = yaml.safe_load(params.read_text())
-            data["/**"]["ros__parameters"]["use_sim_time"] = False
-            # The probe sends a 20 m circle; give the guidance the matching reference from now.
-            data["/**/trajectory"]["ros__parameters"].update(start_now=False,
+            for section in data.values():  # one section per node
+                section["ros__parameters"]["use_sim_time"] = False
+            # The probe sends a 20 m circle stamped on the wall clock; the reference starts
+            # now (the replies, not the tracking, are measured).
+            data["/**/trajectory"]["ros__parameters"].update(start_now=True,
                                                              duration_s=args.seconds + 30)
             params.write_text(yaml.safe_dump(data))
             if label.startswith("baseline"):
