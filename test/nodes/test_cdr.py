@@ -1,7 +1,7 @@
-"""contract.cdr against rclpy's own (de)serializer (rclpy: the test's; the module is
-ROS-free): what it writes rclpy reads as the same
-message, what rclpy writes it reads as the same fields, for frame ids of every length
-(alignment) and random values; other encapsulations and malformed bytes go to rclpy."""
+"""contract.cdr against rclpy's own (de)serializer (a node test: the ROS-free core run has
+no rclpy): what it writes rclpy reads as the same message, what rclpy writes it reads as
+the same fields, for frame ids of every length (alignment) and random values; other
+encapsulations and malformed bytes go to rclpy."""
 
 from __future__ import annotations
 
