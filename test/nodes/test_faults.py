@@ -159,6 +159,50 @@ def test_killed_autopilot_means_zero_yaw_moment_and_a_restart_recovers(ros_env, 
     assert m["rms_error_m"] < S2_BAR_M, m
 
 
+class _ClockReader:
+    """The simulated time [s] of the graph under test, read from /clock in this process."""
+
+    def __enter__(self):
+        import rclpy
+        from rclpy.executors import SingleThreadedExecutor
+        from rclpy.qos import QoSProfile, ReliabilityPolicy
+        from rosgraph_msgs.msg import Clock
+
+        rclpy.init(args=[])
+        self.node = rclpy.create_node("pause_probe")
+        self.t = 0.0
+        self.node.create_subscription(
+            Clock, "/clock", self._on_clock,
+            QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT))
+        self.executor = SingleThreadedExecutor()
+        self.executor.add_node(self.node)
+        return self
+
+    def _on_clock(self, msg) -> None:
+        self.t = max(self.t, msg.clock.sec + msg.clock.nanosec * 1e-9)
+
+    def spin(self, seconds: float) -> None:
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            self.executor.spin_once(timeout_sec=0.01)
+
+    def now(self) -> float:
+        self.spin(0.05)
+        return self.t
+
+    def wait_until(self, t_s: float, timeout_s: float) -> None:
+        deadline = time.monotonic() + timeout_s
+        while self.t < t_s:
+            assert time.monotonic() < deadline, f"simulated time still {self.t:.2f} s"
+            self.executor.spin_once(timeout_sec=0.05)
+
+    def __exit__(self, *exc) -> None:
+        import rclpy
+
+        self.node.destroy_node()
+        rclpy.try_shutdown()
+
+
 @pytest.mark.lockstep
 def test_a_vessel_paused_in_a_lockstep_fleet_changes_neither_run(ros_env, tmp_path):
     # One vessel's guidance stopped (SIGSTOP) for longer than odom_timeout_s: the simulator
@@ -180,11 +224,20 @@ def test_a_vessel_paused_in_a_lockstep_fleet_changes_neither_run(ros_env, tmp_pa
             time.sleep(0.05)
         procs[-1].start(env)
         _wait_for(procs[-1].log, "graph ready", 60)
-        time.sleep(3.0)
-        paused = by_name["usv2/guidance"].popen
-        paused.send_signal(signal.SIGSTOP)
-        time.sleep(pause_s)
-        paused.send_signal(signal.SIGCONT)
+        # Paused mid-run on the simulated clock, not after a fixed wall time: a lockstep
+        # run of 30 s takes 6 s of wall time on a quiet machine, more on a loaded one.
+        with _ClockReader() as clock:
+            clock.wait_until(10.0, timeout_s=120)
+            paused = by_name["usv2/guidance"].popen
+            paused.send_signal(signal.SIGSTOP)
+            held = clock.now()
+            time.sleep(pause_s)
+            clock.spin(0.1)
+            held = clock.now() - held
+            paused.send_signal(signal.SIGCONT)
+        # Simulated time stood still while the vessel could not answer (a few steps at
+        # most, read late: unpaused, 1.2 s of wall time are seconds of simulated time).
+        assert held <= 0.1, f"simulated time went on {held:.3f} s during the pause"
         assert procs[-1].popen.wait(timeout=scenario.duration_s + 120) == 0
     finally:
         stop(procs)
