@@ -30,7 +30,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
 from heol_usv_ros.contract import cdr, topics
-from heol_usv_ros.contract.messages import stamp_to_ns, thrust_command, yaw_quaternion
+from heol_usv_ros.contract.messages import stamp_to_ns, state_odometry_cdr, thrust_command
 from heol_usv_ros.nodes.authority import CommandAuthority
 from heol_usv_ros.nodes.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, Status
 from heol_usv_ros.nodes.runtime import (
@@ -50,13 +50,6 @@ from .otter_full import make_simulator
 from .parameters import PARAMS
 from .plant import load_plant
 from .timeline import SAMPLE, events
-
-
-def odometry_cdr(ns: int, frame_id: str, child_frame_id: str, state) -> bytes:
-    """nav_msgs/Odometry (raw CDR) of the state (x, y, ψ, u, v, r) stamped ns [ns]."""
-    x, y, psi, u, v, r = state
-    return cdr.odometry(ns, frame_id, child_frame_id, (x, y, 0.0), yaw_quaternion(psi),
-                        (u, v, 0.0), (0.0, 0.0, r))
 
 
 class PlantDiverged(RuntimeError):
@@ -342,7 +335,7 @@ class SimNode(Node):
             vessel.drops += dropped
             if not dropped:
                 vessel.samples[k] = measured
-            vessel.pub_truth.publish(odometry_cdr(ns, self.frame_id, self.child_frame_id,
+            vessel.pub_truth.publish(state_odometry_cdr(ns, self.frame_id, self.child_frame_id,
                                                   sim.state))
             d = sim.disturbance_world()
             vessel.pub_dist.publish(cdr.vector3_stamped(ns, self.frame_id,
@@ -360,7 +353,7 @@ class SimNode(Node):
         return ns
 
     def _publish_odom(self, vessel: _Vessel, ns: int) -> None:
-        vessel.pub_odom.publish(odometry_cdr(ns, self.frame_id, self.child_frame_id,
+        vessel.pub_odom.publish(state_odometry_cdr(ns, self.frame_id, self.child_frame_id,
                                              vessel.last_odom))
 
     def _advance_all(self, t_to: float) -> None:

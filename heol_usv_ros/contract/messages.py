@@ -58,6 +58,15 @@ def odometry_state(msg: Any) -> tuple[float, float, float, float, float, float]:
             tw.linear.x, tw.linear.y, tw.angular.z)
 
 
+def state_odometry_cdr(ns: int, frame_id: str, child_frame_id: str,
+                       state: tuple[float, float, float, float, float, float]) -> bytes:
+    """The inverse of `odometry_state`: nav_msgs/Odometry (raw CDR, `contract.cdr`) of the
+    state (x, y, ψ, u, v, r) stamped ns [ns], pose in frame_id, twist in child_frame_id."""
+    x, y, psi, u, v, r = state
+    return cdr.odometry(ns, frame_id, child_frame_id, (x, y, 0.0), yaw_quaternion(psi),
+                        (u, v, 0.0), (0.0, 0.0, r))
+
+
 #: The joint names of `thrusters/command` (sensor_msgs/JointState), in this order.
 THRUSTER_NAMES = ("left", "right")
 

@@ -62,8 +62,8 @@ class AutopilotNode(ArmedLifecycle):
         self._psi_ref: float | None = None
         self._psi_ref_ns: int | None = None
         self._done: int | None = None
-        self._last_msg: bytes | None = None  # the last yaw moment (a retry re-sends it)
-        self._last_header: tuple[int, str] | None = None  # its stamp [ns], body frame
+        #: (body frame, τ_r) of the yaw moment that answered `_done` (a retry re-sends it)
+        self._last: tuple[str, float] | None = None
         self._since = SinceReport("saturated", "clipped", "integral_held")
         self.pub = self.create_publisher(WrenchStamped, topics.YAW_MOMENT.name, QOS_PUB)
         stream_subscription(self, Odometry, topics.ODOM.name, self._on_odom, view=True)
@@ -124,9 +124,9 @@ class AutopilotNode(ArmedLifecycle):
 
     def _publish_zero(self) -> None:
         """Zero yaw moment, stamped with the last odometry."""
-        if self._last_header is None:
+        if self._last is None:
             return
-        self.pub.publish(_yaw_moment(*self._last_header, 0.0))
+        self.pub.publish(_yaw_moment(self._done, self._last[0], 0.0))
 
     def _on_odom(self, msg: Odometry) -> None:
         if self.health.odometry_refusal(msg, self.frame_id) is not None:
@@ -141,9 +141,9 @@ class AutopilotNode(ArmedLifecycle):
             return
         # A sample already answered (one not answered yet is a sample like any other: its
         # heading may still be on its way).
-        if ns == self._done and self._last_msg is not None and self.health.armed:
+        if ns == self._done and self._last is not None and self.health.armed:
             if self.health.retry(ns):
-                self.pub.publish(self._last_msg)
+                self.pub.publish(_yaw_moment(ns, *self._last))
             elif self.health.stale:
                 self._publish_zero()
             return
@@ -183,9 +183,8 @@ class AutopilotNode(ArmedLifecycle):
         tau_r = self.core.step(t, psi, r, self._psi_ref)
         self._since.add(saturated=self.core.saturated, clipped=self.core.clipped,
                         integral_held=self.core.integral_held)
-        out = _yaw_moment(ns, body_frame, tau_r)
-        self.pub.publish(out)
-        self._done, self._last_msg, self._last_header = ns, out, (ns, body_frame)
+        self.pub.publish(_yaw_moment(ns, body_frame, tau_r))
+        self._done, self._last = ns, (body_frame, tau_r)
         self.health.took(time.perf_counter() - t0)
 
 

@@ -119,8 +119,8 @@ class GuidanceNode(ArmedLifecycle):
         self._last_cmd = None
         self.reference: SampledReference | None = None
         self._last_stamp: int | None = None
-        self._last_msgs: tuple[bytes, bytes] | None = None  # surge, heading (re-sent)
-        self._last_header: tuple[int, str] | None = None  # their stamp [ns], body frame
+        #: (stamp ns, body frame, τ_u*, heading quaternion) last published (re-sent)
+        self._last_setpoint: tuple[int, str, float, tuple[float, ...]] | None = None
         self._warned_end = False
         self.pub_surge = self.create_publisher(WrenchStamped, topics.SURGE_FORCE.name, QOS_PUB)
         self.pub_heading = self.create_publisher(QuaternionStamped, topics.HEADING.name,
@@ -270,13 +270,13 @@ class GuidanceNode(ArmedLifecycle):
         heading = cdr.quaternion_stamped(ns, self.frame_id, quaternion)
         self.pub_surge.publish(surge)
         self.pub_heading.publish(heading)
-        self._last_msgs, self._last_header = (surge, heading), (ns, body_frame)
+        self._last_setpoint = (ns, body_frame, tau_u, quaternion)
 
     def _publish_zero(self) -> None:
         """Zero surge force (stamped with the last odometry); the heading is held."""
-        if self._last_header is None:
+        if self._last_setpoint is None:
             return
-        ns, body_frame = self._last_header
+        ns, body_frame = self._last_setpoint[:2]
         self.pub_surge.publish(cdr.wrench_stamped(ns, body_frame, (0.0, 0.0, 0.0),
                                                   (0.0, 0.0, 0.0)))
 
@@ -319,10 +319,9 @@ class GuidanceNode(ArmedLifecycle):
         if self.health.odometry_refusal(msg, self.frame_id) is not None:
             return
         ns = stamp_to_ns(msg.header.stamp)
-        if ns == self._last_stamp and self._last_msgs is not None:
+        if ns == self._last_stamp and self._last_setpoint is not None:
             if self.health.retry(ns):
-                for pub, m in zip((self.pub_surge, self.pub_heading), self._last_msgs):
-                    pub.publish(m)
+                self._publish_setpoints(*self._last_setpoint)
             elif self.health.stale:
                 self._publish_zero()
             return

@@ -18,7 +18,12 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
 from heol_usv_ros.contract import cdr
-from heol_usv_ros.contract.messages import thrust_command, thrust_command_cdr
+from heol_usv_ros.contract.messages import (
+    odometry_state,
+    state_odometry_cdr,
+    thrust_command,
+    thrust_command_cdr,
+)
 from heol_usv_ros.nodes.runtime import deserializer
 
 
@@ -112,6 +117,17 @@ def test_thrust_command_round_trip_through_the_bytes():
     ns = 123_456_789_012
     view = _decoder(JointState)(thrust_command_cdr(ns, 119.7, -66.7))
     assert thrust_command(view) == (ns, 119.7, -66.7)
+
+
+@pytest.mark.parametrize("psi", [0.0, 1.0, -2.5, math.pi - 1e-9, -math.pi + 1e-9])
+def test_the_state_round_trips_through_the_odometry_bytes(psi):
+    state = (12.5, -3.25, psi, 1.5, -0.125, 0.0625)
+    view = _decoder(Odometry)(state_odometry_cdr(7, "odom", "base_link", state))
+    back = odometry_state(view)
+    assert back[:2] == state[:2] and back[3:] == state[3:]  # exact: doubles carried as is
+    assert abs(math.remainder(back[2] - psi, 2 * math.pi)) < 1e-12  # through the quaternion
+    assert odometry_state(deserialize_message(
+        state_odometry_cdr(7, "odom", "base_link", state), Odometry)) == back
 
 
 def test_clock_and_float64():
