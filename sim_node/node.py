@@ -33,6 +33,7 @@ from heol_usv_ros.contract import cdr, topics
 from heol_usv_ros.contract.messages import stamp_to_ns, state_odometry_cdr, thrust_command
 from heol_usv_ros.nodes.authority import CommandAuthority
 from heol_usv_ros.nodes.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, Status
+from heol_usv_ros.nodes.log import throttled
 from heol_usv_ros.nodes.runtime import (
     NODE_OPTIONS,
     QOS_PUB,
@@ -108,7 +109,7 @@ class _Vessel:
         got = thrust_command(msg)
         if isinstance(got, str):
             self.rejected += 1
-            self.logger.warn(f"{self.name}: {got}: ignored", throttle_duration_sec=5.0)
+            throttled(self.logger, "warn", f"{self.name}: {got}: ignored", 5.0)
             return
         ns, left, right = got
         topic = self._resolved["thrusts"]
@@ -508,8 +509,8 @@ class SimNode(Node):
                 self.max_late_s = max(self.max_late_s, late)
                 if late > self.period_s:
                     self.missed_ticks += 1
-                    self.get_logger().warn(f"realtime loop {late * 1e3:.1f} ms late at "
-                                           f"t={t_ev:.2f} s", throttle_duration_sec=1.0)
+                    throttled(self.get_logger(), "warn",
+                              f"realtime loop {late * 1e3:.1f} ms late at t={t_ev:.2f} s", 1.0)
             self._advance_all(t_ev)
             self._publish_clock(t_ev)
             if kind == SAMPLE:

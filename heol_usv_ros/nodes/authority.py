@@ -32,6 +32,8 @@ from typing import Any
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
+from heol_usv_ros.nodes.log import throttled
+
 
 def _node_names(infos) -> list[str]:
     """Fully qualified node names of a topic's endpoints (TopicEndpointInfo), once each."""
@@ -119,9 +121,9 @@ class CommandAuthority:
         if last is not None and seq <= last[0] and now - last[1] < self.silence_s:
             self.refused += 1
             self.intruded[topic] = (now, seq, last[0])
-            self._node.get_logger().error(
-                f"{topic}: a message from a second writer (publication sequence {seq}, the "
-                f"commanding one is at {last[0]}): dropped", throttle_duration_sec=1.0)
+            throttled(self._node.get_logger(), "error",
+                      f"{topic}: a message from a second writer (publication sequence "
+                      f"{seq}, the commanding one is at {last[0]}): dropped", 1.0)
             if seq > last[2]:
                 # It goes on from before the last message taken: that one came from a
                 # writer numbering ahead, which has overtaken the one that was taken.

@@ -22,6 +22,7 @@ from heol_usv_ros.contract.messages import stamp_to_ns, yaw_of_quaternion
 from heol_usv_ros.control.autopilot import AutopilotParams, HeadingAutopilot
 from heol_usv_ros.nodes.health import Health, SinceReport, has_listener
 from heol_usv_ros.nodes.lifecycle import ArmedLifecycle
+from heol_usv_ros.nodes.log import throttled
 from heol_usv_ros.nodes.runtime import (
     NODE_OPTIONS,
     QOS_PUB,
@@ -137,7 +138,7 @@ class AutopilotNode(ArmedLifecycle):
         r = msg.twist.twist.angular.z
         if not (math.isfinite(psi) and math.isfinite(r)):
             self.health.rejected += 1
-            self.get_logger().error("non-finite odometry rejected", throttle_duration_sec=1.0)
+            throttled(self.get_logger(), "error", "non-finite odometry rejected", 1.0)
             return
         # A sample already answered (one not answered yet is a sample like any other: its
         # heading may still be on its way).
@@ -167,7 +168,7 @@ class AutopilotNode(ArmedLifecycle):
         q = msg.quaternion
         psi_ref = yaw_of_quaternion(q.x, q.y, q.z, q.w)
         if not math.isfinite(psi_ref):
-            self.get_logger().error("non-finite heading rejected", throttle_duration_sec=1.0)
+            throttled(self.get_logger(), "error", "non-finite heading rejected", 1.0)
             return
         ns = stamp_to_ns(msg.header.stamp)
         self._psi_ref, self._psi_ref_ns = psi_ref, ns

@@ -49,6 +49,7 @@ from heol_usv_ros.contract.messages import (
     yaw_of_quaternion,
 )
 from heol_usv_ros.nodes.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, Status
+from heol_usv_ros.nodes.log import throttled
 from heol_usv_ros.nodes.runtime import (
     NODE_OPTIONS,
     QOS_LATCHED,
@@ -187,7 +188,7 @@ class GnssOdometryNode(Node):
             return self.problem[0], self.problem[1], values
         silent = self._velocity_silence()
         if silent is not None:
-            self.get_logger().warn(silent, throttle_duration_sec=10.0)
+            throttled(self.get_logger(), "warn", silent, 10.0)
             return WARN, silent, values
         return OK, "publishing odometry", values
 
@@ -212,12 +213,12 @@ class GnssOdometryNode(Node):
     def _skip_warn(self, reason: str) -> None:
         self.skipped += 1
         self.problem = (WARN, reason)
-        self.get_logger().warn(reason, throttle_duration_sec=1.0)
+        throttled(self.get_logger(), "warn", reason, 1.0)
 
     def _skip_error(self, reason: str) -> None:
         self.skipped += 1
         self.problem = (ERROR, reason)
-        self.get_logger().error(reason, throttle_duration_sec=1.0)
+        throttled(self.get_logger(), "error", reason, 1.0)
 
     def _on_imu(self, msg: Imu) -> None:
         q, w = msg.orientation, msg.angular_velocity

@@ -39,6 +39,7 @@ from heol_usv_ros.control.reference import SampledReference
 from heol_usv_ros.declare import Param
 from heol_usv_ros.nodes.health import Health, SinceReport, StampStats, has_listener
 from heol_usv_ros.nodes.lifecycle import ArmedLifecycle
+from heol_usv_ros.nodes.log import throttled
 from heol_usv_ros.nodes.runtime import (
     NODE_OPTIONS,
     QOS_LATCHED,
@@ -306,7 +307,7 @@ class GuidanceNode(ArmedLifecycle):
         ref, problem = self._reference_refusal(msg)
         if problem is not None:
             self.health.refuse(problem)
-            self.get_logger().error(f"reference refused: {problem}", throttle_duration_sec=1.0)
+            throttled(self.get_logger(), "error", f"reference refused: {problem}", 1.0)
             return
         self.reference = ref
         self.core.guidance.set_reference(ref, ref.times[0], ref.t_end)
@@ -339,8 +340,8 @@ class GuidanceNode(ArmedLifecycle):
             return
         ref = self.reference
         if ref is None:
-            self.get_logger().warn(f"no {topics.TRAJECTORY.name} yet: not commanding",
-                                   throttle_duration_sec=2.0)
+            throttled(self.get_logger(), "warn",
+                      f"no {topics.TRAJECTORY.name} yet: not commanding", 2.0)
             return
         t = ns / 1e9
         if t > ref.t_end and not self._warned_end:
@@ -351,12 +352,11 @@ class GuidanceNode(ArmedLifecycle):
         core = self.core.guidance
         cmd = core.step(t, x, y, psi, u, v, *ref.sample(core.reference_time(t)), r)
         if cmd.refused:
-            self.get_logger().error(f"{cmd.refused}: zero surge force",
-                                    throttle_duration_sec=1.0)
+            throttled(self.get_logger(), "error", f"{cmd.refused}: zero surge force", 1.0)
         elif cmd.event:
-            self.get_logger().warn(
-                f"estimator window restarted ({core.estimate_counts().restarts} so far): "
-                f"{cmd.event}", throttle_duration_sec=1.0)
+            throttled(self.get_logger(), "warn",
+                      f"estimator window restarted ({core.estimate_counts().restarts} so "
+                      f"far): {cmd.event}", 1.0)
 
         self._publish_setpoints(ns, msg.child_frame_id or "base_link", cmd.tau_u,
                                 yaw_quaternion(cmd.psi_ref))

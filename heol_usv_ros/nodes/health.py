@@ -26,6 +26,7 @@ from std_srvs.srv import SetBool
 from heol_usv_ros.contract.messages import odometry_problem, stamp_problem, stamp_to_s
 from heol_usv_ros.nodes.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, Status
 from heol_usv_ros.nodes.in_process import local_readers
+from heol_usv_ros.nodes.log import throttled
 from heol_usv_ros.nodes.runtime import ClockProbe, Stopwatch
 
 
@@ -153,8 +154,7 @@ class Health:
             self.max_age_s, self.max_lead_s)
         if problem is not None:
             self.refuse(problem)
-            self.node.get_logger().error(f"{problem}: sample refused",
-                                         throttle_duration_sec=1.0)
+            throttled(self.node.get_logger(), "error", f"{problem}: sample refused", 1.0)
         return problem
 
     def refuse(self, reason: str) -> None:
@@ -174,9 +174,9 @@ class Health:
         self.repeats += 1
         self.rejected += 1
         self._frozen_ns = ns
-        self.node.get_logger().warn(f"odometry stamp {ns * 1e-9:.3f} s repeated (frozen "
-                                    "driver clock?): sample refused",
-                                    throttle_duration_sec=1.0)
+        throttled(self.node.get_logger(), "warn",
+                  f"odometry stamp {ns * 1e-9:.3f} s repeated (frozen driver clock?): "
+                  "sample refused", 1.0)
         return False
 
     def clock_stopped_s(self, after_s: float = 2.0) -> float | None:

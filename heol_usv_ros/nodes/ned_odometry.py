@@ -25,6 +25,7 @@ from heol_usv_ros.contract.frames import (
 )
 from heol_usv_ros.contract.messages import quaternion_problem
 from heol_usv_ros.nodes.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, Status
+from heol_usv_ros.nodes.log import throttled
 from heol_usv_ros.nodes.runtime import (
     NODE_OPTIONS,
     QOS_PUB,
@@ -91,7 +92,7 @@ class NedOdometryNode(Node):
         if problem is not None:  # forwarded, it would reach the controllers as a heading
             self.refused += 1
             self.refused_reason = problem
-            self.get_logger().error(f"{problem}: not converted", throttle_duration_sec=1.0)
+            throttled(self.get_logger(), "error", f"{problem}: not converted", 1.0)
             return
         self.pub.publish(enu_odometry(msg, self.values["frame_id"],
                                       self.values["child_frame_id"]))

@@ -29,6 +29,7 @@ from rclpy.signals import SignalHandlerOptions
 
 from heol_usv_ros.contract import cdr
 from heol_usv_ros.declare import NO_LIMIT, Param, declares_limit, range_problem
+from heol_usv_ros.nodes.log import throttled
 from heol_usv_ros.validation import ConfigError
 
 #: Odometry and command subscriptions: best effort, which matches reliable publishers
@@ -198,8 +199,8 @@ class Decoding:
         self.node, self.topic, self.decode, self.callback = node, topic, decode, callback
 
     def refused(self) -> None:
-        self.node.get_logger().error(f"{self.topic}: a message that does not deserialize: "
-                                     "dropped", throttle_duration_sec=1.0)
+        throttled(self.node.get_logger(), "error",
+                  f"{self.topic}: a message that does not deserialize: dropped", 1.0)
 
     def __call__(self, data: Any) -> None:
         msg = self.decode(data)

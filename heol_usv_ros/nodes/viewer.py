@@ -28,6 +28,7 @@ from heol_usv_ros.contract import parameters, topics
 from heol_usv_ros.contract.geodesy import Datum, fix_of_enu, fix_out_of_range
 from heol_usv_ros.contract.messages import stamp_to_ns
 from heol_usv_ros.nodes.diagnostics import OK, WARN, DiagnosticsPublisher, Status
+from heol_usv_ros.nodes.log import throttled
 from heol_usv_ros.nodes.runtime import (
     NODE_OPTIONS,
     QOS_LATCHED,
@@ -91,8 +92,7 @@ class ViewerNode(Node):
     def _on_datum(self, msg: NavSatFix) -> None:
         bad = fix_out_of_range(msg.latitude, msg.longitude, msg.altitude)
         if bad is not None:
-            self.get_logger().error(f"{topics.DATUM.name} refused: {bad}",
-                                    throttle_duration_sec=5.0)
+            throttled(self.get_logger(), "error", f"{topics.DATUM.name} refused: {bad}", 5.0)
             return
         self.datum = Datum(msg.latitude, msg.longitude, msg.altitude)
 

@@ -102,6 +102,11 @@ def _variable_severity_calls(path: Path) -> list[str]:
     for call in ast.walk(tree):
         if not isinstance(call, ast.Call):
             continue
+        if isinstance(call.func, ast.Name) and call.func.id == "throttled":  # nodes/log.py
+            level = call.args[1] if len(call.args) > 1 else None
+            if not (isinstance(level, ast.Constant) and level.value in SEVERITIES):
+                found.append(f"{path.relative_to(REPO)}:{call.lineno}")
+            continue
         if not any(k.arg == "throttle_duration_sec" or k.arg == "once" for k in call.keywords):
             continue
         f = call.func
