@@ -21,6 +21,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import replace
+from typing import Any
 
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Vector3Stamped, WrenchStamped
@@ -211,6 +212,7 @@ class SimNode(Node):
         self.resends = 0
         self.timeouts = 0
         self.late_replies = 0  # realtime: steps taken before that step's commands arrived
+        self._extras: list[tuple[Any, bytes]] = []  # (publisher, bytes) of this instant
         self.max_late_s = 0.0  # realtime: worst lateness of a tick [s]
         self.phase = "waiting for the graph"
         self.sim_time_s = 0.0
@@ -336,11 +338,11 @@ class SimNode(Node):
             vessel.drops += dropped
             if not dropped:
                 vessel.samples[k] = measured
-            vessel.pub_truth.publish(state_odometry_cdr(ns, self.frame_id, self.child_frame_id,
-                                                  sim.state))
+            self._extras.append((vessel.pub_truth, state_odometry_cdr(
+                ns, self.frame_id, self.child_frame_id, sim.state)))
             d = sim.disturbance_world()
-            vessel.pub_dist.publish(cdr.vector3_stamped(ns, self.frame_id,
-                                                        (d.real, d.imag, 0.0)))
+            self._extras.append((vessel.pub_dist, cdr.vector3_stamped(
+                ns, self.frame_id, (d.real, d.imag, 0.0))))
 
     def _arrive(self, k: int, stamp_s: float) -> int:
         """Sample k reaches the controllers: its odometry is published (where not lost)."""
@@ -351,7 +353,15 @@ class SimNode(Node):
             if measured is not None:
                 vessel.last_odom = measured
                 self._publish_odom(vessel, ns)
+        self._flush_extras()
         return ns
+
+    def _flush_extras(self) -> None:
+        """Publish the recorded-only messages of this instant (truth, disturbance, applied
+        wrench) after the odometry, so that the controllers' inputs leave first."""
+        for pub, data in self._extras:
+            pub.publish(data)
+        self._extras.clear()
 
     def _publish_odom(self, vessel: _Vessel, ns: int) -> None:
         vessel.pub_odom.publish(state_odometry_cdr(ns, self.frame_id, self.child_frame_id,
@@ -377,8 +387,8 @@ class SimNode(Node):
                     "it diverged (declare the vessel's limits: a plant without them takes "
                     "any finite command)")
             tau_u, tau_r = sim.applied_wrench
-            vessel.pub_applied.publish(cdr.wrench_stamped(now_ns, "base_link", (tau_u, 0.0, 0.0),
-                                                          (0.0, 0.0, tau_r)))
+            self._extras.append((vessel.pub_applied, cdr.wrench_stamped(
+                now_ns, "base_link", (tau_u, 0.0, 0.0), (0.0, 0.0, tau_r))))
 
     # -- loops --------------------------------------------------------------------------
     def _wait_for_graph(self, executor) -> bool:
@@ -449,6 +459,7 @@ class SimNode(Node):
             self._wait_for_replies(executor, ns, first)
             self._wait_for_recorder(executor, ns, lag_ns)
             first = False
+        self._flush_extras()
         if ns is not None:  # the last step and its commands in the bag before exiting
             self._wait_for_recorder(executor, ns, 0)
 
@@ -492,6 +503,15 @@ class SimNode(Node):
                 v.responsive = True
                 self.get_logger().info(f"{v.name}: commands are back at t={ns * 1e-9:.3f} s")
 
+    def _take_arrived(self, executor, ns: int) -> None:
+        """Realtime, at a tick: take the replies to the odometry stamped ns that have
+        arrived but not been handed over yet (spin_once hands over one message): a reply
+        in by the tick acts from it."""
+        for _ in range(4 * len(self.vessels)):
+            if all(v.dropped or v.replied(ns) for v in self.vessels):
+                return
+            executor.spin_once(timeout_sec=0.0)
+
     def _run_realtime(self, executor) -> None:
         start = None
         last_ns = None
@@ -504,7 +524,12 @@ class SimNode(Node):
                     remaining = deadline - time.monotonic()
                     if remaining <= 0.0:
                         break
+                    if self._extras:  # time to spare before the tick: they go now
+                        self._flush_extras()
+                        continue
                     executor.spin_once(timeout_sec=remaining)
+                if last_ns is not None:
+                    self._take_arrived(executor, last_ns)
                 late = time.monotonic() - deadline
                 self.max_late_s = max(self.max_late_s, late)
                 if late > self.period_s:
@@ -522,6 +547,7 @@ class SimNode(Node):
             last_ns = self._arrive(k, stamp)
             if start is None:
                 start = time.monotonic() - t_ev  # after the first publish (type support)
+        self._flush_extras()
         if last_ns is not None:  # the run's end in the bag before exiting (as lockstep)
             self._wait_for_recorder(executor, last_ns, 0)
 
