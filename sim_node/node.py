@@ -503,15 +503,6 @@ class SimNode(Node):
                 v.responsive = True
                 self.get_logger().info(f"{v.name}: commands are back at t={ns * 1e-9:.3f} s")
 
-    def _take_arrived(self, executor, ns: int) -> None:
-        """Realtime, at a tick: take the replies to the odometry stamped ns that have
-        arrived but not been handed over yet (spin_once hands over one message): a reply
-        in by the tick acts from it."""
-        for _ in range(4 * len(self.vessels)):
-            if all(v.dropped or v.replied(ns) for v in self.vessels):
-                return
-            executor.spin_once(timeout_sec=0.0)
-
     def _run_realtime(self, executor) -> None:
         start = None
         last_ns = None
@@ -528,8 +519,6 @@ class SimNode(Node):
                         self._flush_extras()
                         continue
                     executor.spin_once(timeout_sec=remaining)
-                if last_ns is not None:
-                    self._take_arrived(executor, last_ns)
                 late = time.monotonic() - deadline
                 self.max_late_s = max(self.max_late_s, late)
                 if late > self.period_s:
