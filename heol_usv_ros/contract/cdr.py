@@ -22,7 +22,7 @@ alike; covariances are not read at the control rate and are not in the views.
 from __future__ import annotations
 
 import struct
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from functools import lru_cache
 from typing import Any, NamedTuple
 
@@ -182,6 +182,27 @@ def joint_state(ns: int, frame_id: str, names: tuple[str, ...],
     out += _U32.pack(len(effort))
     offset += 4
     return out + b"\0" * (-offset % 8) + struct.pack(f"<{len(effort)}d", *effort)
+
+
+def diagnostic_array(ns: int, level: bytes, name: str, message: str, hardware_id: str,
+                     values: Mapping[str, str]) -> bytes:
+    """diagnostic_msgs/DiagnosticArray stamped ns [ns] (frame id empty) holding one
+    DiagnosticStatus: level (one byte: OK, WARN, ERROR, STALE), name, message, hardware id
+    and its key-value pairs, in order."""
+    head = _stamped(ns, "", align=4)
+    out = [head, _U32.pack(1), bytes(level)]
+    offset = len(head) - len(CDR_LE) + 5
+    for text in (name, message, hardware_id):
+        s, offset = _string(text, offset)
+        out.append(s)
+    pad = -offset % 4
+    out.append(b"\0" * pad + _U32.pack(len(values)))
+    offset += pad + 4
+    for key, value in values.items():
+        for text in (key, value):
+            s, offset = _string(text, offset)
+            out.append(s)
+    return b"".join(out)
 
 
 def clock(ns: int) -> bytes:

@@ -9,9 +9,11 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
+
+from heol_usv_ros.contract import cdr
 
 OK, WARN, ERROR = DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR
 Status = tuple[bytes, str, dict[str, str]]
@@ -31,6 +33,7 @@ class DiagnosticsPublisher:
         self.status = status
         self.pub = node.create_publisher(DiagnosticArray, "/diagnostics", 10)
         self._last: tuple[bytes, str] | None = None
+        self._name = node.get_fully_qualified_name()
         node.create_timer(period_s, self.publish, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def publish(self) -> None:
@@ -46,9 +49,8 @@ class DiagnosticsPublisher:
                 else:
                     log.error(text)
             self._last = (level, message)
-        status = DiagnosticStatus(level=level, name=self.node.get_fully_qualified_name(),
-                                  message=message, hardware_id="heol_usv_ros",
-                                  values=[KeyValue(key=k, value=v) for k, v in values.items()])
-        msg = DiagnosticArray(status=[status])
-        msg.header.stamp = self.node.get_clock().now().to_msg()
-        self.pub.publish(msg)
+        # The bytes, not a message object: rclpy converts one field by field (about 0.5 ms
+        # for a report, on the thread that runs the control steps).
+        self.pub.publish(cdr.diagnostic_array(
+            self.node.get_clock().now().nanoseconds, level, self._name, message,
+            "heol_usv_ros", values))

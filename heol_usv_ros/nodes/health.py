@@ -90,11 +90,26 @@ class SinceReport:
         return None
 
 
-def has_listener(node: Node, topic: str) -> bool:
+#: [s] how long a graph answer of `has_listener` stands: a graph query takes 0.4-5 ms in
+#: a fleet's graph, on the thread that runs the control steps.
+LISTENER_RECHECK_S = 5.0
+_listeners: dict[tuple[int, str], tuple[float, bool]] = {}
+
+
+def has_listener(node: Node, topic: str, recheck_s: float = LISTENER_RECHECK_S) -> bool:
     """Whether a node other than a recorder subscribes to `topic` (fully qualified), on
-    the graph or in this process (`in_process`)."""
-    return local_readers(topic) > 0 or any(i.node_name not in RECORDER_NODES
-               for i in node.get_subscriptions_info_by_topic(topic))
+    the graph or in this process (`in_process`). The graph is asked again after
+    recheck_s: a subscriber that leaves shows within that time."""
+    if local_readers(topic) > 0:
+        return True
+    key, now = (id(node), topic), time.monotonic()
+    seen = _listeners.get(key)
+    if seen is not None and now - seen[0] < recheck_s:
+        return seen[1]
+    found = any(i.node_name not in RECORDER_NODES
+                for i in node.get_subscriptions_info_by_topic(topic))
+    _listeners[key] = (now, found)
+    return found
 
 
 class Health:

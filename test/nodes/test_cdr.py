@@ -130,6 +130,34 @@ def test_the_state_round_trips_through_the_odometry_bytes(psi):
         state_odometry_cdr(7, "odom", "base_link", state), Odometry)) == back
 
 
+@pytest.mark.parametrize("level", [b"\x00", b"\x01", b"\x02", b"\x03"])
+@pytest.mark.parametrize("size", [0, 1, 2, 7])
+def test_diagnostic_array_reads_back_as_the_report(level, size):
+    """What rclpy reads from the bytes is the report, for strings of every length modulo
+    4 (alignment) and utf-8, and equals what rclpy writes from the same message object."""
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+
+    rng = random.Random(size * 10 + level[0])
+    word = lambda: "".join(rng.choice("abcé_ ") for _ in range(rng.randrange(9)))  # noqa: E731
+    values = {f"{word()}{k}": word() for k in range(size)}
+    name, message = "/usv1/" + word(), word()
+    ns = rng.randrange(0, 2**40)
+    msg = deserialize_message(cdr.diagnostic_array(ns, level, name, message, "heol_usv_ros",
+                                                   values), DiagnosticArray)
+    assert (msg.header.stamp.sec, msg.header.stamp.nanosec) == divmod(ns, 1_000_000_000)
+    assert msg.header.frame_id == ""
+    (status,) = msg.status
+    assert (status.level, status.name, status.message, status.hardware_id) == (
+        level, name, message, "heol_usv_ros")
+    assert {kv.key: kv.value for kv in status.values} == values
+    assert [kv.key for kv in status.values] == list(values)
+    built = DiagnosticArray(status=[DiagnosticStatus(
+        level=level, name=name, message=message, hardware_id="heol_usv_ros",
+        values=[KeyValue(key=k, value=v) for k, v in values.items()])])
+    built.header.stamp = Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+    assert deserialize_message(serialize_message(built), DiagnosticArray) == msg
+
+
 def test_clock_and_float64():
     c = deserialize_message(cdr.clock(5_000_000_007), Clock)
     assert c.clock == Time(sec=5, nanosec=7)
