@@ -303,6 +303,20 @@ def _fleet_run(base: dict, n: int, seconds: float, composed: bool) -> dict | Non
     return s
 
 
+def reference_loop_ms() -> float:
+    """[ms] a fixed pure-Python loop, best of 3: how fast this machine is right now. On a
+    shared VM it moves by up to 2x from one minute to the next (0.39-0.70 s for the same
+    loop, idle, 22 Dec 2026); a fleet run is read beside it."""
+    best = math.inf
+    for _ in range(3):
+        t = time.perf_counter()
+        s = 0
+        for i in range(300_000):
+            s += i * i
+        best = min(best, time.perf_counter() - t)
+    return best * 1e3
+
+
 def bench_fleet(args) -> None:
     from heol_usv_ros.config_files import resolve_scenario_path
 
@@ -313,11 +327,12 @@ def bench_fleet(args) -> None:
           f"{os.cpu_count()} cores")
     print(f"  {'N':>3} {'processes':>10} {'missed ticks':>13} {'late replies':>13} "
           f"{'worst late':>10} {'CPU/vessel':>11} {'stepping':>9} {'stack':>6} "
-          f"{'worst RMS':>10}")
+          f"{'worst RMS':>10} {'ref loop':>8}")
     best = {k: 0 for k in kinds}
     sizes = args.sizes or range(1, args.max + 1)
     for n in sizes:
         for composed in kinds:  # alternating: both see the same machine
+            ref_ms = reference_loop_ms()
             s = _fleet_run(base, n, args.seconds, composed)
             if s is None:
                 return
@@ -327,7 +342,7 @@ def bench_fleet(args) -> None:
                   f"{int(s['missed_ticks']):13d} {int(s['late_replies']):13d} "
                   f"{s['max_late_ms']:10.1f} {s['cpu_per_vessel'] * 100:10.0f}% "
                   f"{s['steady_per_vessel'] * 100:8.0f}% {s['stack_per_vessel'] * 100:5.0f}% "
-                  f"{s['rms']:10.4f}{'' if ok else '  <- missed steps'}")
+                  f"{s['rms']:10.4f} {ref_ms:8.1f}{'' if ok else '  <- missed steps'}")
             if ok:
                 best[composed] = max(best[composed], n)
             print("      while stepping, % of a core: " + ", ".join(
@@ -341,7 +356,9 @@ def bench_fleet(args) -> None:
           "vessel: % of one core over the run, every process incl. the simulator, "
           "trajectories, recorder, start-up and bag analysis; stepping: the same over the "
           "middle half of the run; stack: of that, guidance, autopilot and allocator (or the "
-          "one controllers process), what a boat's computer carries besides its driver.")
+          "one controllers process), what a boat's computer carries besides its driver. ref "
+          "loop [ms]: a fixed Python loop timed just before the run (the machine's speed "
+          "then; on a shared VM it moves by up to 2x).")
 
 
 def main() -> None:
