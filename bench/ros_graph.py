@@ -289,7 +289,8 @@ def _fleet_run(base: dict, n: int, seconds: float, composed: bool) -> dict | Non
         _, stderr = proc.communicate()
         after = resource.getrusage(resource.RUSAGE_CHILDREN)
         if proc.returncode != 0:
-            print(f"  {n:3d} run failed: {stderr.strip()[:300]}")
+            print(f"  {n:3d} {'one' if composed else 'per node':>10} run failed: "
+                  f"{stderr.strip().splitlines()[0][:200] if stderr.strip() else proc.returncode}")
             return None
         s = _sim_summary(out / "logs" / "sim.log")
         m = json.loads((out / "metrics.json").read_text())
@@ -334,8 +335,8 @@ def bench_fleet(args) -> None:
         for composed in kinds:  # alternating: both see the same machine
             ref_ms = reference_loop_ms()
             s = _fleet_run(base, n, args.seconds, composed)
-            if s is None:
-                return
+            if s is None:  # printed; the other runs still tell something
+                continue
             steps = n * args.seconds * 100
             ok = s["missed_ticks"] == 0 and s["late_replies"] <= 0.001 * steps
             print(f"  {n:3d} {'one' if composed else 'per node':>10} "
