@@ -416,6 +416,7 @@ def run_nodes(make_nodes: Callable[[], list[Node]], args: list[str] | None = Non
         print(f"{prog}: error: {str(exc).splitlines()[0]}", file=sys.stderr)
         return 2
     nodes: list[Node] = []
+    executor = None
     code = 0
     try:
         nodes = make_nodes()
@@ -448,6 +449,12 @@ def run_nodes(make_nodes: Callable[[], list[Node]], args: list[str] | None = Non
             if close is not None:
                 close()
             flush_publishers(node)
+        if executor is not None:
+            # Off the executor before they are destroyed: the events executor keeps
+            # callbacks on the nodes' entities and a timer thread (an autopilot died of
+            # SIGSEGV at a launch's Ctrl-C once, destroyed while still attached).
+            executor.shutdown()
+        for node in nodes:
             node.destroy_node()
         rclpy.try_shutdown()
     return code
