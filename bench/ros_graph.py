@@ -289,8 +289,10 @@ def _fleet_run(base: dict, n: int, seconds: float, composed: bool) -> dict | Non
         _, stderr = proc.communicate()
         after = resource.getrusage(resource.RUSAGE_CHILDREN)
         if proc.returncode != 0:
+            lines = stderr.strip().splitlines() or [f"exit code {proc.returncode}"]
+            # heol-usv's first line names the node; the node's own last line says why.
             print(f"  {n:3d} {'one' if composed else 'per node':>10} run failed: "
-                  f"{stderr.strip().splitlines()[0][:200] if stderr.strip() else proc.returncode}")
+                  f"{lines[0][:160]} ... {lines[-1].strip()[-240:]}")
             return None
         s = _sim_summary(out / "logs" / "sim.log")
         m = json.loads((out / "metrics.json").read_text())

@@ -190,8 +190,8 @@ def diagnostic_array(ns: int, level: bytes, name: str, message: str, hardware_id
     DiagnosticStatus: level (one byte: OK, WARN, ERROR, STALE), name, message, hardware id
     and its key-value pairs, in order."""
     head = _stamped(ns, "", align=4)
-    out = [head, _U32.pack(1), bytes(level)]
-    offset = len(head) - len(CDR_LE) + 5
+    out = [head, _U32.pack(1), bytes(level)]  # one status; its level byte
+    offset = len(head) - len(CDR_LE) + 4 + 1  # body offset after the count and the level
     for text in (name, message, hardware_id):
         s, offset = _string(text, offset)
         out.append(s)
