@@ -16,7 +16,7 @@
     surge_force_max: 239.4
     surge_force_min: -133.4
     velocity_feedforward: reference
-    heading_reach_rad: 0.15
+    heading_reach_rad: 0.2
     heading_lead_s: 0.8888888888888888
     hold_beyond_rad: 1.5707963267948966
     cg_x_m: 0.0
@@ -90,7 +90,7 @@
     surge_force_max: 239.4
     surge_force_min: -133.4
     velocity_feedforward: reference
-    heading_reach_rad: 0.15
+    heading_reach_rad: 0.2
     heading_lead_s: 0.8888888888888888
     hold_beyond_rad: 1.5707963267948966
     cg_x_m: 0.0

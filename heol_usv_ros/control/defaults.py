@@ -76,8 +76,10 @@ def heading_bound(autopilot: AutopilotParams) -> float:
 # The heading error [rad] the estimator leaves to F̂ (the loop's tracking noise and the
 # lag the lead does not remove): one angle for every vessel, not a share of the yaw bound,
 # which grows when I_r is told too small and lets F̂ chase the slowed loop (issue 19:
-# chosen on seeds 4 and 5 of S3 + RTK, reported on seeds 1 to 3).
-HEADING_REACH_RAD = 0.15
+# chosen on seeds 4 and 5 over the 50 levels of config/campaigns/s3_boat_and_site.yaml,
+# median 1.55 / 1.47 / 1.46 / 1.45 cm at 0.15 / 0.175 / 0.2 / 0.25, 0.25 losing the tails;
+# reported on seeds 1 to 3).
+HEADING_REACH_RAD = 0.2
 # Beyond this heading error [rad] the surge force cannot point along q at all (it pushes
 # against it) and the yaw-first allocation takes the surge: F̂ is held
 # (`GuidanceParams.hold_beyond_rad`). Geometry, not a tuned number
