@@ -114,9 +114,9 @@ def main() -> None:
     window = base.duration_s - base.settle_after_s
     print(f"{base.name} (metrics over the last {window:.0f} s), seeds {args.seeds}: RMS [cm] "
           f"median / worst; time a propeller is at its limit [s] median / worst")
-    print("| sensors | HEOL RMS | flatness+PID RMS | ratio (worst) | HEOL at limit | "
-          "PID at limit |")
-    print("|---|---|---|---|---|---|")
+    print("| sensors | HEOL RMS | flatness+PID RMS | ratio (worst) | ratio (lowest seed) | "
+          "HEOL at limit | PID at limit |")
+    print("|---|---|---|---|---|---|---|")
     if heol:
         print(f"HEOL with {heol}")
     if autopilot:
@@ -128,8 +128,12 @@ def main() -> None:
             row[k] = (np.median(r[:, 0]) * 100, r[:, 0].max() * 100, np.median(r[:, 1]),
                       r[:, 1].max())
         h, p = row["heol"], row["flatness-pid"]
+        # "any seed >= 2x" (issue 19) is a per-seed ratio, not the ratio of the worsts
+        by_seed = {(x[1], x[2]): x[3] for x in results if x[0] == case}
+        lowest = min(by_seed["flatness-pid", s] / by_seed["heol", s] for s in args.seeds)
         print(f"| {case} | {h[0]:.2f} / {h[1]:.2f} | {p[0]:.2f} / {p[1]:.2f} | "
-              f"{p[1] / h[1]:.1f}x | {h[2]:.1f} / {h[3]:.1f} | {p[2]:.1f} / {p[3]:.1f} |")
+              f"{p[1] / h[1]:.1f}x | {lowest:.2f}x | {h[2]:.1f} / {h[3]:.1f} | "
+              f"{p[2]:.1f} / {p[3]:.1f} |")
     print(f"{len(jobs)} runs in {time.perf_counter() - t0:.0f} s wall, {args.workers} workers")
 
 
