@@ -1,8 +1,10 @@
 """Median RMS per controller over shipped campaign rows, per campaign and pooled.
 
 Run: .venv/bin/python bench/campaign_medians.py [DIR ...]
-(default: the four campaigns of issue 19 under doc/campaigns/). Reads each DIR/results.csv
-as `heol-usv sweep` writes it; prints HEOL's median, flatness + PID's, and their ratio.
+(default: the four campaigns of issue 19 under doc/campaigns/; the full Otter's alone:
+bench/campaign_medians.py doc/campaigns/s3_full_otter_*). Reads each DIR/results.csv as
+`heol-usv sweep` writes it; prints HEOL's median, flatness + PID's, and their ratio, per
+folder and pooled over the folders given.
 """
 
 from __future__ import annotations
@@ -39,17 +41,12 @@ def main() -> None:
     parser.add_argument("dirs", nargs="*", type=Path, default=DEFAULT)
     args = parser.parse_args()
     pooled: list[dict[str, str]] = []
-    full: list[dict[str, str]] = []
     for d in args.dirs:
         with open(d / "results.csv", newline="") as f:
             rows = list(csv.DictReader(f))
         print(line(d.name, rows))
         pooled += rows
-        if "full_otter" in d.name:
-            full += rows
-    if full and len(full) < len(pooled):
-        print(line("full Otter, pooled", full))
-    print(line("all, pooled", pooled))
+    print(line("pooled", pooled))
 
 
 if __name__ == "__main__":
