@@ -21,6 +21,7 @@
     odom_latency_s: 0.0
     velocity_std: 0.0
     velocity_period_s: 0.0
+    hull_fit_s: 0.0
     position_std: 0.0
     Kp: 1.0
     Kd: 2.0
@@ -76,6 +77,7 @@
     odom_latency_s: 0.0
     velocity_std: 0.0
     velocity_period_s: 0.0
+    hull_fit_s: 0.0
     position_std: 0.0
     Kp_pid: 3.0
     Kd_pid: 3.0

@@ -24,6 +24,7 @@
     odom_latency_s: 0.0
     velocity_std: 0.03
     velocity_period_s: 0.0
+    hull_fit_s: 60.0
     position_std: 0.0
     Kp: 1.0
     Kd: 2.0
@@ -82,6 +83,7 @@
     odom_latency_s: 0.0
     velocity_std: 0.03
     velocity_period_s: 0.0
+    hull_fit_s: 60.0
     position_std: 0.0
     Kp_pid: 3.0
     Kd_pid: 3.0

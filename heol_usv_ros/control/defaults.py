@@ -85,6 +85,10 @@ HEADING_REACH_RAD = 0.2
 # (`GuidanceParams.hold_beyond_rad`). Geometry, not a tuned number
 # (issue 19: chosen against 0.6 rad on seeds 4 and 5 of S3 + RTK, reported on 1 to 3).
 HOLD_BEYOND_RAD = 0.5 * math.pi
+# [s] The time over which F̂'s hull-fixed part is fitted (`GuidanceParams.hull_fit_s`):
+# long beside a turn (S3 turns through π in about 20 s), short beside a change of site. Not
+# tuned: the one value tried (issue 19, seeds 4 and 5).
+HULL_FIT_S = 60.0
 # The share of the yaw moment the heading integral may hold (the rest stays for the PD).
 INTEGRAL_SHARE = 0.25
 
@@ -107,7 +111,8 @@ def with_declared_bounds(controller: ControllerConfig, autopilot: AutopilotParam
     """For a vessel with a declared yaw limit, where the configuration does not set them:
     the autopilot's heading_error_max (`heading_bound`) and integral_limit
     (`integral_bound`, pid), the guidance's heading_reach_rad (the smaller of that bound
-    and HEADING_REACH_RAD), heading_lead_s (`heading_lead`) and, for a vessel whose
+    and HEADING_REACH_RAD), heading_lead_s (`heading_lead`), hull_fit_s (HULL_FIT_S)
+    and, for a vessel whose
     thrusts the yaw-first allocation makes (`yaw_first`), hold_beyond_rad
     (HOLD_BEYOND_RAD): there a turn that lags q by over π/2 has the allocation take the
     surge the law asked, which the estimator cannot see; a plain driver delivers it, and
@@ -128,6 +133,8 @@ def with_declared_bounds(controller: ControllerConfig, autopilot: AutopilotParam
             heading_reach_rad=min(autopilot.heading_error_max, HEADING_REACH_RAD))
     if "heading_lead_s" not in given_controller and autopilot.type in ("pd", "pid"):
         controller = controller.updated(heading_lead_s=heading_lead(autopilot))
+    if "hull_fit_s" not in given_controller:
+        controller = controller.updated(hull_fit_s=HULL_FIT_S)
     if "hold_beyond_rad" not in given_controller and yaw_first:
         controller = controller.updated(hold_beyond_rad=HOLD_BEYOND_RAD)
     return controller, autopilot

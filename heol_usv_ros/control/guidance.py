@@ -20,6 +20,7 @@ from heol_usv_ros.control.flatness import (
     surge_of,
     wrap_angle,
 )
+from heol_usv_ros.control.hull_fixed import HullFixedPart, course_rate, hull_lead
 from heol_usv_ros.control.interface import EstimateCounts
 from heol_usv_ros.control.laws import Law
 from heol_usv_ros.control.position_filter import PositionFilter
@@ -89,6 +90,12 @@ class GuidanceParams:
         "fixes (gnss_odometry publish_on: imu; 0.1 at 10 Hz). The automatic window counts "
         "one independent velocity per velocity_period_s (0: every odometry sample)",
         0.0, 10.0)
+    hull_fit_s: float = declared(
+        0.0, "time over which the part of F_hat fixed in the hull is fitted [s] (F_hat = "
+        "F_w + e^{i psi} F_b: a mass or damping told wrong, the hull's own drag). F_hat "
+        "lags F by half the estimator window (plus odom_latency_s); while the reference "
+        "turns, that part is carried forward over the lag (0: no fit, SPEC)",
+        0.0, 3600.0)
     position_std: float = declared(
         0.0, "declared odometry position noise [m], 1 sigma per axis; > 0 blends the "
         "position with the integrated velocity (steady-state Kalman gain, needs "
@@ -104,7 +111,7 @@ class GuidanceParams:
                                "surge_force_min", "actuator_lag_s", "odom_latency_s",
                                "velocity_std", "velocity_period_s", "position_std",
                                "heading_reach_rad",
-                               "heading_lead_s", "cg_x_m", "hold_beyond_rad"))
+                               "heading_lead_s", "cg_x_m", "hold_beyond_rad", "hull_fit_s"))
         if not self.hold_beyond_rad > 0.0:
             raise ConfigError(f"hold_beyond_rad: must be > 0 rad (inf: never), got "
                               f"{self.hold_beyond_rad}")
@@ -112,7 +119,7 @@ class GuidanceParams:
             raise ConfigError(f"heading_reach_rad: must be > 0 rad (inf: no reach), got "
                               f"{self.heading_reach_rad}")
         for name in ("beta", "q_min", "actuator_lag_s", "odom_latency_s", "velocity_std",
-                     "velocity_period_s", "position_std", "heading_lead_s"):
+                     "velocity_period_s", "position_std", "heading_lead_s", "hull_fit_s"):
             if getattr(self, name) < 0.0 or math.isinf(getattr(self, name)):
                 raise ConfigError(f"{name}: must be finite and >= 0, got {getattr(self, name)}")
         if self.position_std > 0.0 and not self.velocity_std > 0.0:
@@ -176,6 +183,7 @@ class FlatnessGuidance:
         self._position = PositionFilter(params.position_std, params.velocity_std)
         self._predictor = Predictor(params.odom_latency_s, params.actuator_lag_s)
         self._turn = TurnRate()
+        self._hull = HullFixedPart(params.hull_fit_s) if params.hull_fit_s > 0.0 else None
         self.refused = 0  # samples refused as implausible
         self._limits(params)
 
@@ -191,6 +199,8 @@ class FlatnessGuidance:
         self._predictor.reset()
         self._heading.reset()
         self._turn.reset()
+        if self._hull is not None:
+            self._hull.reset()
 
     def reference_time(self, t: float) -> float:
         """When the command computed from the sample stamped t acts [s]: where to
@@ -232,6 +242,8 @@ class FlatnessGuidance:
         if (params.odom_latency_s, params.actuator_lag_s) != (
                 self._predictor.latency_s, self._predictor.lag_s):
             self._predictor = Predictor(params.odom_latency_s, params.actuator_lag_s)
+        if params.hull_fit_s != (self._hull.fit_s if self._hull is not None else 0.0):
+            self._hull = HullFixedPart(params.hull_fit_s) if params.hull_fit_s > 0.0 else None
         self._limits(params)
 
     def diagnostics(self) -> dict[str, str]:
@@ -275,6 +287,14 @@ class FlatnessGuidance:
         w, event = law.command(t, zeta + lever, velocity + 1j * r * lever, e,
                                ref_velocity - velocity_p, ref_acceleration)
         F_hat = law.F_hat
+        if self._hull is not None and law.live:
+            # F̂ describes the middle of its window; the command acts L after the sample.
+            heading = complex(c, s)
+            F_b = self._hull.F_b if held else self._hull.update(p.period_s, heading, F_hat)
+            lead = hull_lead(F_b, heading, course_rate(ref_velocity, ref_acceleration),
+                             0.5 * law.window_s + L)
+            w -= lead
+            F_hat += lead
 
         v_ff = ref_velocity if p.velocity_feedforward == "reference" else velocity_p
         q = q_vector(w, v_ff, p.beta)

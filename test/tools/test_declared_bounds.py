@@ -13,6 +13,7 @@ import pytest
 from heol_usv_ros.control.defaults import (
     HEADING_REACH_RAD,
     HOLD_BEYOND_RAD,
+    HULL_FIT_S,
     INTEGRAL_SHARE,
     heading_bound,
     heading_lead,
@@ -35,6 +36,7 @@ def test_otter_scenarios_ship_the_rule(name):
     assert ap.k_i * ap.integral_limit * ap.I_r == pytest.approx(
         INTEGRAL_SHARE * ap.yaw_moment_max)
     assert g.heading_lead_s == pytest.approx(ap.k_r / ap.k_psi) == heading_lead(ap)
+    assert g.hull_fit_s == HULL_FIT_S  # F̂'s hull-fixed part carried over its lag
     guidance = s.controller.make()
     assert guidance.law.authority == pytest.approx(g.surge_force_max / g.m_u)  # 2.8 m/s^2
     assert s.controller.params_of().fhat_max == math.inf  # nothing tuned on top
@@ -46,6 +48,7 @@ def test_without_declared_limits_there_is_no_bound(name):
     assert s.autopilot.heading_error_max == math.inf
     assert s.controller.guidance.heading_reach_rad == math.inf
     assert s.controller.guidance.heading_lead_s == 0.0  # SPEC's law as written
+    assert s.controller.guidance.hull_fit_s == 0.0
     assert s.controller.guidance.hold_beyond_rad == math.inf
     # Told "none declared" (NO_LIMIT), finite but never binding: F̂'s authority with it.
     g = s.controller.guidance

@@ -157,7 +157,7 @@ def test_s3_needs_the_actuator_lag_in_the_estimator():
     # before issue 19's heading loop.
     s = load_scenario("s3_otter_figure8")
     s = replace(s, autopilot=replace(s.autopilot, type="pd")).with_controller(
-        estimator="position", window_s=0.1, heading_lead_s=0.0,
+        estimator="position", window_s=0.1, heading_lead_s=0.0, hull_fit_s=0.0,
         heading_reach_rad=s.autopilot.heading_error_max)
     rms = {}
     for lag in (0.0, 0.1):
@@ -187,3 +187,16 @@ def test_s3_as_shipped_with_rtk_noise_meets_issue_10(seed):
     # The propellers at a limit under 5 % of the window (limit_share also counts the
     # heading error beyond heading_error_max: about 6 % here).
     assert m["actuator_limit_share"] < 0.05, m
+
+
+def test_s3_told_half_the_mass_gains_from_the_hull_fit():
+    # Told m_u x 0.5, F̂ carries half the thrust the cruise takes, fixed in the hull; its
+    # lag T/2 on a turn leaves a force across the track (control/hull_fixed.py). The fit
+    # carries it over the lag: clean S3, the error on lap 2 with the fit against without
+    # (2.21 -> 1.88 cm; what stays is the phase the mismatch adds to the loop itself).
+    s = load_scenario("s3_otter_figure8")
+    s = s.with_controller(m_u=0.5 * s.controller.guidance.m_u)
+    rms = {fit: tracking_metrics(run_offline(s.with_controller(hull_fit_s=fit)),
+                                 s.settle_after_s, s.name, "heol")["rms_error_m"]
+           for fit in (0.0, 60.0)}
+    assert rms[60.0] < 0.9 * rms[0.0], rms

@@ -1,0 +1,74 @@
+"""The part of F̂ fixed in the hull, and the estimator's lag on it as the vessel turns.
+
+Much of what F carries turns with the hull: a mass or a damping the vessel was told wrong
+(told half the mass, F̂ carries half the thrust the cruise takes), the hull's own drag
+beside the model's β. Written F ≈ F_w + e^{iψ} F_b (F_w fixed in the world: current, mean
+wind; F_b fixed in the hull), F̂ is a window's average: for F linear in time it is exact
+at the window's middle (the velocity estimator's least-squares slope and SPEC's kernel
+alike), so it lags F by T/2. While the vessel turns at ψ̇, the hull-fixed part moves by
+i ψ̇ e^{iψ} F_b per second: a force across the track of |F_b| ψ̇ T/2, which the position
+loop answers with an error |F_b| ψ̇ T / (2 K_p) (told m_u × 0.5 on S3: about 2 cm).
+
+F_b is fitted, not modelled: an exponentially weighted least-squares fit of F̂ on
+(1, e^{iψ}) over a time far longer than a turn, used only once the headings in it are
+spread enough to tell the hull from the world (a straight run cannot).
+"""
+
+from __future__ import annotations
+
+import math
+
+#: Below this reference speed [m/s] the course has no rate (holding a point).
+COURSE_SPEED_MIN = 0.1
+
+
+def course_rate(ref_velocity: complex, ref_acceleration: complex) -> float:
+    """ψ̇_c = Im(conj(ζ̇*) ζ̈*) / |ζ̇*|² [rad/s]: the rate at which the reference's course
+    turns, world frame (0 below COURSE_SPEED_MIN). The reference's, not the measured yaw
+    rate: that one carries the heading loop's own oscillation, and a lead built on it
+    feeds the loop (measured: told m_u × 0.5 on the full Otter, 3.69 cm against 2.87)."""
+    speed2 = abs(ref_velocity) ** 2
+    if speed2 < COURSE_SPEED_MIN**2:
+        return 0.0
+    return (ref_velocity.conjugate() * ref_acceleration).imag / speed2
+
+
+class HullFixedPart:
+    """Weighted least-squares fit F̂ ≈ F_w + e^{iψ} F_b over the last `fit_s` seconds
+    (exponential forgetting); `F_b` [m/s², hull frame as a complex x_b + i y_b]."""
+
+    #: The spread of headings the fit needs: 1 − |mean of e^{iψ}|² (0: one heading all
+    #: along, 1: headings all round); below it F_b is held.
+    SPREAD_MIN = 0.5
+
+    def __init__(self, fit_s: float):
+        if not (fit_s > 0.0 and math.isfinite(fit_s)):
+            raise ValueError(f"fit time must be a positive number of seconds, got {fit_s}")
+        self.fit_s = float(fit_s)
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the fit: F_b = 0 until headings are spread again."""
+        self._n = 0
+        self._z = self._F = self._zF = 0j
+        self.F_b = 0j
+
+    def update(self, dt: float, heading: complex, F_hat: complex) -> complex:
+        """Add the estimate F̂ [m/s²] at the heading e^{iψ} (a unit complex), dt [s] after
+        the previous one; returns F_b."""
+        self._n += 1
+        # A plain mean until the fit has seen fit_s worth of samples, then forgetting.
+        a = max(1.0 / self._n, 1.0 - math.exp(-dt / self.fit_s))
+        self._z += a * (heading - self._z)
+        self._F += a * (F_hat - self._F)
+        self._zF += a * (heading.conjugate() * F_hat - self._zF)
+        spread = 1.0 - abs(self._z) ** 2
+        if spread > self.SPREAD_MIN:
+            self.F_b = (self._zF - self._z.conjugate() * self._F) / spread
+        return self.F_b
+
+
+def hull_lead(F_b: complex, heading: complex, turn_rate: float, lag_s: float) -> complex:
+    """i ψ̇ e^{iψ} F_b × lag [m/s²]: how far the hull-fixed part of F has moved, world
+    frame, in the lag_s [s] by which F̂ lags F, the vessel turning at ψ̇ [rad/s]."""
+    return 1j * turn_rate * lag_s * heading * F_b
