@@ -2,7 +2,8 @@
 
 Run: .venv/bin/python bench/campaign_medians.py [DIR ...]
 (default: the four campaigns of issue 19 under doc/campaigns/; the full Otter's alone:
-bench/campaign_medians.py doc/campaigns/s3_full_otter_*). Reads each DIR/results.csv as
+bench/campaign_medians.py doc/campaigns/s3_full_otter_{model_axes,strong_weather,moderate_weather},
+not s3_full_otter_*, which takes its single rows too). Reads each DIR/results.csv as
 `heol-usv sweep` writes it; prints HEOL's median, flatness + PID's, and their ratio, per
 folder and pooled over the folders given.
 """
