@@ -37,19 +37,27 @@ def time_law(law: str, calls: int, **params) -> np.ndarray:
     return durations / 1e3
 
 
+# What S3 ships beside the estimator (doc/tuning.md): the heading reach, the lead and the
+# hull fit, whose cost the row without the fit shows by difference.
+S3_RULES = {"estimator": "velocity", "window_s": 0.36, "heading_reach_rad": 0.2,
+            "heading_lead_s": 0.889, "hull_fit_s": 60.0}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--calls", type=int, default=100_000)
     args = parser.parse_args()
     print(f"guidance step, {args.calls} calls per law (µs per call)")
-    print(f"{'law':<28} {'median':>8} {'p99':>8} {'mean':>8}")
+    print(f"{'law':<30} {'median':>8} {'p99':>8} {'mean':>8}")
     cases = [("heol", "heol", {}),
              ("heol (velocity, T = 0.26 s)", "heol", {"estimator": "velocity",
                                                      "window_s": 0.26}),
+             ("heol, S3's rules, no fit", "heol", {**S3_RULES, "hull_fit_s": 0.0}),
+             ("heol, S3's rules", "heol", S3_RULES),
              ("heol-riachy", "heol-riachy", {}), ("pd", "pd", {}), ("pid", "pid", {})]
     for label, law, params in cases:
         d = time_law(law, args.calls, **params)
-        print(f"{label:<28} {np.median(d):8.2f} {np.percentile(d, 99):8.2f} {d.mean():8.2f}")
+        print(f"{label:<30} {np.median(d):8.2f} {np.percentile(d, 99):8.2f} {d.mean():8.2f}")
     print("target: median <= 20 µs for heol and heol-riachy; pd/pid show the cost of the"
           " estimator by difference")
 

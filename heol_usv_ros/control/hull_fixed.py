@@ -51,20 +51,25 @@ class HullFixedPart:
         """Forget the fit: F_b = 0 until headings are spread again."""
         self._n = 0
         self._z = self._F = self._zF = 0j
+        self._dt = self._forget = 0.0
         self.F_b = 0j
 
     def update(self, dt: float, heading: complex, F_hat: complex) -> complex:
         """Add the estimate F̂ [m/s²] at the heading e^{iψ} (a unit complex), dt [s] after
         the previous one; returns F_b."""
-        self._n += 1
-        # A plain mean until the fit has seen fit_s worth of samples, then forgetting.
-        a = max(1.0 / self._n, 1.0 - math.exp(-dt / self.fit_s))
-        self._z += a * (heading - self._z)
-        self._F += a * (F_hat - self._F)
-        self._zF += a * (heading.conjugate() * F_hat - self._zF)
-        spread = 1.0 - abs(self._z) ** 2
+        if dt != self._dt:  # once per period: the forgetting of a step that long
+            self._dt, self._forget = dt, 1.0 - math.exp(-dt / self.fit_s)
+        a = self._forget
+        if self._n * a < 1.0:
+            # A plain mean until the fit has seen fit_s worth of samples, then forgetting.
+            self._n += 1
+            a = max(a, 1.0 / self._n)
+        z = self._z = self._z + a * (heading - self._z)
+        F = self._F = self._F + a * (F_hat - self._F)
+        zF = self._zF = self._zF + a * (heading.conjugate() * F_hat - self._zF)
+        spread = 1.0 - abs(z) ** 2
         if spread > self.SPREAD_MIN:
-            self.F_b = (self._zF - self._z.conjugate() * self._F) / spread
+            self.F_b = (zF - z.conjugate() * F) / spread
         return self.F_b
 
 
