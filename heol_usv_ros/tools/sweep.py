@@ -306,9 +306,7 @@ def run_case(case: Case, metrics: tuple[str, ...], timeout_s: float) -> dict[str
     from heol_usv_ros.tools.scenario import scenario_from_dict
     from heol_usv_ros.tools.simulate import run_offline
 
-    row: dict[str, Any] = {"id": case.id, "scenario": case.scenario,
-                           "controller": case.controller, "seed": case.seed,
-                           **{k: v for k, v in case.levels}}
+    row: dict[str, Any] = _identity(case)
     t0 = time.perf_counter()
     armed = False
     try:
@@ -352,6 +350,22 @@ def _check_axes(campaign: Campaign, all_cases: list[Case]) -> None:
             raise ConfigError(f"campaign {campaign.name}: {exc}") from None
 
 
+def _identity(case: Case) -> dict[str, Any]:
+    """What names a case in its row: id, scenario, controller, seed and its axes' levels."""
+    return {"id": case.id, "scenario": case.scenario, "controller": case.controller,
+            "seed": case.seed, **{k: v for k, v in case.levels}}
+
+
+def _as_case(row: dict, case: Case) -> dict:
+    """A kept row with its case's identity: the campaign says which case a row is (a row
+    written by hand or by another tool may lack its levels, and would then read as the
+    base case in the summary); the row keeps its metrics."""
+    identity = _identity(case)
+    levels = {k for k, _ in case.levels}
+    return {**identity, **{k: v for k, v in row.items()
+                           if k not in identity and k not in levels}}
+
+
 def _done(results: Path) -> dict[str, dict]:
     rows = {}
     if results.exists():
@@ -372,6 +386,9 @@ def sweep(campaign: Campaign, out: Path, workers: int = 2, dask: str | None = No
     results = out / "results.jsonl"
     todo_all = cases(campaign)
     done = _done(results)
+    for c in todo_all:
+        if c.id in done:
+            done[c.id] = _as_case(done[c.id], c)
     # Rewrite what was complete: a line cut by an interruption must not swallow the next.
     results.write_text("".join(json.dumps(r) + "\n" for r in done.values()))
     todo = [c for c in todo_all if c.id not in done]

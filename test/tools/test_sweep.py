@@ -181,3 +181,17 @@ def test_every_shipped_campaign_expands_to_valid_scenarios(path):
     # Each level of each axis builds a valid scenario.
     for x in {json.dumps(x.levels): x for x in all_cases}.values():
         scenario_from_dict(x.data, x.scenario)
+
+
+def test_a_kept_row_without_its_levels_is_read_as_its_case_not_the_base(tmp_path):
+    # Rows kept from another run (converted from results.csv, say) name their case by id;
+    # a row that lost its axis values must still count at its level in the summary.
+    c = _campaign(tmp_path)
+    out = tmp_path / "run"
+    full = sweep(c, out, workers=1, progress=False)
+    stripped = [{k: v for k, v in r.items() if "." not in k} for r in full]
+    (out / "results.jsonl").write_text("".join(json.dumps(r) + "\n" for r in stripped))
+    again = sweep(c, out, workers=1, progress=False)
+    assert again == full
+    kept = [json.loads(x) for x in (out / "results.jsonl").read_text().splitlines()]
+    assert kept == full  # the file is mended too
