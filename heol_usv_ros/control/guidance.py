@@ -172,6 +172,11 @@ class TurnRate:
         return heading_rate_of(q, q_dot)
 
 
+def _hull_fit(fit_s: float) -> HullFixedPart | None:
+    """The fit of F̂'s hull-fixed part over fit_s [s]; None for 0 (SPEC: no fit)."""
+    return HullFixedPart(fit_s) if fit_s > 0.0 else None
+
+
 class FlatnessGuidance:
     """Outer loop of SPEC §4 for one vessel with a given law; `step` once per sample."""
 
@@ -183,7 +188,7 @@ class FlatnessGuidance:
         self._position = PositionFilter(params.position_std, params.velocity_std)
         self._predictor = Predictor(params.odom_latency_s, params.actuator_lag_s)
         self._turn = TurnRate()
-        self._hull = HullFixedPart(params.hull_fit_s) if params.hull_fit_s > 0.0 else None
+        self._hull = _hull_fit(params.hull_fit_s)
         self.refused = 0  # samples refused as implausible
         self._limits(params)
 
@@ -242,8 +247,8 @@ class FlatnessGuidance:
         if (params.odom_latency_s, params.actuator_lag_s) != (
                 self._predictor.latency_s, self._predictor.lag_s):
             self._predictor = Predictor(params.odom_latency_s, params.actuator_lag_s)
-        if params.hull_fit_s != (self._hull.fit_s if self._hull is not None else 0.0):
-            self._hull = HullFixedPart(params.hull_fit_s) if params.hull_fit_s > 0.0 else None
+        if params.hull_fit_s != (self._hull.fit_s if self._hull else 0.0):
+            self._hull = _hull_fit(params.hull_fit_s)
         self._limits(params)
 
     def diagnostics(self) -> dict[str, str]:

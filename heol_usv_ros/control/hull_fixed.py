@@ -18,19 +18,21 @@ from __future__ import annotations
 
 import math
 
+from heol_usv_ros.control.flatness import heading_rate_of
+
 #: Below this reference speed [m/s] the course has no rate (holding a point).
 COURSE_SPEED_MIN = 0.1
 
 
 def course_rate(ref_velocity: complex, ref_acceleration: complex) -> float:
-    """ψ̇_c = Im(conj(ζ̇*) ζ̈*) / |ζ̇*|² [rad/s]: the rate at which the reference's course
-    turns, world frame (0 below COURSE_SPEED_MIN). The reference's, not the measured yaw
-    rate: that one carries the heading loop's own oscillation, and a lead built on it
-    feeds the loop (measured: told m_u × 0.5 on the full Otter, 3.69 cm against 2.87)."""
-    speed2 = abs(ref_velocity) ** 2
-    if speed2 < COURSE_SPEED_MIN**2:
+    """ψ̇_c = Im(conj(ζ̇*) ζ̈*) / |ζ̇*|² [rad/s], `heading_rate_of` the reference velocity:
+    the rate at which the reference's course turns, world frame (0 below
+    COURSE_SPEED_MIN). The reference's, not the measured yaw rate: that one carries the
+    heading loop's own oscillation, and a lead built on it feeds the loop
+    (measured: told m_u × 0.5 on the full Otter, 3.69 cm against 2.87)."""
+    if abs(ref_velocity) < COURSE_SPEED_MIN:
         return 0.0
-    return (ref_velocity.conjugate() * ref_acceleration).imag / speed2
+    return heading_rate_of(ref_velocity, ref_acceleration)
 
 
 class HullFixedPart:

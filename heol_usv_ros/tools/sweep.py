@@ -361,9 +361,7 @@ def _as_case(row: dict, case: Case) -> dict:
     written by hand or by another tool may lack its levels, and would then read as the
     base case in the summary); the row keeps its metrics."""
     identity = _identity(case)
-    levels = {k for k, _ in case.levels}
-    return {**identity, **{k: v for k, v in row.items()
-                           if k not in identity and k not in levels}}
+    return {**identity, **{k: v for k, v in row.items() if k not in identity}}
 
 
 def _done(results: Path) -> dict[str, dict]:
