@@ -252,10 +252,13 @@ class FlatnessGuidance:
         self._limits(params)
 
     def diagnostics(self) -> dict[str, str]:
-        """Counters for /diagnostics."""
-        return {"window_restarts": str(self.law.restarts),
-                "samples_bridged": str(self.law.bridged),
-                "refused_samples": str(self.refused)}
+        """Counters for /diagnostics, and what the hull fit carries where it runs."""
+        out = {"window_restarts": str(self.law.restarts),
+               "samples_bridged": str(self.law.bridged),
+               "refused_samples": str(self.refused)}
+        if self._hull is not None:
+            out.update(self._hull.diagnostics())
+        return out
 
     def step(self, t: float, x: float, y: float, psi: float, u: float, v: float,
              ref_position: complex, ref_velocity: complex, ref_acceleration: complex,

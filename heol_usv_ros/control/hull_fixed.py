@@ -55,6 +55,10 @@ class HullFixedPart:
         self._z = self._F = self._zF = 0j
         self._dt = self._forget = 0.0
         self.F_b = 0j
+        #: 1 − |mean of e^{iψ}|² over the fit's memory (0: one heading, 1: all round)
+        self.spread = 0.0
+        #: F_b has been fitted (the headings were spread enough at least once since reset)
+        self.fitted = False
 
     def update(self, dt: float, heading: complex, F_hat: complex) -> complex:
         """Add the estimate F̂ [m/s²] at the heading e^{iψ} (a unit complex), dt [s] after
@@ -69,10 +73,20 @@ class HullFixedPart:
         z = self._z = self._z + a * (heading - self._z)
         F = self._F = self._F + a * (F_hat - self._F)
         zF = self._zF = self._zF + a * (heading.conjugate() * F_hat - self._zF)
-        spread = 1.0 - abs(z) ** 2
+        spread = self.spread = 1.0 - abs(z) ** 2
         if spread > self.SPREAD_MIN:
             self.F_b = (zF - z.conjugate() * F) / spread
+            self.fitted = True
         return self.F_b
+
+    def diagnostics(self) -> dict[str, str]:
+        """What the fit carries, for /diagnostics: whether F_b is fitted, the spread of
+        headings it rests on and |F_b| [m/s²] (a large one: a mass or drag told wrong)."""
+        state = ("fitted" if self.fitted else
+                 f"waiting for headings spread over {self.SPREAD_MIN:g} (a straight run "
+                 "cannot tell the hull from the world)")
+        return {"hull_fit": state, "hull_fit_heading_spread": f"{self.spread:.2f}",
+                "hull_fixed_part_m_s2": f"{abs(self.F_b):.3f}"}
 
 
 def hull_lead(F_b: complex, heading: complex, turn_rate: float, lag_s: float) -> complex:

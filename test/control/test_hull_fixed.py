@@ -30,6 +30,10 @@ def test_the_fit_recovers_a_world_part_and_a_hull_part_exactly():
         heading = cmath.exp(1j * (0.3 + 0.15 * k * dt))
         got = fit.update(dt, heading, F_w + heading * F_b)
     assert got == pytest.approx(F_b, abs=1e-9)
+    report = fit.diagnostics()
+    assert report["hull_fit"] == "fitted"
+    assert float(report["hull_fixed_part_m_s2"]) == pytest.approx(abs(F_b), abs=5e-4)
+    assert float(report["hull_fit_heading_spread"]) > HullFixedPart.SPREAD_MIN
 
 
 def test_a_straight_run_cannot_tell_the_hull_from_the_world():
@@ -38,6 +42,9 @@ def test_a_straight_run_cannot_tell_the_hull_from_the_world():
     for _ in range(10000):
         fit.update(0.01, heading, 0.3 + heading * (-0.5))
     assert fit.F_b == 0j  # no spread of headings: nothing fitted
+    report = fit.diagnostics()  # and /diagnostics says so, not a hull part of 0
+    assert report["hull_fit"].startswith("waiting for headings spread")
+    assert float(report["hull_fit_heading_spread"]) < 1e-9
 
 
 @pytest.mark.parametrize("kind", ["velocity", "position"])
@@ -74,9 +81,10 @@ def test_the_lead_is_the_hull_part_turned_on_by_the_lag():
     assert abs(lead) == pytest.approx(abs(F_b) * rate * lag, rel=1e-12)
 
 
-def _circle_error(hull_fit_s: float) -> float:
+def _circle(hull_fit_s: float) -> tuple[float, dict[str, str]]:
     """Largest tracking error [m] over the last 100 s of 300 on a circle (R 10 m, 1.5 m/s),
-    for a hovercraft whose heading is ψ* at once, pushed by a force fixed in its hull."""
+    for a hovercraft whose heading is ψ* at once, pushed by a force fixed in its hull; and
+    the guidance's diagnostics at the end."""
     from heol_usv_ros.control.guidance import FlatnessGuidance, GuidanceParams
     from heol_usv_ros.control.laws import IpdParams, make_law
 
@@ -97,15 +105,20 @@ def _circle_error(hull_fit_s: float) -> float:
         acc = cmd.F_u * cmath.exp(1j * psi) - beta * zeta_dot + cmath.exp(1j * psi) * F_b
         zeta += h * zeta_dot + 0.5 * h * h * acc  # exact over the step
         zeta_dot += h * acc
-    return worst
+    return worst, g.diagnostics()
 
 
 def test_on_a_turn_the_lead_takes_out_the_error_the_lag_of_a_hull_fixed_force_makes():
     # |F_b| ψ̇ T / (2 K_p) = 0.82 × 0.15 × 0.18 = 2.2 cm without the fit (the law's own error
     # on a circle); with it, what is left is the fit's own error (0.07 mm).
-    plain, led = _circle_error(0.0), _circle_error(60.0)
+    (plain, without), (led, report) = _circle(0.0), _circle(60.0)
     assert plain == pytest.approx(abs(-0.8 + 0.2j) * 0.15 * 0.18, rel=0.03)
     assert led < 0.05 * plain, (plain, led)
+    # /diagnostics shows what the fit carries (the force in the hull), and nothing of a
+    # fit that does not run.
+    assert report["hull_fit"] == "fitted"
+    assert float(report["hull_fixed_part_m_s2"]) == pytest.approx(abs(-0.8 + 0.2j), rel=0.02)
+    assert not any(k.startswith("hull") for k in without)
 
 
 @pytest.mark.parametrize("bad", [-1.0, float("inf"), float("nan")])
