@@ -26,6 +26,7 @@
     gap_policy: bridge
     estimator: velocity
     fhat_std: 0.05
+    fhat_std_across: 0.0
     armed: false
 /**/autopilot:
   ros__parameters:

@@ -29,6 +29,7 @@
     gap_policy: bridge
     estimator: position
     fhat_std: 0.08
+    fhat_std_across: 0.0
     armed: true
 /**/autopilot:
   ros__parameters:

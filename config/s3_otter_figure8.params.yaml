@@ -32,6 +32,7 @@
     gap_policy: bridge
     estimator: velocity
     fhat_std: 0.05
+    fhat_std_across: 0.0
     armed: true
 /**/autopilot:
   ros__parameters:

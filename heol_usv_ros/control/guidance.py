@@ -227,6 +227,8 @@ class FlatnessGuidance:
         g, law = self.params, self.law
         gains = ", ".join(f"{f.name} {getattr(law.params, f.name)}" for f in fields(law.params))
         window = f"; estimator window {law.window_s:g} s" if law.estimates else ""
+        if law.estimates and law.window_across_s != law.window_s:
+            window += f" along the heading, {law.window_across_s:g} s across it"
         return (f"law {law.name}: {gains}{window}; beta {g.beta} 1/s at {g.period_s} s, "
                 f"odometry latency {g.odom_latency_s} s")
 
@@ -292,15 +294,15 @@ class FlatnessGuidance:
             zeta_p, velocity_p = zeta, velocity
         e = ref_position - zeta_p
         held = self._hold(t, psi)
+        heading = complex(c, s)
         w, event = law.command(t, zeta + lever, velocity + 1j * r * lever, e,
-                               ref_velocity - velocity_p, ref_acceleration)
+                               ref_velocity - velocity_p, ref_acceleration, heading)
         F_hat = law.F_hat
         if self._hull is not None and law.live:
             # F̂ describes the middle of its window; the command acts L after the sample.
-            heading = complex(c, s)
             F_b = self._hull.F_b if held else self._hull.update(p.period_s, heading, F_hat)
             lead = hull_lead(F_b, heading, course_rate(ref_velocity, ref_acceleration),
-                             0.5 * law.window_s + L)
+                             0.5 * law.window_s + L, 0.5 * law.window_across_s + L)
             w -= lead
             F_hat += lead
 
@@ -352,7 +354,7 @@ class FlatnessGuidance:
         if bound == math.inf or not law.estimates:
             return False
         if last is not None and abs(wrap_angle(last - psi)) > bound:
-            law.hold_until = t + law.window_s
+            law.hold_until = t + max(law.window_s, law.window_across_s)
         return law.live and t <= law.hold_until
 
     def _refuse(self, t: float, psi: float, reason: str) -> GuidanceCommand:

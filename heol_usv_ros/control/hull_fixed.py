@@ -89,7 +89,13 @@ class HullFixedPart:
                 "hull_fixed_part_m_s2": f"{abs(self.F_b):.3f}"}
 
 
-def hull_lead(F_b: complex, heading: complex, turn_rate: float, lag_s: float) -> complex:
+def hull_lead(F_b: complex, heading: complex, turn_rate: float, lag_s: float,
+              lag_across_s: float | None = None) -> complex:
     """i ψ̇ e^{iψ} F_b × lag [m/s²]: how far the hull-fixed part of F has moved, world
-    frame, in the lag_s [s] by which F̂ lags F, the vessel turning at ψ̇ [rad/s]."""
-    return 1j * turn_rate * lag_s * heading * F_b
+    frame, in the lag_s [s] by which F̂ lags F, the vessel turning at ψ̇ [rad/s]. F̂'s
+    component across the heading may lag by lag_across_s of its own (its own window):
+    the move along the heading, −ψ̇ Im F_b, is then carried over lag_s, the one across,
+    ψ̇ Re F_b, over lag_across_s."""
+    if lag_across_s is None or lag_across_s == lag_s:
+        return 1j * turn_rate * lag_s * heading * F_b
+    return heading * turn_rate * complex(-F_b.imag * lag_s, F_b.real * lag_across_s)

@@ -70,6 +70,12 @@ class IpdParams(PdParams):
         "noise, T_v the period of new velocity values (the guidance's velocity_period_s, "
         "at least the control period; 0.26 s for RTK-grade 0.03 m/s at 100 Hz); psi* "
         "moves by about fhat_std / abs(q) rad (Fossen's Otter, abs(q) about 0.9: 0.04)", 1e-4, 10.0)
+    fhat_std_across: float = declared(
+        0.0, "F_hat noise [m/s^2] the automatic window aims at for the component of F_hat "
+        "across the heading, which turns psi* (by about fhat_std_across / abs(q) rad) and "
+        "reaches the track only through the heading loop; fhat_std is then the one along "
+        "the heading, which the surge force answers at once (0: fhat_std for both, one "
+        "window as SPEC; velocity estimator with window_s = 0 only)", 0.0, 10.0)
     fhat_max: float = declared(
         math.inf, "bound on abs(F_hat) [m/s^2] (inf: none): the largest disturbance the "
         "vessel can meet; stops F_hat running away when the vessel cannot follow the "
@@ -83,9 +89,16 @@ class IpdParams(PdParams):
         if self.estimator not in ESTIMATORS:
             raise ConfigError(
                 f"estimator: {self.estimator!r} is not one of {', '.join(ESTIMATORS)}")
-        require_numbers(self, ("window_s", "fhat_std", "fhat_max"))
+        require_numbers(self, ("window_s", "fhat_std", "fhat_std_across", "fhat_max"))
         if not self.fhat_std > 0.0:
             raise ConfigError(f"fhat_std: must be > 0, got {self.fhat_std}")
+        if not 0.0 <= self.fhat_std_across < math.inf:
+            raise ConfigError(f"fhat_std_across: must be 0 (fhat_std) or > 0, got "
+                              f"{self.fhat_std_across}")
+        if self.fhat_std_across > 0.0 and not (self.window_s == 0.0
+                                               and self.estimator == "velocity"):
+            raise ConfigError("fhat_std_across: needs the automatic window (window_s: 0) "
+                              "of estimator: velocity")
         if not self.fhat_max > 0.0:
             raise ConfigError(f"fhat_max: must be > 0 m/s^2 (inf: no bound), got "
                               f"{self.fhat_max}")
@@ -112,6 +125,15 @@ class IpdParams(PdParams):
         if self.window_s > 0.0:
             return self.window_s
         return auto_window(period_s, velocity_std, self.fhat_std,
+                           velocity_period_s=velocity_period_s)
+
+    def window_across(self, period_s: float, velocity_std: float = 0.0,
+                      velocity_period_s: float = 0.0) -> float:
+        """The window [s] of F̂'s component across the heading: the automatic one for
+        fhat_std_across, or `window` itself (fhat_std_across = 0)."""
+        if self.fhat_std_across <= 0.0:
+            return self.window(period_s, velocity_std, velocity_period_s)
+        return auto_window(period_s, velocity_std, self.fhat_std_across,
                            velocity_period_s=velocity_period_s)
 
 
@@ -164,7 +186,8 @@ class Law(Protocol):
     hold_until: float  # [s] F̂ held at its last value up to this time (set by the guidance)
 
     def command(self, t: float, zeta: complex, zeta_dot: complex, e: complex,
-                e_dot: complex, a_ref: complex) -> tuple[complex, str | None]: ...
+                e_dot: complex, a_ref: complex,
+                heading: complex = 1.0 + 0.0j) -> tuple[complex, str | None]: ...
 
     def applied(self, t: float, w: complex) -> None: ...
 
@@ -208,7 +231,7 @@ class Pd:
         self.params = params.validated(period_s)
         self.period_s = period_s
 
-    def command(self, t, zeta, zeta_dot, e, e_dot, a_ref):
+    def command(self, t, zeta, zeta_dot, e, e_dot, a_ref, heading=1.0 + 0.0j):
         p = self.params
         return a_ref + p.Kp * e + p.Kd * e_dot, None
 
@@ -240,7 +263,7 @@ class Pid(Pd):
         # A gap of more than ten periods (the default window) adds nothing to ∫e.
         self._integral = _Integral(10.5 * self.period_s)
 
-    def command(self, t, zeta, zeta_dot, e, e_dot, a_ref):
+    def command(self, t, zeta, zeta_dot, e, e_dot, a_ref, heading=1.0 + 0.0j):
         p = self.params
         integral = self._integral.add(t, e)
         return a_ref + p.Kp_pid * e + p.Kd_pid * e_dot + p.Ki_pid * integral, None
@@ -258,6 +281,8 @@ class Ipd:
 
     name = "heol"
     estimates = True
+    #: F̂ along and across the heading may have windows of their own (fhat_std_across)
+    splits = True
 
     def __init__(self, params: IpdParams, period_s: float, lag_s: float = 0.0,
                  velocity_std: float = 0.0, velocity_period_s: float = 0.0):
@@ -279,11 +304,19 @@ class Ipd:
         # [s] Until then F̂ stays at its last value while the window goes on filling (the
         # guidance sets it while what the estimator is told is not what the vessel gets).
         self.hold_until = -math.inf
-        self.window_s = p.window(self.period_s, self.velocity_std, self.velocity_period_s)
+        sensors = (self.period_s, self.velocity_std, self.velocity_period_s)
+        self.window_s = p.window(*sensors)
+        #: [s] the window of F̂'s component across the heading (window_s: one window)
+        self.window_across_s = self.window_s
+        self._across: VelocityEstimator | None = None
         self._lag = FirstOrderLag(self.lag_s, self.period_s)
         if p.estimator == "velocity":
             self.estimator = VelocityEstimator(self.window_s, self.period_s, self.lag_s)
             self._velocity = True
+            across = p.window_across(*sensors)
+            if self.splits and across != self.window_s:
+                self.window_across_s = across
+                self._across = VelocityEstimator(across, self.period_s, self.lag_s)
         else:
             self.estimator = AlgebraicEstimator(self.window_s, self.period_s,
                                                 gap_policy=p.gap_policy)
@@ -303,8 +336,9 @@ class Ipd:
         changed."""
         old, self.params = self.params, params.validated(self.period_s)
         sensors = (self.period_s, self.velocity_std, self.velocity_period_s)
-        if (params.window(*sensors), params.gap_policy, params.estimator) != (
-                old.window(*sensors), old.gap_policy, old.estimator):
+        if (params.window(*sensors), params.window_across(*sensors), params.gap_policy,
+                params.estimator) != (old.window(*sensors), old.window_across(*sensors),
+                                      old.gap_policy, old.estimator):
             self.reset()
 
     @property
@@ -315,22 +349,35 @@ class Ipd:
     def bridged(self) -> int:
         return self.estimator.bridged
 
-    def command(self, t, zeta, zeta_dot, e, e_dot, a_ref):
+    def command(self, t, zeta, zeta_dot, e, e_dot, a_ref, heading=1.0 + 0.0j):
         est = self.estimator
         restart = est.update(t, zeta_dot if self._velocity else zeta)
-        F_hat = self.F_hat if t <= self.hold_until and est.live else est.F_hat
+        F_new, live = est.F_hat, est.live
+        across = self._across
+        if across is not None:
+            if restart is not None:  # both windows start again together
+                across.reset()
+            across.update(t, zeta_dot)
+            live = live and across.live
+            # Along the heading e^{iψ} from the short window, across it from the long one.
+            along = (F_new * heading.conjugate()).real
+            side = (across.F_hat * heading.conjugate()).imag
+            F_new = heading * complex(along, side) if live else 0j
+        F_hat = self.F_hat if t <= self.hold_until and live else F_new
         p = self.params
         bound = min(p.fhat_max, self.authority)
         if abs(F_hat) > bound:
             F_hat *= bound / abs(F_hat)
             self.bounded += 1
-        self.F_hat, self.live = F_hat, est.live  # plain attributes: read at every step
+        self.F_hat, self.live = F_hat, live  # plain attributes: read at every step
         w = a_ref + p.Kp * e + p.Kd * e_dot - F_hat
         return w, restart.reason if restart is not None else None
 
     def applied(self, t: float, w: complex) -> None:
         if self._velocity:
             self.estimator.apply(t, w)
+            if self._across is not None:
+                self._across.apply(t, w)
         else:
             self.estimator.push_input(self._lag.delivered(w))
 
@@ -340,6 +387,7 @@ class Riachy(Ipd):
     w = ζ̈* + K_p e + Ĝ. The F̂ it reports is K_d ė − Ĝ (SPEC §4)."""
 
     name = "heol-riachy"
+    splits = False  # its estimate is of G on the error, not of F in the world
 
     def reset(self) -> None:
         super().reset()
@@ -347,7 +395,7 @@ class Riachy(Ipd):
         self._a_ref = 0j
         self._G_hat = 0j
 
-    def command(self, t, zeta, zeta_dot, e, e_dot, a_ref):
+    def command(self, t, zeta, zeta_dot, e, e_dot, a_ref, heading=1.0 + 0.0j):
         p = self.params
         integral = self._integral.add(t, e)
         restart = self.estimator.update(t, e + p.Kd * integral)
