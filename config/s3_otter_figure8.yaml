@@ -25,7 +25,7 @@ controller:
   # Real sensors (issue 10): the velocity estimator, its windows from the declared
   # velocity noise (RTK-grade 0.03 m/s -> 0.30 s along the heading at fhat_std 0.07, 0.46 s
   # across it at fhat_std_across 0.035). SPEC's position kernel: estimator: position,
-  # window_s: 0.1.
+  # window_s: 0.1, fhat_std_across: 0 (one window).
   estimator: velocity
   velocity_std: 0.03
   window_s: 0.0

@@ -61,7 +61,8 @@ def s3_rows():
     from heol_usv_ros.tools.scenario import load_scenario
 
     spec = load_scenario("s3_otter_figure8").with_controller(estimator="position",
-                                                              window_s=0.1)
+                                                              window_s=0.1,
+                                                              fhat_std_across=0.0)
     return {r["controller"]: r for r in compare([spec], ["heol", "flatness-pid", "los-pid"])}
 
 

@@ -157,7 +157,8 @@ def test_s3_needs_the_actuator_lag_in_the_estimator():
     # before issue 19's heading loop.
     s = load_scenario("s3_otter_figure8")
     s = replace(s, autopilot=replace(s.autopilot, type="pd")).with_controller(
-        estimator="position", window_s=0.1, heading_lead_s=0.0, hull_fit_s=0.0,
+        estimator="position", window_s=0.1, fhat_std_across=0.0, heading_lead_s=0.0,
+        hull_fit_s=0.0,
         heading_reach_rad=s.autopilot.heading_error_max)
     rms = {}
     for lag in (0.0, 0.1):
