@@ -348,13 +348,14 @@ class FlatnessGuidance:
     def _hold(self, t: float, psi: float) -> bool:
         """Whether F̂ is held at this step: the heading ψ [rad] further than hold_beyond_rad
         from the last ψ* (the turn still to come), or within one window of it (the window
-        still holds those samples). The estimator cannot tell a vessel that has not yet
+        still holds those samples; the along-heading window: held for the across one too,
+        0.46 s on S3, told m_u × 2 gave 3.0 cm against 2.0). The estimator cannot tell a vessel that has not yet
         turned from water that pushes it: held, F̂ cannot run away while the vessel turns."""
         law, last, bound = self.law, self._heading.psi_ref, self.params.hold_beyond_rad
         if bound == math.inf or not law.estimates:
             return False
         if last is not None and abs(wrap_angle(last - psi)) > bound:
-            law.hold_until = t + max(law.window_s, law.window_across_s)
+            law.hold_until = t + law.window_s
         return law.live and t <= law.hold_until
 
     def _refuse(self, t: float, psi: float, reason: str) -> GuidanceCommand:
