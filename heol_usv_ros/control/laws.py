@@ -355,8 +355,8 @@ class Ipd:
         F_new, live = est.F_hat, est.live
         across = self._across
         if across is not None:
-            if restart is not None:  # both windows start again together
-                across.reset()
+            # It restarts by itself on a gap longer than its own window (or time going back),
+            # keeping the input that goes on acting; a shorter gap it bridges.
             across.update(t, zeta_dot)
             live = live and across.live
             # Along the heading e^{iψ} from the short window, across it from the long one.

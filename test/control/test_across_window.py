@@ -110,3 +110,18 @@ def test_the_hull_lead_carries_each_component_over_its_own_lag():
     # d/dt (e^{iψ} F_b) = i ψ̇ e^{iψ} F_b: along the heading −ψ̇ Im F_b, across ψ̇ Re F_b
     assert two.real == pytest.approx(-rate * F_b.imag * 0.15, abs=1e-15)
     assert two.imag == pytest.approx(rate * F_b.real * 0.22, abs=1e-15)
+
+
+def test_a_gap_between_the_two_windows_restarts_only_the_short_one():
+    law, F = _law(SPLIT), 0.3 + 0.2j
+    times = [k * H for k in range(100)] + [1.35 + k * H for k in range(100)]  # a 0.36 s gap
+    restarts = []
+    for t in times:
+        heading = cmath.exp(1j * (0.2 + 0.3 * t))
+        v = (0.1 + F) * t  # the exact velocity: w = 0.1 acts from t = 0 on
+        _, event = law.command(t, 0j, v, 0j, 0j, 0j, heading)
+        restarts.append(event)
+        law.applied(t, 0.1 + 0j)
+    assert sum(e is not None for e in restarts) == 1  # the along window, once
+    assert law.restarts == 1 and law._across.restarts == 0  # the across one bridged it
+    assert law.live and abs(law.F_hat - F) < 1e-9
