@@ -46,8 +46,7 @@ controller:
   estimator: velocity
   velocity_std: 0.03
   window_s: 0.0
-  fhat_std: 0.07
-  fhat_std_across: 0.035
+  fhat_std: 0.05
   actuator_lag_s: 0.1
 autopilot:
   type: pid

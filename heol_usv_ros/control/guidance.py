@@ -348,8 +348,8 @@ class FlatnessGuidance:
     def _hold(self, t: float, psi: float) -> bool:
         """Whether F̂ is held at this step: the heading ψ [rad] further than hold_beyond_rad
         from the last ψ* (the turn still to come), or within one window of it (the window
-        still holds those samples; the along-heading window: held for the across one too,
-        0.46 s on S3, told m_u × 2 gave 3.0 cm against 2.0). The estimator cannot tell a
+        still holds those samples; with two windows, the along-heading one: held for the
+        across one, told m_u × 2 gave 3.0 cm against 2.0 on S3). The estimator cannot tell a
         vessel that has not yet turned from water that pushes it: held, F̂ cannot run away
         while the vessel turns."""
         law, last, bound = self.law, self._heading.psi_ref, self.params.hold_beyond_rad
