@@ -281,8 +281,6 @@ class Ipd:
 
     name = "heol"
     estimates = True
-    #: F̂ along and across the heading may have windows of their own (fhat_std_across)
-    splits = True
 
     def __init__(self, params: IpdParams, period_s: float, lag_s: float = 0.0,
                  velocity_std: float = 0.0, velocity_period_s: float = 0.0):
@@ -314,7 +312,7 @@ class Ipd:
             self.estimator = VelocityEstimator(self.window_s, self.period_s, self.lag_s)
             self._velocity = True
             across = p.window_across(*sensors)
-            if self.splits and across != self.window_s:
+            if across != self.window_s:
                 self.window_across_s = across
                 self._across = VelocityEstimator(across, self.period_s, self.lag_s)
         else:
@@ -387,7 +385,6 @@ class Riachy(Ipd):
     w = ζ̈* + K_p e + Ĝ. The F̂ it reports is K_d ė − Ĝ (SPEC §4)."""
 
     name = "heol-riachy"
-    splits = False  # its estimate is of G on the error, not of F in the world
 
     def reset(self) -> None:
         super().reset()
