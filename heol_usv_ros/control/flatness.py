@@ -42,6 +42,20 @@ def flat_input_of(F_u: float, psi: float, v: complex, beta: float) -> complex:
     return complex(F_u * math.cos(psi), F_u * math.sin(psi)) - beta * v
 
 
+def heading_follow(q_abs: float, q_noise: float, window_s: float, period_s: float) -> float:
+    """The share of the turn toward arg q [0, 1] that ψ* takes in one step of period_s [s]:
+    the first-order filter dt / (dt + τ) with τ = (T/2)(σ_q/|q|)² [s], σ_q [m/s²] the
+    declared noise of q and T [s] the estimator window (the time over which that noise is
+    correlated). arg q carries about σ_q/|q| rad of noise: where q is large (cruise) τ is
+    far below a step, where it is small (slowing to rest, holding station) ψ* follows q
+    only as fast as its noise allows instead of swinging the bow round on it. 1 (arg q
+    itself) for σ_q = 0."""
+    if not q_noise > 0.0 or not q_abs > 0.0:
+        return 1.0
+    tau = 0.5 * window_s * (q_noise / q_abs) ** 2
+    return period_s / (period_s + tau)
+
+
 class HeadingSetpoint:
     """ψ* = atan2(q), unwrapped to be continuous, held while |q| < q_min [m/s²]."""
 
@@ -54,11 +68,14 @@ class HeadingSetpoint:
     def reset(self) -> None:
         self.psi_ref = None
 
-    def update(self, q: complex, psi_measured: float) -> float:
-        """The next ψ* [rad]; before any usable q, the measured heading is held."""
+    def update(self, q: complex, psi_measured: float, follow: float = 1.0) -> float:
+        """The next ψ* [rad]: `follow` [0, 1] of the turn toward arg q (`heading_follow`;
+        1: arg q itself); before any usable q, the measured heading is held."""
         last = wrap_angle(psi_measured) if self.psi_ref is None else self.psi_ref
         if abs(q) < self.q_min:
             self.psi_ref = last
-        else:
+        elif follow >= 1.0:
             self.psi_ref = last + wrap_angle(heading_of(q) - last)
+        else:
+            self.psi_ref = last + follow * wrap_angle(heading_of(q) - last)
         return self.psi_ref

@@ -15,6 +15,7 @@ from heol_usv_ros.control.command import GuidanceCommand
 from heol_usv_ros.control.flatness import (
     HeadingSetpoint,
     flat_input_of,
+    heading_follow,
     heading_rate_of,
     q_vector,
     surge_of,
@@ -229,6 +230,8 @@ class FlatnessGuidance:
         window = f"; estimator window {law.window_s:g} s" if law.estimates else ""
         if law.estimates and law.window_across_s != law.window_s:
             window += f" along the heading, {law.window_across_s:g} s across it"
+        if law.q_noise > 0.0:
+            window += f"; psi* follows arg q through its noise {law.q_noise:.3g} m/s^2"
         return (f"law {law.name}: {gains}{window}; beta {g.beta} 1/s at {g.period_s} s, "
                 f"odometry latency {g.odom_latency_s} s")
 
@@ -308,7 +311,10 @@ class FlatnessGuidance:
 
         v_ff = ref_velocity if p.velocity_feedforward == "reference" else velocity_p
         q = q_vector(w, v_ff, p.beta)
-        psi_ref = self._heading.update(q, psi)
+        follow = 1.0
+        if law.q_noise > 0.0:
+            follow = heading_follow(abs(q), law.q_noise, law.window_across_s, p.period_s)
+        psi_ref = self._heading.update(q, psi, follow)
         F_u = surge_of(q, psi)
         saturated = False
         if F_u > self._F_max or F_u < self._F_min:

@@ -20,7 +20,11 @@ from typing import Any, Protocol
 
 from heol_usv_ros.control.actuators import FirstOrderLag
 from heol_usv_ros.control.estimator import GAP_POLICIES, AlgebraicEstimator, window_samples
-from heol_usv_ros.control.velocity_estimator import VelocityEstimator, auto_window
+from heol_usv_ros.control.velocity_estimator import (
+    VelocityEstimator,
+    auto_window,
+    velocity_noise_of_window,
+)
 from heol_usv_ros.declare import declared
 from heol_usv_ros.validation import ConfigError, dataclass_from_dict, require_numbers
 
@@ -184,6 +188,9 @@ class Law(Protocol):
     bridged: int
     bounded: int
     hold_until: float  # [s] F̂ held at its last value up to this time (set by the guidance)
+    #: [m/s²] the noise of w's measured part across the heading (F̂'s and K_d ė's, from
+    #: the declared velocity noise), which turns ψ*; 0 where it is not modelled
+    q_noise: float
 
     def command(self, t: float, zeta: complex, zeta_dot: complex, e: complex,
                 e_dot: complex, a_ref: complex,
@@ -226,6 +233,7 @@ class Pd:
     bridged = 0
     bounded = 0
     hold_until = -math.inf  # no estimate to hold
+    q_noise = 0.0  # ψ* follows arg q as the SPEC has it
 
     def __init__(self, params: PdParams, period_s: float, lag_s: float = 0.0):
         self.params = params.validated(period_s)
@@ -319,6 +327,17 @@ class Ipd:
             self.estimator = AlgebraicEstimator(self.window_s, self.period_s,
                                                 gap_policy=p.gap_policy)
             self._velocity = False
+        self.q_noise = self._q_noise()
+
+    def _q_noise(self) -> float:
+        """σ_q [m/s²]: F̂'s noise across the heading (its window's) and K_d's share of the
+        velocity noise, for the velocity estimator, whose noise is known in closed form (the
+        position kernel's is not modelled: SPEC's law is left as it is)."""
+        if not (self._velocity and self.velocity_std > 0.0):
+            return 0.0
+        sigma_F = velocity_noise_of_window(self.window_across_s, self.period_s,
+                                           self.velocity_std, self.velocity_period_s)
+        return math.hypot(sigma_F, self.params.Kd * self.velocity_std)
 
     def set_sensors(self, lag_s: float, velocity_std: float,
                     velocity_period_s: float = 0.0) -> None:
@@ -338,6 +357,7 @@ class Ipd:
                 params.estimator) != (old.window(*sensors), old.window_across(*sensors),
                                       old.gap_policy, old.estimator):
             self.reset()
+        self.q_noise = self._q_noise()
 
     @property
     def restarts(self) -> int:
