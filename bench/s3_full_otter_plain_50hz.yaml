@@ -46,7 +46,8 @@ controller:
   estimator: velocity
   velocity_std: 0.03
   window_s: 0.0
-  fhat_std: 0.05
+  fhat_std: 0.07
+  fhat_std_across: 0.04
   actuator_lag_s: 0.1
 autopilot:
   type: pid

@@ -31,8 +31,8 @@
     window_s: 0.0
     gap_policy: bridge
     estimator: velocity
-    fhat_std: 0.05
-    fhat_std_across: 0.0
+    fhat_std: 0.07
+    fhat_std_across: 0.04
     armed: true
 /**/autopilot:
   ros__parameters:

@@ -22,14 +22,18 @@ controller:
   law: heol
   Kp: 1.0
   Kd: 2.0                        # double pole at -1 (as S1, S2)
-  # Real sensors (issue 10): the velocity estimator, its window from the declared
-  # velocity noise (RTK-grade 0.03 m/s -> 0.36 s at fhat_std 0.05). SPEC's position kernel:
-  # estimator: position, window_s: 0.1.
+  # Real sensors (issue 10): the velocity estimator, its windows from the declared
+  # velocity noise (RTK-grade 0.03 m/s -> 0.30 s along the heading at fhat_std 0.07, 0.42 s
+  # across it at fhat_std_across 0.04). SPEC's position kernel: estimator: position,
+  # window_s: 0.1, fhat_std_across: 0 (one window).
   estimator: velocity
   velocity_std: 0.03
   window_s: 0.0
-  fhat_std: 0.05                 # [m/s^2] the F_hat noise the Otter tolerates: psi* moves by
-                                 # fhat_std / |q| (|q| about 0.9 m/s^2 here): 0.055 rad
+  fhat_std: 0.07                 # [m/s^2] F_hat's noise along the heading: the surge force
+                                 # answers it at once, m_u x 0.07 = 6 N
+  fhat_std_across: 0.04          # [m/s^2] across it: psi* moves by fhat_std_across / |q|
+                                 # (|q| about 0.9 m/s^2 here): 0.044 rad, and the heading
+                                 # loop answers only below its 0.36 Hz
   # No bound tuned on a run: F_hat stays within the thrust's authority (surge_force_max /
   # m_u = 2.8 m/s^2), the heading error within the yaw moment's (yaw_moment_max / (I_r
   # k_psi) = 0.34 rad, the autopilot's heading_error_max), and the estimator is told only
