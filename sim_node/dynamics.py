@@ -80,13 +80,15 @@ class VesselSimulator:
         # The position does not enter the dynamics: RK4 stages only need (ψ, u, v, r).
         p = self.params
         c, sn = math.cos(psi), math.sin(psi)
-        wind = self.env.wind.force(t)
-        cur = self.env.current
+        env = self.env
+        wind = env.wind.force(t)
+        cur = env.current
         # World-frame vectors into the body frame: Rᵀ(ψ)·(X, Y).
-        fu = wind.real * c + wind.imag * sn
-        fv = -wind.real * sn + wind.imag * c
-        ur = u - (cur.real * c + cur.imag * sn)
-        vr = v - (-cur.real * sn + cur.imag * c)
+        wx, wy, cx, cy = wind.real, wind.imag, cur.real, cur.imag
+        fu = wx * c + wy * sn
+        fv = -wx * sn + wy * c
+        ur = u - (cx * c + cy * sn)
+        vr = v - (-cx * sn + cy * c)
         return (
             u * c - v * sn,
             u * sn + v * c,
@@ -149,18 +151,14 @@ class VesselSimulator:
         th = self.params.thrusters
         self.thrust_command = (thrust_of_speed(n_cmd[0], th), thrust_of_speed(n_cmd[1], th))
         self.applied_wrench = wrench(*self.thrust_command, th)
-        n0 = self.propeller_speeds
+        (n0l, n0r), (ncl, ncr) = self.propeller_speeds, n_cmd
         T = th.time_constant_s
-
-        def speeds(s: float) -> tuple[float, float]:
-            decay = math.exp(-s / T) if T > 0.0 else 0.0
-            return tuple(nc + (n - nc) * decay for n, nc in zip(n0, n_cmd))
-
         taus = []
-        for s in (0.0, 0.5 * h, h):
-            nl, nr = speeds(s)
+        for s in (0.0, 0.5 * h, h):  # the speeds relax to the command (first order, T)
+            decay = math.exp(-s / T) if T > 0.0 else 0.0
+            nl, nr = ncl + (n0l - ncl) * decay, ncr + (n0r - ncr) * decay
             taus.append(wrench(thrust_of_speed(nl, th), thrust_of_speed(nr, th), th))
-        self.propeller_speeds = speeds(h)
+        self.propeller_speeds = (nl, nr)  # at h
         return self._rk4(tuple(taus), h)
 
     def _rk4(self, taus: tuple, h: float) -> State:

@@ -23,6 +23,11 @@ def _bad(value: float, bound: float) -> bool:
 def state_problem(t: float, x: float, y: float, psi: float, u: float, v: float,
                   r: float = 0.0) -> str | None:
     """Why a state sample is unusable, or None."""
+    # abs(NaN) <= b and abs(±inf) <= b are False: one chain tells a good sample at once.
+    if (abs(t) <= MAX_TIME_S and abs(x) <= MAX_POSITION_M and abs(y) <= MAX_POSITION_M
+            and abs(psi) <= MAX_HEADING_RAD and abs(u) <= MAX_SPEED_M_S
+            and abs(v) <= MAX_SPEED_M_S and abs(r) <= MAX_YAW_RATE_RAD_S):
+        return None
     if _bad(t, MAX_TIME_S):
         return f"time {t!r} s"
     if _bad(x, MAX_POSITION_M) or _bad(y, MAX_POSITION_M):
@@ -38,6 +43,10 @@ def state_problem(t: float, x: float, y: float, psi: float, u: float, v: float,
 
 def reference_problem(p: complex, v: complex, a: complex) -> str | None:
     """Why a reference sample is unusable, or None."""
+    if (abs(p.real) <= MAX_POSITION_M and abs(p.imag) <= MAX_POSITION_M
+            and abs(v.real) <= MAX_SPEED_M_S and abs(v.imag) <= MAX_SPEED_M_S
+            and abs(a.real) <= MAX_ACCELERATION_M_S2 and abs(a.imag) <= MAX_ACCELERATION_M_S2):
+        return None
     if _bad(p.real, MAX_POSITION_M) or _bad(p.imag, MAX_POSITION_M):
         return f"reference position {p!r} m"
     if _bad(v.real, MAX_SPEED_M_S) or _bad(v.imag, MAX_SPEED_M_S):

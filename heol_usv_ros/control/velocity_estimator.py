@@ -157,7 +157,17 @@ class VelocityEstimator:
         self._t_last = t
         win = self._win
         win.append((t, y))
-        self._add(t, y, 1.0)
+        if self._origin is None:
+            self._add(t, y, 1.0)
+        else:  # `_add` written out: this is the estimator's hot path
+            t0, y0 = self._origin
+            tau, yy = t - t0, y - y0
+            S = self._sums
+            S[0] += 1.0
+            S[1] += tau
+            S[2] += tau * tau
+            S[3] += yy
+            S[4] += tau * yy
         # The window: the samples of the last T seconds and the newest one at or before
         # t − T (a uniform grid: N + 1 samples, as the position kernel's; uneven stamps:
         # it still spans T). Live once there is such a sample.
