@@ -37,10 +37,12 @@ def time_law(law: str, calls: int, **params) -> np.ndarray:
     return durations / 1e3
 
 
-# What S3 ships beside the estimator (doc/tuning.md): the heading reach, the lead and the
+# What S3 ships (doc/tuning.md): the velocity estimator's two windows from the declared
+# noise (which also has ψ* follow arg q through it), the heading reach, the lead and the
 # hull fit, whose cost the row without the fit shows by difference.
-S3_RULES = {"estimator": "velocity", "window_s": 0.36, "heading_reach_rad": 0.2,
-            "heading_lead_s": 0.889, "hull_fit_s": 60.0}
+S3_RULES = {"estimator": "velocity", "window_s": 0.0, "velocity_std": 0.03, "fhat_std": 0.07,
+            "fhat_std_across": 0.04, "heading_reach_rad": 0.2, "heading_lead_s": 0.889,
+            "hull_fit_s": 60.0}
 
 
 def main() -> None:
