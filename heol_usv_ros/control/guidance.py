@@ -83,7 +83,9 @@ class GuidanceParams:
         0.0, 5.0)
     velocity_std: float = declared(
         0.0, "declared odometry velocity noise [m/s], 1 sigma per axis: sets the velocity "
-        "estimator's automatic window (window_s = 0) and the position filter's gain",
+        "estimator's automatic window (window_s = 0), the position filter's gain and, with "
+        "the velocity estimator, how fast psi* follows arg q where q is small against its "
+        "noise (stopping, holding station)",
         0.0, 10.0)
     velocity_period_s: float = declared(
         0.0, "how often the odometry's velocity is a new measurement [s]: a GNSS receiver's "
