@@ -241,15 +241,15 @@ def test_vrx_style_driver_through_the_adapter_tracks_s3(ros_env, installed):
 
 def test_vrx_10_hz_fixes_50_hz_imu_vector3_velocity_odometry_at_the_imus_rate(ros_env,
                                                                             installed):
-    """Issue 21's VRX-style case: NavSatFix 10 Hz, gps/fix_velocity as Vector3Stamped, Imu
-    50 Hz, RTK noise, with `velocity_type: vector3` and `publish_on: imu` (the guidance at
-    50 Hz), the guidance told the receiver's fix period (`velocity_period_s: 0.1`: its
-    window counts one independent velocity per fix). Prints the RMS: 2.71 cm in three runs
-    on 18 Dec 2026; 2.81, 3.14 and 2.81 the same day with `position_std: 0.02` declared and
-    the fix period not (2.93, 3.73, 2.99 before the velocity turned with the boat between
-    fixes). It reached 7.1 m with the velocity topic unmatched and one odometry per fix;
-    3.7 cm with the velocity relayed by hand and odometry at 10 Hz. The bar holds what it
-    reaches."""
+    """Issue 21's VRX-style case: NavSatFix 10 Hz, gps/fix_velocity as Vector3Stamped, Imu 50 Hz,
+    RTK noise, with `velocity_type: vector3` and `publish_on: imu` (the guidance at 50 Hz), the
+    guidance told the receiver's fix period (`velocity_period_s: 0.1`: its window counts one
+    independent velocity per fix). Prints the RMS: 2.91 cm in two runs on 24 Dec 2026 (2.98 with
+    one estimator window), 2.71 in three runs on 18 Dec 2026; 2.81, 3.14 and 2.81 that day with
+    `position_std: 0.02` declared and the fix period not (2.93, 3.73, 2.99 before the velocity
+    turned with the boat between fixes). It reached 7.1 m with the velocity topic unmatched and
+    one odometry per fix; 3.7 cm with the velocity relayed by hand and odometry at 10 Hz. The
+    bar holds what it reaches."""
     rms = _rms_through_the_graph(
         ros_env, installed, ["-p", "velocity_type:=vector3", "-p", "publish_on:=imu"], 0.02,
         guidance=("-p", "velocity_period_s:=0.1"),
