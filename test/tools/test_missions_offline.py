@@ -13,6 +13,7 @@ from __future__ import annotations
 from dataclasses import replace
 
 import numpy as np
+import pytest
 
 from heol_usv_ros.control.mission import Mission
 from heol_usv_ros.tools.scenario import load_scenario
@@ -36,11 +37,14 @@ class _TwoMissions:
         return self.a.sample(t) if t < T_SECOND else self.b.sample(t)
 
 
-def test_two_missions_join_gently_and_track_within_5_cm():
+@pytest.mark.parametrize("seed", [11, 12, 13])
+def test_two_missions_join_gently_and_track_within_5_cm(seed):
+    # Three noise seeds: the stop at a mission's last waypoint is a regime where one seed
+    # can pass and the next fail (ψ* = arg q itself gave 4.47 / 5.31 cm on seeds 11 / 12).
     s = load_scenario("s3_otter_figure8")
     start = complex(*s.initial_state[:2])
     noise = Noise(position_std=0.02, heading_std=np.radians(0.3), velocity_std=0.03,
-                  yaw_rate_std=0.01, seed=11)
+                  yaw_rate_std=0.01, seed=seed)
     s = replace(s, reference=_TwoMissions(start)).with_plant(
         environment=replace(s.environment, noise=noise))
     s = s.with_plant(duration_s=T_SECOND + 80.0)
