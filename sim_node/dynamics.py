@@ -70,6 +70,18 @@ class VesselSimulator:
         self.thrust_command = (0.0, 0.0)  # [N] (left, right), the latest
         self.applied_wrench = (0.0, 0.0)  # (τ_u, τ_r) commanded for the latest step, limited
         self._drop_rng = np.random.default_rng(self.env.dropout.seed)
+        self._wind_last: tuple[float, complex] | None = None
+
+    def wind_at(self, t: float) -> complex:
+        """The wind force [N] at t [s], world frame (`Wind.force`). RK4's two middle stages,
+        and the log's disturbance and the next step's start, ask the same instant: the last
+        answer is kept (a third of the simulator's time went into the sines)."""
+        last = self._wind_last
+        if last is not None and last[0] == t:
+            return last[1]
+        wind = self.env.wind.force(t)
+        self._wind_last = (t, wind)
+        return wind
 
     def derivatives(self, t: float, s: State, tau_u: float, tau_r: float) -> State:
         """ṡ at time t for state s under τ_u [N], τ_r [N·m]."""
@@ -80,9 +92,8 @@ class VesselSimulator:
         # The position does not enter the dynamics: RK4 stages only need (ψ, u, v, r).
         p = self.params
         c, sn = math.cos(psi), math.sin(psi)
-        env = self.env
-        wind = env.wind.force(t)
-        cur = env.current
+        wind = self.wind_at(t)
+        cur = self.env.current
         # World-frame vectors into the body frame: Rᵀ(ψ)·(X, Y).
         wx, wy, cx, cy = wind.real, wind.imag, cur.real, cur.imag
         fu = wx * c + wy * sn
@@ -217,7 +228,7 @@ class VesselSimulator:
         Wind only (δ = wind/m); on the hovercraft this is exactly what F̂ estimates.
         """
         t = self.t if t is None else t
-        wind = self.env.wind.force(t)
+        wind = self.wind_at(t)
         p = self.params
         if p.m_u == p.m_v:
             return wind / p.m_u

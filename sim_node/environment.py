@@ -49,17 +49,9 @@ class Wind:
 
     def force(self, t: float) -> complex:
         """Wind force at time t [s], world frame, as x + iy."""
-        if not self._amp:
-            return self.mean
-        # RK4's two middle stages, and the step's end and the next one's start, ask the same
-        # instant: the last answer is kept (a third of the simulator's time went here).
-        last = self.__dict__.get("_last")
-        if last is not None and last[0] == t:
-            return last[1]
         f = self.mean
         for om, a, ph in zip(self._omega, self._amp, self._phase):
             f += a * math.sin(om * t + ph)
-        object.__setattr__(self, "_last", (t, f))
         return f
 
 

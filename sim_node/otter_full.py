@@ -210,7 +210,7 @@ class FullOtterSimulator(VesselSimulator):
 
     def _nu_dot(self, t: float, y: np.ndarray, tau_u: float, tau_r: float) -> np.ndarray:
         eta, nu = y[:6], y[6:]
-        wind = self.env.wind.force(t)  # world ENU, east + i north [N]
+        wind = self.wind_at(t)  # world ENU, east + i north [N]
         psi = math.pi / 2 - eta[5]
         c, s = math.cos(psi), math.sin(psi)
         fu = wind.real * c + wind.imag * s  # FLU

@@ -74,8 +74,6 @@ class HeadingSetpoint:
         last = wrap_angle(psi_measured) if self.psi_ref is None else self.psi_ref
         if abs(q) < self.q_min:
             self.psi_ref = last
-        elif follow >= 1.0:
-            self.psi_ref = last + wrap_angle(heading_of(q) - last)
-        else:
+        else:  # follow = 1 gives arg q bit for bit: 1.0 · x is x
             self.psi_ref = last + follow * wrap_angle(heading_of(q) - last)
         return self.psi_ref
