@@ -14,10 +14,11 @@ import time
 import numpy as np
 
 from heol_usv_ros.control.controller import make_guidance
+from heol_usv_ros.tools.scenario import load_scenario
 
 
-def time_law(law: str, calls: int, **params) -> np.ndarray:
-    g = make_guidance(law, **params)
+def time_guidance(g, calls: int) -> np.ndarray:
+    """µs per `g.step` over `calls` steps at 100 Hz."""
     h = 0.01
     # A realistic state sequence: a vessel on a 20 m circle, slightly off the reference.
     durations = np.empty(calls)
@@ -37,12 +38,9 @@ def time_law(law: str, calls: int, **params) -> np.ndarray:
     return durations / 1e3
 
 
-# What S3 ships (doc/tuning.md): the velocity estimator's two windows from the declared
-# noise (which also has ψ* follow arg q through it), the heading reach, the lead and the
-# hull fit, whose cost the row without the fit shows by difference.
-S3_RULES = {"estimator": "velocity", "window_s": 0.0, "velocity_std": 0.03, "fhat_std": 0.07,
-            "fhat_std_across": 0.04, "heading_reach_rad": 0.2, "heading_lead_s": 0.889,
-            "hull_fit_s": 60.0}
+def s3_guidance(**changes):
+    """S3's own guidance, from its scenario file (so this cannot drift from what ships)."""
+    return load_scenario("s3_otter_figure8").with_controller(**changes).controller.make()
 
 
 def main() -> None:
@@ -51,14 +49,15 @@ def main() -> None:
     args = parser.parse_args()
     print(f"guidance step, {args.calls} calls per law (µs per call)")
     print(f"{'law':<30} {'median':>8} {'p99':>8} {'mean':>8}")
-    cases = [("heol", "heol", {}),
-             ("heol (velocity, T = 0.26 s)", "heol", {"estimator": "velocity",
-                                                     "window_s": 0.26}),
-             ("heol, S3's rules, no fit", "heol", {**S3_RULES, "hull_fit_s": 0.0}),
-             ("heol, S3's rules", "heol", S3_RULES),
-             ("heol-riachy", "heol-riachy", {}), ("pd", "pd", {}), ("pid", "pid", {})]
-    for label, law, params in cases:
-        d = time_law(law, args.calls, **params)
+    cases = [("heol", make_guidance("heol")),
+             ("heol (velocity, T = 0.26 s)", make_guidance("heol", estimator="velocity",
+                                                          window_s=0.26)),
+             ("heol, S3 as shipped, no fit", s3_guidance(hull_fit_s=0.0)),
+             ("heol, S3 as shipped", s3_guidance()),
+             ("heol-riachy", make_guidance("heol-riachy")), ("pd", make_guidance("pd")),
+             ("pid", make_guidance("pid"))]
+    for label, guidance in cases:
+        d = time_guidance(guidance, args.calls)
         print(f"{label:<30} {np.median(d):8.2f} {np.percentile(d, 99):8.2f} {d.mean():8.2f}")
     print("target: median <= 20 µs for heol and heol-riachy; pd/pid show the cost of the"
           " estimator by difference")
