@@ -6,13 +6,15 @@ sway (x_g ṙ) as disturbance and the heading chatters (the 0.66 Hz cycle this f
 from __future__ import annotations
 
 import copy
+from dataclasses import fields
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from heol_usv_ros.config_files import read_yaml, resolve_scenario_path
 from heol_usv_ros.tools.compare import controller_setup, run_metrics
-from heol_usv_ros.tools.scenario import scenario_from_dict
+from heol_usv_ros.tools.scenario import load_scenario, scenario_from_dict
 from heol_usv_ros.tools.simulate import run_offline
 
 RTK = {"position_std": 0.02, "heading_std": 0.005236, "velocity_std": 0.03,
@@ -51,3 +53,18 @@ def test_told_the_cg_at_base_link_the_heading_chatters(runs):
     _, told_zero, spread_zero = runs["cg at base_link"]
     assert spread_zero > 1.5 * spread_right, (spread_zero, spread_right)
     assert told_zero["rms_error_m"] > told_right["rms_error_m"]
+
+
+def test_the_over_the_contract_file_runs_s3s_controller():
+    # bench/s3_full_otter_plain_50hz.yaml is a copy of S3 (no scenario file inherits): its
+    # controller must stay S3's, but for what its plant and rate change (the period, the
+    # hold a plain driver does without, the full Otter's CG).
+    s3 = load_scenario("s3_otter_figure8")
+    bench = load_scenario(str(Path(__file__).resolve().parents[2] / "bench"
+                              / "s3_full_otter_plain_50hz.yaml"))
+    assert bench.controller.law_params == s3.controller.law_params
+    assert bench.autopilot == s3.autopilot
+    differ = {f.name for f in fields(s3.controller.guidance)
+              if getattr(s3.controller.guidance, f.name)
+              != getattr(bench.controller.guidance, f.name)}
+    assert differ == {"period_s", "hold_beyond_rad", "cg_x_m"}
