@@ -357,7 +357,8 @@ class Ipd:
                 params.estimator) != (old.window(*sensors), old.window_across(*sensors),
                                       old.gap_policy, old.estimator):
             self.reset()
-        self.q_noise = self._q_noise()
+        else:  # K_d may have changed: its share of ψ*'s noise with it
+            self.q_noise = self._q_noise()
 
     @property
     def restarts(self) -> int:
