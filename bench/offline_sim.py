@@ -1,7 +1,11 @@
 """Offline S2 closed loop: real-time factor, beside a straightforward per-sample estimator.
 
-Run: .venv/bin/python bench/offline_sim.py [--repeat N]
-Target (issue 2): >= 500x real time (120 s simulated in < 0.25 s).
+Run: .venv/bin/python bench/offline_sim.py [--repeat N] [--scenario NAME]
+     .venv/bin/python bench/offline_sim.py --scenario s3_otter_figure8 --against DIR
+       (DIR: another checkout, e.g. `git worktree add /tmp/b784c66 b784c66`: a plain
+       `run_offline` loop of that tree and of this one, alternated, best of --repeat each)
+Targets: >= 500x real time (issue 2: 120 s simulated in < 0.25 s); offline S3 within 20 %
+of the tree before issue 19 (b784c66).
 The baseline swaps the tap-form estimator for one that keeps the sample history in numpy
 arrays and recomputes the kernel quadrature at every sample (same F̂ to rounding).
 """
@@ -9,7 +13,11 @@ arrays and recomputes the kernel quadrature at every sample (same F̂ to roundin
 from __future__ import annotations
 
 import argparse
+import os
+import subprocess
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -57,11 +65,56 @@ def timed(scenario, make_guidance, repeat):
     return best, log
 
 
+REPO = Path(__file__).resolve().parent.parent
+
+# What --against times in each tree: only calls an old tree has too.
+PLAIN_LOOP = """
+import sys, time
+from heol_usv_ros.tools.scenario import load_scenario
+from heol_usv_ros.tools.simulate import run_offline
+s = load_scenario(sys.argv[1])
+best = float("inf")
+for _ in range(int(sys.argv[2])):
+    t0 = time.perf_counter()
+    run_offline(s)
+    best = min(best, time.perf_counter() - t0)
+print(best)
+"""
+
+
+def plain_loop_s(tree: Path, scenario: str, repeat: int) -> float:
+    """Best wall time [s] of `run_offline` on `scenario` with the code of `tree`."""
+    env = {**os.environ, "PYTHONPATH": str(tree)}
+    out = subprocess.run([sys.executable, "-c", PLAIN_LOOP, scenario, str(repeat)], env=env,
+                         cwd=tree, check=True, capture_output=True, text=True).stdout
+    return float(out.split()[-1])
+
+
+def against(other: Path, scenario: str, repeat: int, pairs: int) -> None:
+    print(f"offline {scenario}, plain run_offline loop, best of {repeat}: {other} against "
+          f"this tree, alternated")
+    ratios = []
+    for k in range(pairs):
+        base = plain_loop_s(other, scenario, repeat)
+        here = plain_loop_s(REPO, scenario, repeat)
+        ratios.append(here / base)
+        print(f"  pair {k + 1}: {base:.3f} s against {here:.3f} s here: "
+              f"{100 * (here / base - 1):+.1f} %")
+    print(f"this tree is {100 * (min(ratios) - 1):+.1f} to {100 * (max(ratios) - 1):+.1f} % "
+          f"of the other (target: within +20 % of b784c66 for S3)")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=5, help="runs per variant (best is kept)")
     parser.add_argument("--scenario", default="s2_otter_circle")
+    parser.add_argument("--against", type=Path, metavar="DIR",
+                        help="another checkout to time a plain loop against, alternated")
+    parser.add_argument("--pairs", type=int, default=4, help="alternations for --against")
     args = parser.parse_args()
+    if args.against is not None:
+        against(args.against.resolve(), args.scenario, args.repeat, args.pairs)
+        return
     s = load_scenario(args.scenario)
     rows = []
     for law in ("heol", "heol-riachy"):
