@@ -33,6 +33,7 @@ from sensor_msgs.msg import JointState
 from heol_usv_ros.contract import cdr, topics
 from heol_usv_ros.contract.messages import stamp_to_ns, state_odometry_cdr, thrust_command
 from heol_usv_ros.nodes.authority import CommandAuthority
+from heol_usv_ros.nodes.command_stamps import CommandStampGate
 from heol_usv_ros.nodes.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, Status
 from heol_usv_ros.nodes.log import throttled
 from heol_usv_ros.nodes.runtime import (
@@ -96,6 +97,11 @@ class _Vessel:
         # while a topic has two publishing nodes is dropped), and a second publishing node
         # stops the axis at once (grace 0), as a driver without MessageInfo should.
         self.authority = CommandAuthority(node, list(self.cmd_topics), grace_s=0.0)
+        # On the simulator's own clock (the /clock it publishes), as a driver would check
+        # a command against its clock.
+        self.stamps = CommandStampGate(node, node.values["cmd_timeout_s"],
+                                       node.values["max_cmd_lead_s"],
+                                       now_ns=lambda: max(node._clock_ns, 0))
         if thrusters:
             self._resolved = {"thrusts": self.authority.topics[0]}
             stream_subscription(node, JointState, self.cmd_topics[0], self._on_thrusts, view=True)
@@ -114,6 +120,9 @@ class _Vessel:
             return
         ns, left, right = got
         topic = self._resolved["thrusts"]
+        if self.stamps.refusal(topic, ns) is not None:
+            self.rejected += 1
+            return  # too far ahead or too old: what was applied stands
         if not self.authority.single_writer(topic):
             return  # a second node's writer: what was applied stands, then zero
         if not self.authority.allowed(topic):
@@ -126,11 +135,14 @@ class _Vessel:
         if not math.isfinite(value):
             self.rejected += 1
             return
+        ns = stamp_to_ns(msg.header.stamp)
+        if self.stamps.refusal(self._resolved[which], ns) is not None:
+            self.rejected += 1
+            return  # too far ahead or too old: what was applied stands
         if not self.authority.single_writer(self._resolved[which]):
             return  # a second node's writer: what was applied stands, then zero
         if not self.authority.allowed(self._resolved[which]):
             value = 0.0  # a second commanding node: nobody drives this axis
-        ns = stamp_to_ns(msg.header.stamp)
         # Lockstep: the command of a step is the one computed from its odometry, the first
         # with its stamp; a later one (a node's watchdog zero while another vessel is slow to
         # answer) must not replace it. Realtime keeps the latest, as a vessel does.
@@ -245,7 +257,8 @@ class SimNode(Node):
         if self._recorder_given_up:
             problems.append(f"the recorder fell behind for {self.values['recorder_timeout_s']:g}"
                             " s and is no longer waited for: the bag may miss samples")
-        contested = [p for v in self.vessels for p in v.authority.problems()]
+        contested = [p for v in self.vessels
+                     for p in v.authority.problems() + v.stamps.problems()]
         recorders = self._recorder_authority and self._recorder_authority.contested
         for topic, names in (recorders or {}).items():
             contested.append(f"{topic} has {len(names)} publishing nodes ({', '.join(names)}):"

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from heol_usv_ros.contract.fleet import VESSEL_SPACING
+from heol_usv_ros.contract.messages import CMD_LEAD
 from heol_usv_ros.declare import Param
 
 PARAMS = (
@@ -23,6 +24,7 @@ PARAMS = (
           0.001, 60.0),
     Param("cmd_timeout_s", 0.5, "commands older than this (simulated time) are zeroed [s]",
           0.01, 60.0),
+    CMD_LEAD,
     Param("wait_for_subscribers", 2, "odometry subscribers per vessel to wait for before the "
           "first step (0: start at once)", 0, 100, read_only=True),
     Param("wait_for_recorder", False, "also wait for a subscriber on every other topic of "

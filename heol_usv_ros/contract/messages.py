@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 
 from heol_usv_ros.contract import cdr
+from heol_usv_ros.declare import Param
 
 
 def stamp_to_ns(stamp: Any) -> int:
@@ -111,18 +112,38 @@ def quaternion_problem(q: Any) -> str | None:
     return None
 
 
-def stamp_problem(stamp_s: float, now_s: float, max_age_s: float, max_lead_s: float
-                  ) -> str | None:
-    """Why a stamp [s] is too old or too far ahead of the clock now_s [s] (one line), or
-    None; no check before the clock runs (now_s = 0: simulated time before /clock)."""
+def stamp_problem(stamp_s: float, now_s: float, max_age_s: float, max_lead_s: float,
+                  what: str = "odometry", age_name: str = "max_odom_age_s",
+                  lead_name: str = "max_odom_lead_s") -> str | None:
+    """Why a stamp [s] is too old or too far ahead of the clock now_s [s] (one line naming
+    `what` and the bound's parameter), or None; no check before the clock runs (now_s = 0:
+    simulated time before /clock)."""
     if now_s <= 0.0:
         return None
     age = now_s - stamp_s
     if age > max_age_s:
-        return f"odometry stamp {age:.3f} s old (max_odom_age_s {max_age_s:g})"
+        return f"{what} stamp {age:.3f} s old ({age_name} {max_age_s:g})"
     if -age > max_lead_s:
-        return f"odometry stamp {-age:.3f} s ahead of the clock (max_odom_lead_s {max_lead_s:g})"
+        return f"{what} stamp {-age:.3f} s ahead of the clock ({lead_name} {max_lead_s:g})"
     return None
+
+
+#: Commands (and the autopilot's heading setpoints) stamped further ahead of the
+#: receiver's clock than this are refused: one would otherwise stand for every later one.
+CMD_LEAD = Param("max_cmd_lead_s", 0.5, "a command stamped further ahead of the node's "
+                 "clock than this is refused [s] (simulated time under use_sim_time; "
+                 "declare the clock offset between the boat's computers if they are not "
+                 "synchronised)", 0.0, 3600.0)
+
+
+def command_stamp_problem(stamp_s: float, now_s: float, timeout_s: float, max_lead_s: float,
+                          what: str = "command", timeout_name: str = "cmd_timeout_s"
+                          ) -> str | None:
+    """Why a command stamped stamp_s [s] is refused on the receiver's clock now_s [s]:
+    older than its timeout, or further ahead than max_cmd_lead_s (a command from the
+    future would stand for every later one, a stamp never reached); None to take it."""
+    return stamp_problem(stamp_s, now_s, timeout_s, max_lead_s, what, timeout_name,
+                         "max_cmd_lead_s")
 
 
 #: More points than this in one reference/trajectory is refused (about 10 000 s at the

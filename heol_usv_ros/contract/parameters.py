@@ -8,6 +8,7 @@ these to rclpy; `tools/docs.py` generates the tables of doc/parameters.md from t
 from __future__ import annotations
 
 from heol_usv_ros.contract import topics
+from heol_usv_ros.contract.messages import CMD_LEAD
 from heol_usv_ros.control.autopilot import AutopilotParams
 from heol_usv_ros.control.guidance import GuidanceParams
 from heol_usv_ros.control.laws import LAW_NAMES, LAWS
@@ -59,6 +60,7 @@ AUTOPILOT = (
     *params_of(AutopilotParams),
     Param("sync_heading", True, "compute when the heading of the same odometry stamp arrives "
           "(true) or on every odometry message with the last heading (false)"),
+    CMD_LEAD,
     FRAME,
     *HEALTH,
 )
@@ -132,8 +134,10 @@ ALLOCATOR = (
     Param("thrust_min_n", _TH.thrust_min_n, "largest thrust astern per propeller [N], "
           "negative", -1e6, 0.0),
     Param("cmd_timeout_s", 0.5, "a command this much older than the other, or no command for "
-          "this long [s; wall clock, simulated time under use_sim_time], counts as zero",
+          "this long [s; wall clock, simulated time under use_sim_time], counts as zero; a "
+          "command stamped longer ago than this on the node's clock is refused",
           0.01, 60.0),
+    CMD_LEAD,
 )
 GNSS_ODOMETRY = (
     Param("fix_topic", "gps/fix", "sensor_msgs/NavSatFix input (WGS-84)", read_only=True),
@@ -197,8 +201,9 @@ NORMALISED_WRENCH = (
     Param("yaw_moment_max", 50.0, "the yaw moment that maps to 1 [N m]", 1e-6, 1e7),
     Param("frd", False, "the driver's body frame is FRD (z down): the yaw moment's sign "
           "is turned", read_only=True),
-    Param("cmd_timeout_s", 0.5, "a command this much older than the other counts as zero "
-          "[s]", 0.01, 60.0),
+    Param("cmd_timeout_s", 0.5, "a command this much older than the other counts as zero; "
+          "one stamped longer ago than this on the node's clock is refused [s]", 0.01, 60.0),
+    CMD_LEAD,
 )
 
 CONTROLLERS = (

@@ -25,6 +25,7 @@ from heol_usv_ros.contract.messages import stamp_to_ns, thrust_command_cdr
 from heol_usv_ros.model.thrusters import TwinThrusters, allocate
 from heol_usv_ros.nodes.authority import CommandAuthority
 from heol_usv_ros.nodes.command_pair import CommandPair
+from heol_usv_ros.nodes.command_stamps import CommandStampGate
 from heol_usv_ros.nodes.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, Status
 from heol_usv_ros.nodes.health import SinceReport
 from heol_usv_ros.nodes.lifecycle import ArmedLifecycle
@@ -61,6 +62,7 @@ class AllocatorNode(ArmedLifecycle):
         except ValueError as exc:
             raise ConfigError(f"{self.get_fully_qualified_name()}: {exc}") from None
         self.pair = CommandPair(v["cmd_timeout_s"])
+        self.stamps = CommandStampGate(self, v["cmd_timeout_s"], v["max_cmd_lead_s"])
         self._last_new = Stopwatch(self)  # since the last command of a new stamp
         self._newest_ns = -1  # the newest command stamp seen [ns]
         self.repeats = 0  # commands since then that did not advance the stamp
@@ -124,18 +126,25 @@ class AllocatorNode(ArmedLifecycle):
         self.thrusters = thrusters
         for p in params:
             if p.name == "cmd_timeout_s":
-                self.pair.timeout_s = p.value
+                self.pair.timeout_s = self.stamps.timeout_s = p.value
+            elif p.name == "max_cmd_lead_s":
+                self.stamps.max_lead_s = p.value
         return result(True)
 
     def _on_command(self, which: str, msg: WrenchStamped, value: float,
                     info: dict | None = None) -> None:
         topic = self._resolved[which]
+        ns = stamp_to_ns(msg.header.stamp)
+        # Too far ahead or too old: it changes nothing, the next good one counts. (The
+        # newest stamp again was taken once; aged past the timeout it is the frozen clock
+        # `_why_zero` names.)
+        if ns != self._newest_ns and self.stamps.refusal(topic, ns) is not None:
+            return
         if not (self.authority.in_sequence(topic, info) if info is not None
                 else self.authority.single_writer(topic)):
             return  # a second writer: what the commanding one sent stands
         if not self.authority.allowed(self._resolved[which]):
             value = 0.0  # a second commanding node: nobody drives this axis
-        ns = stamp_to_ns(msg.header.stamp)
         # Only a new stamp shows the commanding nodes alive: the same stamps again (a frozen
         # clock upstream) let the timeout run out.
         if ns > self._newest_ns:
@@ -200,13 +209,15 @@ class AllocatorNode(ArmedLifecycle):
         values = {"allocations": str(self.count), "at_a_thrust_limit": str(self.limited),
                   "stamped_commands_resent": str(self.resent),
                   "repeated_command_stamps": str(self.repeats)}
-        contested = self.authority.problems()
-        if contested:
-            return ERROR, "; ".join(contested), values
-        if self.lifecycle_state != "active":
+        values["refused_command_stamps"] = str(self.stamps.refused)
+        active = self.lifecycle_state == "active"
+        errors = self.authority.problems() + (
+            [f"{self._why_zero()}: zero thrust"] if self.zeroed and active else []
+        ) + self.stamps.problems()
+        if errors:
+            return ERROR, "; ".join(errors), values
+        if not active:
             return WARN, f"{self.lifecycle_state}: zero thrust", values
-        if self.zeroed:
-            return ERROR, f"{self._why_zero()}: zero thrust", values
         if not self._last_new.marked:
             return WARN, "waiting for cmd/surge_force and cmd/yaw_moment", values
         share = SinceReport.share_over(self._since.take(), "at_limit", 0.10)

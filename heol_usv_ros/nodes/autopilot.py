@@ -20,6 +20,7 @@ from nav_msgs.msg import Odometry
 from heol_usv_ros.contract import cdr, parameters, topics
 from heol_usv_ros.contract.messages import stamp_to_ns, yaw_of_quaternion
 from heol_usv_ros.control.autopilot import AutopilotParams, HeadingAutopilot
+from heol_usv_ros.nodes.command_stamps import CommandStampGate
 from heol_usv_ros.nodes.health import Health, SinceReport, has_listener
 from heol_usv_ros.nodes.lifecycle import ArmedLifecycle
 from heol_usv_ros.nodes.log import throttled
@@ -54,10 +55,13 @@ class AutopilotNode(ArmedLifecycle):
                              values["odom_timeout_s"],
                              on_stale=self._publish_zero, on_disarm=self._publish_zero,
                              extra=lambda: {"saturated": str(self.core.saturated)},
-                             checks=self._problems)
+                             checks=self._problems, errors=lambda: self.stamps.problems())
         self.frame_id = values["frame_id"]
         self.health.max_age_s = values["max_odom_age_s"]
         self.health.max_lead_s = values["max_odom_lead_s"]
+        # A heading setpoint answers an odometry sample: as old as the odometry may be.
+        self.stamps = CommandStampGate(self, values["max_odom_age_s"], values["max_cmd_lead_s"],
+                                       timeout_name="max_odom_age_s")
         # Recent odometry by stamp, to pair each heading with the state it was computed from.
         self._odom: OrderedDict[int, tuple] = OrderedDict()
         self._psi_ref: float | None = None
@@ -88,6 +92,8 @@ class AutopilotNode(ArmedLifecycle):
                 self.health.timeout_s = updates["odom_timeout_s"]
             self.health.max_age_s = updates.get("max_odom_age_s", self.health.max_age_s)
             self.health.max_lead_s = updates.get("max_odom_lead_s", self.health.max_lead_s)
+            self.stamps.timeout_s = self.health.max_age_s
+            self.stamps.max_lead_s = updates.get("max_cmd_lead_s", self.stamps.max_lead_s)
             if "armed" in updates:
                 self.follow_armed(bool(updates["armed"]))
         return result_
@@ -171,6 +177,9 @@ class AutopilotNode(ArmedLifecycle):
             throttled(self.get_logger(), "error", "non-finite heading rejected", 1.0)
             return
         ns = stamp_to_ns(msg.header.stamp)
+        if self.stamps.refusal(topics.HEADING.name, ns) is not None:
+            self.health.rejected += 1
+            return  # too far ahead or too old: the setpoint held stands
         self._psi_ref, self._psi_ref_ns = psi_ref, ns
         if self.sync and ns in self._odom and ns != self._done:
             self._command(ns)

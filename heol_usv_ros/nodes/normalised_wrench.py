@@ -17,6 +17,7 @@ from heol_usv_ros.contract.frames import normalised
 from heol_usv_ros.contract.messages import stamp_to_ns
 from heol_usv_ros.nodes.authority import CommandAuthority
 from heol_usv_ros.nodes.command_pair import CommandPair
+from heol_usv_ros.nodes.command_stamps import CommandStampGate
 from heol_usv_ros.nodes.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, Status
 from heol_usv_ros.nodes.runtime import (
     NODE_OPTIONS,
@@ -44,8 +45,8 @@ class NormalisedWrenchNode(Node):
         super().__init__("normalised_wrench", **NODE_OPTIONS)
         v = self.values = declare_all(self, PARAMS)
         self.pair = CommandPair(v["cmd_timeout_s"])
-        keep_current(self, self.values,
-                     lambda values: setattr(self.pair, "timeout_s", values["cmd_timeout_s"]))
+        self.stamps = CommandStampGate(self, v["cmd_timeout_s"], v["max_cmd_lead_s"])
+        keep_current(self, self.values, self._follow_values)
         self.count = 0
         self.pub = self.create_publisher(WrenchStamped, v["output_topic"], QOS_PUB)
         self.authority = CommandAuthority(self, [topics.SURGE_FORCE.name,
@@ -63,9 +64,14 @@ class NormalisedWrenchNode(Node):
             f"{v['yaw_moment_max']} N.m -> {self.pub.topic_name} in [-1, 1]"
             + (" (FRD: yaw sign turned)" if v["frd"] else ""))
 
+    def _follow_values(self, values: dict) -> None:
+        self.pair.timeout_s = self.stamps.timeout_s = values["cmd_timeout_s"]
+        self.stamps.max_lead_s = values["max_cmd_lead_s"]
+
     def _status(self) -> Status:
-        values = {"published": str(self.count)}
-        problems = self.authority.problems()
+        values = {"published": str(self.count),
+                  "refused_command_stamps": str(self.stamps.refused)}
+        problems = self.authority.problems() + self.stamps.problems()
         if problems:
             return ERROR, "; ".join(problems), values
         if not self.count:
@@ -74,11 +80,14 @@ class NormalisedWrenchNode(Node):
 
     def _on_command(self, which: str, msg: WrenchStamped, value: float,
                     info: dict | None = None) -> None:
+        ns = stamp_to_ns(msg.header.stamp)
+        if self.stamps.refusal(self._resolved[which], ns) is not None:
+            return  # too far ahead or too old: it changes nothing
         if not self.authority.in_sequence(self._resolved[which], info):
             return  # a second writer: what the commanding one sent stands
         if not self.authority.allowed(self._resolved[which]):
             value = 0.0
-        done = self.pair.offer(which, stamp_to_ns(msg.header.stamp), value)
+        done = self.pair.offer(which, ns, value)
         if done is None:
             return  # the other command of this stamp is on its way
         v = self.values

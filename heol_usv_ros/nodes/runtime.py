@@ -272,6 +272,7 @@ def result(ok: bool, reason: str = "") -> SetParametersResult:
 SAFETY_CRITICAL = frozenset({
     "surge_force_max", "surge_force_min", "yaw_moment_max", "thrust_max_n", "thrust_min_n",
     "arm_m", "odom_timeout_s", "cmd_timeout_s", "max_odom_age_s", "max_odom_lead_s",
+    "max_cmd_lead_s",
     "max_reference_distance_m", "max_reference_lead_s"})
 
 

@@ -251,22 +251,24 @@ def test_allocator_zeroes_and_says_why_when_command_stamps_stop_advancing(rclpy_
             node._on_command("surge", msg, 100.0)
             node._on_command("yaw", msg, 5.0)
 
+        t0 = node.get_clock().now().nanoseconds  # commands answer fresh odometry
         for k in range(10):
-            command(10**9 + k * 10_000_000)
+            command(t0 + k * 10_000_000)
         assert len(thrust) == 10 and thrust[-1] > 10.0
         # The stamped command carries the stamp of the commands it answers.
-        assert [s[0] for s in stamped] == [10**9 + k * 10_000_000 for k in range(10)]
+        assert [s[0] for s in stamped] == [t0 + k * 10_000_000 for k in range(10)]
         assert stamped[-1][1] == thrust[-1]
         thrust.clear()
         stamped.clear()
         # The guidance and autopilot keep re-sending the last stamp (a frozen clock).
-        _spin_for(node, 1.5, lambda: command(10**9 + 9 * 10_000_000))
+        last = t0 + 9 * 10_000_000
+        _spin_for(node, 1.5, lambda: command(last))
         assert thrust == [0.0]
         # On the wall clock nothing is re-sent: the zero alone, stamped after every command.
-        assert stamped == [(10**9 + 9 * 10_000_000 + 1, 0.0, 0.0)]
+        assert stamped == [(last + 1, 0.0, 0.0)]
         level, message, values = node._status()
-        assert level == ERROR and "stamps stopped at 1.090 s" in message, message
-        command(2 * 10**9)  # a new stamp: allocating again
+        assert level == ERROR and f"stamps stopped at {last * 1e-9:.3f} s" in message, message
+        command(node.get_clock().now().nanoseconds)  # a new stamp: allocating again
         assert thrust[-1] > 10.0 and node._status()[0] == OK
     finally:
         node.destroy_node()

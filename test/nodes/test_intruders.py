@@ -29,7 +29,8 @@ def _command(node, k: int, surge: float, seq: int) -> None:
     from geometry_msgs.msg import WrenchStamped
 
     msg = WrenchStamped()
-    ns = 10**9 + k * 10_000_000
+    # Stamped now, as the commands answering fresh odometry are (k keeps them increasing).
+    ns = node.get_clock().now().nanoseconds + k
     msg.header.stamp.sec, msg.header.stamp.nanosec = ns // 10**9, ns % 10**9
     info = {"publication_sequence_number": seq}
     node._on_command("surge", msg, surge, info)

@@ -86,9 +86,11 @@ def test_allocator_warns_while_a_propeller_sits_at_its_thrust_limit(rclpy_args):
         node.authority.allowed = lambda topic: True  # one publisher: no graph here
         th = node.thrusters
 
+        t0 = node.get_clock().now().nanoseconds - 200_000_000  # around the clock's now
+
         def command(k: int, surge: float) -> None:
             msg = WrenchStamped()
-            ns = 10**9 + k * 10_000_000
+            ns = t0 + k * 10_000_000
             msg.header.stamp.sec, msg.header.stamp.nanosec = ns // 10**9, ns % 10**9
             node._on_command("surge", msg, surge)
             node._on_command("yaw", msg, 0.0)

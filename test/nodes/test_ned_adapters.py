@@ -55,11 +55,12 @@ def test_ned_driver_through_the_adapters(ros_env, installed):
         ned.twist.twist.angular.z = 0.1  # turning right
         ned.pose.covariance[0], ned.pose.covariance[7] = 4.0, 1.0  # var north, var east
         u, r = WrenchStamped(), WrenchStamped()
-        u.header.stamp = r.header.stamp = Time(sec=3, nanosec=500)
         u.wrench.force.x, r.wrench.torque.z = 100.0, -80.0  # N; N·m about z up (turn right)
         end = time.monotonic() + 10
         while time.monotonic() < end and not (enu and wrench):
             pub_ned.publish(ned)
+            # Commands stamped on the clock (a receiver refuses one too old or ahead).
+            u.header.stamp = r.header.stamp = node.get_clock().now().to_msg()
             pub_u.publish(u)
             pub_r.publish(r)
             for _ in range(20):

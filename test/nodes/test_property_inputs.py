@@ -48,8 +48,11 @@ COMMANDS = st.lists(st.tuples(STAMPS, FLOATS, FLOATS, st.booleans(), st.booleans
 
 
 def _feed(node, commands, seq: dict) -> None:
-    """The commands as rclpy hands them to a consumer (one writer per topic, numbering)."""
-    for ns, surge, yaw, surge_first, both in commands:
+    """The commands as rclpy hands them to a consumer (one writer per topic, numbering),
+    then one pair stamped on the node's clock (random stamps are nearly all refused for
+    their age or lead: "something got through" must not hang on the draw)."""
+    now = node.get_clock().now().nanoseconds
+    for ns, surge, yaw, surge_first, both in [*commands, (now, 1.0, 1.0, True, True)]:
         order = [("surge", surge), ("yaw", yaw)]
         if not surge_first:
             order.reverse()

@@ -38,7 +38,7 @@ def test_normalised_wrench_scales_and_times_out_with_the_values_set_at_runtime(r
                                               yaw_moment_max=25.0, cmd_timeout_s=2.0))
         assert node.pair.timeout_s == 2.0
         msg = WrenchStamped()
-        msg.header.stamp.sec = 1
+        msg.header.stamp = node.get_clock().now().to_msg()
         node._on_command("surge", msg, 50.0)
         node._on_command("yaw", msg, -5.0)
         assert (out[-1].wrench.force.x, out[-1].wrench.torque.z) == (0.5, -0.2)
