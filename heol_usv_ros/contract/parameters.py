@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from heol_usv_ros.contract import topics
 from heol_usv_ros.contract.messages import CMD_LEAD
+from heol_usv_ros.contract.position_gate import GateParams
 from heol_usv_ros.control.autopilot import AutopilotParams
 from heol_usv_ros.control.guidance import GuidanceParams
 from heol_usv_ros.control.laws import LAW_NAMES, LAWS
@@ -171,6 +172,7 @@ GNSS_ODOMETRY = (
     Param("antenna_offset_m", [0.0, 0.0], "GNSS antenna position in base_link [x forward, y "
           "left] [m]: the odometry is base_link's (a WAM-V's antenna sits 0.3 m ahead)",
           read_only=True),
+    *params_of(GateParams),
     Param("frame_id", "odom", "world frame of the odometry (ENU at the datum)", read_only=True),
     Param("child_frame_id", "base_link", "body frame of the odometry twist", read_only=True),
 )
@@ -193,6 +195,7 @@ NED_ODOMETRY = (
     Param("frame_id", "odom", "world frame of the ENU odometry", read_only=True),
     Param("child_frame_id", "base_link", "body frame (FLU) of the ENU odometry",
           read_only=True),
+    *params_of(GateParams),
 )
 NORMALISED_WRENCH = (
     Param("output_topic", "cmd/wrench_normalised", "geometry_msgs/WrenchStamped out, "

@@ -48,6 +48,14 @@ from heol_usv_ros.contract.messages import (
     stamp_to_ns,
     yaw_of_quaternion,
 )
+from heol_usv_ros.contract.position_gate import (
+    JUMP,
+    REACQUIRED,
+    GateParams,
+    PositionGate,
+    gate_radius_m,
+    horizontal_variance,
+)
 from heol_usv_ros.nodes.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, Status
 from heol_usv_ros.nodes.log import throttled
 from heol_usv_ros.nodes.runtime import (
@@ -55,6 +63,7 @@ from heol_usv_ros.nodes.runtime import (
     QOS_LATCHED,
     QOS_PUB,
     declare_all,
+    keep_current,
     run_node,
     stream_subscription,
 )
@@ -123,6 +132,10 @@ class GnssOdometryNode(Node):
         self._late_velocity = False
         self._fix_stamps: deque = deque(maxlen=21)  # ns of the last accepted fixes
         self._period_said = False  # the velocity_period_s hint, logged once
+        self.gate = PositionGate(self._gate_params(v))
+        self._jump_since: float | None = None  # stamp [s] of the first fix of a jump
+        keep_current(self, v, lambda values: setattr(self.gate, "params",
+                                                     self._gate_params(values)))
         self.published = self.skipped = 0
         self.problem: tuple[Status, str] | None = (WARN, "waiting for a fix and the IMU")
         self.pub = self.create_publisher(Odometry, topics.ODOM.name, QOS_PUB)
@@ -152,6 +165,10 @@ class GnssOdometryNode(Node):
                else " (velocity from the fixes)")
             + f" -> {self.pub.topic_name}, ENU datum at {where}")
 
+    @staticmethod
+    def _gate_params(v: dict) -> GateParams:
+        return GateParams(**{f: v[f] for f in GateParams.__dataclass_fields__})
+
     def _publish_datum(self) -> None:
         fix = NavSatFix()
         fix.header.stamp = self.get_clock().now().to_msg()
@@ -170,6 +187,8 @@ class GnssOdometryNode(Node):
 
     def _status(self) -> Status:
         values = {"published": str(self.published), "skipped_fixes": str(self.skipped),
+                  "jumps_not_forwarded": str(self.gate.jumps),
+                  "reacquisitions": str(self.gate.reacquisitions),
                   "datum": "" if self.datum is None else str(tuple(self.datum))}
         periods = self._periods()
         if periods is not None:
@@ -301,11 +320,14 @@ class GnssOdometryNode(Node):
         e, n, u = enu_of_fix(msg.latitude, msg.longitude, msg.altitude, self.datum)
         if self._fix_stamps and ns <= self._fix_stamps[-1]:
             self._fix_stamps.clear()  # time went back
+            self.gate.reset()
         self._fix_stamps.append(ns)
         t = ns * 1e-9
         fixes = self._fixes
         if fixes and t <= fixes[-1][0]:
             fixes.clear()  # time went back (a replay restarted): start over
+        if not self._gated(t, e, n, msg.position_covariance):
+            return
         fixes.append((t, complex(e, n)))
         while fixes and fixes[0][0] < t - self.values["velocity_window_s"]:
             fixes.popleft()
@@ -323,6 +345,7 @@ class GnssOdometryNode(Node):
             v_e, v_n = (math.nan, math.nan) if s is None else (s.real, s.imag)
             cov_v = np.zeros((2, 2)) if s is None else slope_covariance(
                 fixes, msg.position_covariance, msg.position_covariance_type)
+        self.gate.velocity(v_e, v_n, 0.5 * float(cov_v[0, 0] + cov_v[1, 1]))
         turned = self._turned  # ∫ r dt at the fix's stamp, from the nearest IMU sample on
         at_fix = 0.0 if turned is None else turned[1] + turned[2] * (ns - turned[0]) * 1e-9
         self._fix_state = (ns, e, n, u, v_e, v_n, cov_v,
@@ -335,6 +358,35 @@ class GnssOdometryNode(Node):
             # next IMU sample or fix publishes with the older one if it does not come.
             if paired or not (self._late_velocity or math.isnan(v_e)):
                 self._publish_pending()
+
+    def _gated(self, t: float, e: float, n: float, position_covariance) -> bool:
+        """Whether the fix at t [s], (e, n) [m] goes on: a jump from the track is not
+        forwarded (WARN at once, ERROR once the jump has lasted fix_timeout_s); a
+        re-acquisition starts the track, and the slope of the fixes, anew."""
+        cov = np.reshape(np.asarray(position_covariance, dtype=float), (3, 3))[:2, :2]
+        var = horizontal_variance(cov, self.values["fix_std_m"])
+        track = self.gate.track
+        verdict = self.gate.check(t, e, n, var)
+        if verdict == JUMP:
+            r = gate_radius_m(t - track.t_s, var, track, self.gate.params)
+            if self._jump_since is None:
+                self._jump_since = t
+            why = (f"fix {self.gate.last_offset_m:.2f} m from where the last accepted fix, "
+                   f"carried by its velocity, puts the boat (gate {r:.2f} m): a jump, not "
+                   f"forwarded ({self.gate.streak} in a row, {self.gate.jumps} so far)")
+            if t - self._jump_since > self.values["fix_timeout_s"]:
+                self._skip_error(why)
+            else:
+                self._skip_warn(why)
+            return False
+        if verdict == REACQUIRED:
+            self._fixes.clear()
+            self.get_logger().warn(
+                f"GNSS re-acquired {self.gate.last_offset_m:.2f} m off the old track after "
+                f"{self.gate.params.reacquire_fixes} consistent fixes: a new start "
+                "(the guidance's window restarts on the jump)")
+        self._jump_since = None
+        return True
 
     def _publish_pending(self) -> None:
         """publish_on fix: the odometry of the last fix, with the velocity it has."""

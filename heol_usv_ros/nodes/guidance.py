@@ -12,6 +12,7 @@ Executables: `guidance` (law from its `law` parameter, HEOL by default),
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, fields, replace
@@ -30,6 +31,7 @@ from heol_usv_ros.contract.messages import (
     stamp_to_ns,
     yaw_quaternion,
 )
+from heol_usv_ros.contract.position_gate import REACQUIRED, GateParams, PositionGate
 from heol_usv_ros.control.controller import make_guidance, update_guidance
 from heol_usv_ros.control.guidance import LEAD_MAX_RAD, GuidanceParams
 from heol_usv_ros.control.interface import Guidance
@@ -123,6 +125,10 @@ class GuidanceNode(ArmedLifecycle):
         #: (stamp ns, body frame, τ_u*, heading quaternion) last published (re-sent)
         self._last_setpoint: tuple[int, str, float, tuple[float, ...]] | None = None
         self._warned_end = False
+        # A position that jumps from where the last one, carried by its velocity, puts the
+        # boat (an odometry source's re-acquisition or reset) starts the window afresh:
+        # the estimator would read the jump as a huge disturbance.
+        self._jumps = PositionGate(GateParams(reacquire_fixes=1))
         self.pub_surge = self.create_publisher(WrenchStamped, topics.SURGE_FORCE.name, QOS_PUB)
         self.pub_heading = self.create_publisher(QuaternionStamped, topics.HEADING.name,
                                                  QOS_PUB)
@@ -331,6 +337,14 @@ class GuidanceNode(ArmedLifecycle):
         if self._last_stamp is not None and ns < self._last_stamp:
             self.get_logger().warn("odometry time went backwards: fresh window")
             self.health.fresh_start = True
+            self._jumps.reset()
+        x, y, psi, u, v, r = odometry_state(msg)
+        if math.isfinite(x + y) and self._jumps.check(ns * 1e-9, x, y, 0.0) == REACQUIRED:
+            self.get_logger().warn(f"odometry position jumped {self._jumps.last_offset_m:.2f} "
+                                   "m from where its velocity carried it: fresh window")
+            self.health.fresh_start = True
+        w = complex(u, v) * complex(math.cos(psi), math.sin(psi))
+        self._jumps.velocity(w.real, w.imag, 0.0)
         if self.health.fresh_start:
             self.health.fresh_start = False
             self.core.guidance.reset()
@@ -348,7 +362,6 @@ class GuidanceNode(ArmedLifecycle):
             self.get_logger().warn(f"reference ended at t={ref.t_end:.3f} s: holding its end")
             self._warned_end = True
         self.timing.add(t, self.get_clock().now().nanoseconds * 1e-9)
-        x, y, psi, u, v, r = odometry_state(msg)
         core = self.core.guidance
         cmd = core.step(t, x, y, psi, u, v, *ref.sample(core.reference_time(t)), r)
         if cmd.refused:

@@ -23,7 +23,15 @@ from heol_usv_ros.contract.frames import (
     flu_of_frd,
     orientation_enu_flu,
 )
-from heol_usv_ros.contract.messages import quaternion_problem
+from heol_usv_ros.contract.messages import quaternion_problem, yaw_of_quaternion
+from heol_usv_ros.contract.position_gate import (
+    JUMP,
+    REACQUIRED,
+    GateParams,
+    PositionGate,
+    gate_radius_m,
+    horizontal_variance,
+)
 from heol_usv_ros.nodes.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, Status
 from heol_usv_ros.nodes.log import throttled
 from heol_usv_ros.nodes.runtime import (
@@ -72,6 +80,8 @@ class NedOdometryNode(Node):
         super().__init__("ned_odometry", **NODE_OPTIONS)
         self.values = declare_all(self, PARAMS)
         self.count = self.refused = 0
+        self.gate = PositionGate(GateParams(
+            **{f: self.values[f] for f in GateParams.__dataclass_fields__}))
         self.refused_reason: str | None = None
         self.pub = self.create_publisher(Odometry, topics.ODOM.name, QOS_PUB)
         stream_subscription(self, Odometry, self.values["input_topic"], self._on_odom)
@@ -87,6 +97,30 @@ class NedOdometryNode(Node):
         return (OK, "converting", values) if self.count else (WARN, "waiting for odometry",
                                                                values)
 
+    def _jump(self, out: Odometry) -> str | None:
+        """Why the ENU odometry `out` is a position jump from the track (not forwarded), or
+        None; a re-acquisition is logged and forwarded (the guidance restarts on it)."""
+        p, c = out.pose.pose.position, out.pose.covariance
+        t = out.header.stamp.sec + out.header.stamp.nanosec * 1e-9
+        var = horizontal_variance([[c[0], c[1]], [c[6], c[7]]], self.values["fix_std_m"])
+        track = self.gate.track
+        verdict = self.gate.check(t, p.x, p.y, var)
+        q = out.pose.pose.orientation
+        psi = yaw_of_quaternion(q.x, q.y, q.z, q.w)
+        lin = out.twist.twist.linear
+        w = complex(lin.x, lin.y) * complex(math.cos(psi), math.sin(psi))
+        if verdict == JUMP:
+            r = gate_radius_m(t - track.t_s, var, track, self.gate.params)
+            return (f"position {self.gate.last_offset_m:.2f} m from where the last one, "
+                    f"carried by its velocity, puts the boat (gate {r:.2f} m): a jump, not "
+                    f"forwarded ({self.gate.streak} in a row)")
+        if verdict == REACQUIRED:
+            self.get_logger().warn(f"position re-acquired {self.gate.last_offset_m:.2f} m off "
+                                   "the old track: a new start")
+        self.gate.velocity(w.real, w.imag, 0.5 * (out.twist.covariance[0]
+                                                  + out.twist.covariance[7]))
+        return None
+
     def _on_odom(self, msg: Odometry) -> None:
         problem = ned_problem(msg)
         if problem is not None:  # forwarded, it would reach the controllers as a heading
@@ -94,8 +128,14 @@ class NedOdometryNode(Node):
             self.refused_reason = problem
             throttled(self.get_logger(), "error", f"{problem}: not converted", 1.0)
             return
-        self.pub.publish(enu_odometry(msg, self.values["frame_id"],
-                                      self.values["child_frame_id"]))
+        out = enu_odometry(msg, self.values["frame_id"], self.values["child_frame_id"])
+        jump = self._jump(out)
+        if jump is not None:
+            self.refused += 1
+            self.refused_reason = jump
+            throttled(self.get_logger(), "error", jump, 1.0)
+            return
+        self.pub.publish(out)
         self.count += 1
 
 
