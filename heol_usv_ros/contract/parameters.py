@@ -16,6 +16,7 @@ from heol_usv_ros.control.laws import LAW_NAMES, LAWS
 from heol_usv_ros.control.los import LosParams
 from heol_usv_ros.control.reference import SAMPLE_PERIOD_S
 from heol_usv_ros.declare import Param, params_of
+from heol_usv_ros.mission.limits import MissionLimits
 from heol_usv_ros.model.thrusters import TwinThrusters
 
 AUTOSTART = Param("autostart", True, "configure at start, and activate when armed (false: "
@@ -90,19 +91,23 @@ TRAJECTORY = (
     Param("start_time_s", 0.0, "start time [s] on the node's clock when start_now is false",
           0.0, 1e10),
     Param("frame_id", "odom", "world frame of the reference"),
-    Param("mission_speed_mps", 1.0, "missions: cruise speed along the path [m/s]", 0.01, 20.0),
-    Param("mission_accel_mps2", 0.1, "missions: peak acceleration of each change of speed "
-          "[m/s^2] (joining from rest to 1 m/s takes 1.875 / this seconds)", 1e-3, 10.0),
-    Param("mission_corner_m", 0.0, "missions: each turn at a waypoint begins and ends this "
-          "far from it [m] (at most 0.4 of either leg), the legs between kept straight; a "
-          "90 deg turn's radius is about 0.9 times this and passes about 0.35 times this "
-          "inside the waypoint, at the cruise speed (slow down for tight turns); 0: one "
-          "spline through the waypoints, gentle turns but it overshoots between sharp "
-          "corners (22 m off a lawnmower with legs 12 m apart)", 0.0, 1000.0),
-    Param("mission_turn_accel_mps2", 0.0, "missions: where the path turns, the speed is "
-          "lowered so that the lateral acceleration speed^2 * curvature stays within this "
-          "[m/s^2], down by the turn and back up after it at mission_accel_mps2; 0: the "
-          "cruise speed throughout", 0.0, 10.0),
+    *params_of(MissionLimits),
+    Param("mission_shape", "auto", "missions: how the waypoints are read: survey (in pairs, "
+          "each pair a line: a lawnmower's corners in order), route (through them, corners "
+          "turned at mission_turn_radius_m), goto (the last one, held), line (the first two "
+          "as one survey line), auto (survey for a lawnmower's corners, goto for one "
+          "waypoint, else route)"),
+    Param("mission_max_waypoints", 1000, "missions: more waypoints than this are refused",
+          1, 100000),
+    Param("mission_replan_m", 3.0, "missions: the boat further than this from its reference "
+          "(paused, disarmed, inactive, held back by the weather) re-plans the rest of the "
+          "mission from where it is, the unfinished line from its lead-in [m]", 0.1, 1e4),
+    Param("geofence", [0.0], "polygon the missions and the boat must stay in, flat x0, y0, "
+          "x1, y1, ... in frame_id [m] (fewer than 3 vertices: none); a mission leaving it "
+          "is refused, a boat outside it holds where it is (ERROR)"),
+    Param("max_reference_points", 200000, "a reference of more points than this "
+          "(duration_s / sample_period_s, or a mission's) is refused, not built", 10,
+          10_000_000),
     Param("datum_from_adapter", True, "missions in wgs84: take the datum gnss/datum carries "
           "(false: datum_latitude_deg, datum_longitude_deg, datum_altitude_m; a different "
           "one on gnss/datum is an ERROR naming both)"),

@@ -7,10 +7,15 @@ parameter changes.
 
 Missions (`mission`, nav_msgs/Path, at any time): waypoints in `frame_id` [m], or in
 `wgs84` (position.x = longitude, y = latitude [deg], through the datum gnss/datum carries
-or the declared one). The reference then starts where the boat is (its last odometry) when
-the mission arrives, joins the path at `mission_accel_mps2`, cruises at
-`mission_speed_mps` and holds the last waypoint (`control/mission.py`); a new mission
-replaces the old one from where the boat is; an empty path holds the boat where it is.
+or the declared one), read as survey lines, a route or a goal (`mission_shape`) and
+planned by the mission layer (`heol_usv_ros/mission/`) from the boat's last odometry and
+the declared limits: legs on the lines, turns beyond their ends, a join within the
+declared accelerations, the hold at the end. The plan follows the boat: further than
+`mission_replan_m` from its reference, the rest is planned again from where the boat is.
+`~/pause` holds the boat where it is, `~/resume` goes on from there, `~/cancel` holds and
+forgets the mission (std_srvs/Trigger). A new mission replaces the old one from where the
+boat is; an empty path holds the boat where it is. A mission that cannot be planned is
+refused in one line and the one before it goes on.
 """
 
 from __future__ import annotations
@@ -18,21 +23,39 @@ from __future__ import annotations
 import math
 import time
 
+import numpy as np
 from nav_msgs.msg import Odometry, Path
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import NavSatFix
+from std_srvs.srv import Trigger
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 from heol_usv_ros.contract import parameters, topics
 from heol_usv_ros.contract.geodesy import Datum, enu_of_fix, fix_out_of_range
 from heol_usv_ros.contract.messages import stamp_to_s, yaw_of_quaternion
-from heol_usv_ros.control.mission import Mission
-from heol_usv_ros.control.reference import Offset, reference_from_dict, sample_reference
+from heol_usv_ros.control.reference import (
+    Offset,
+    SampledReference,
+    reference_from_dict,
+    sample_reference,
+)
+from heol_usv_ros.mission.inputs import checked_points
+from heol_usv_ros.mission.limits import MissionLimits, limits_from
+from heol_usv_ros.mission.plan import Boat, Plan
+from heol_usv_ros.mission.session import MissionSession
 from heol_usv_ros.nodes.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, Status
+from heol_usv_ros.nodes.log import throttled
 from heol_usv_ros.nodes.reference_msgs import path_msg, trajectory_msg
-from heol_usv_ros.nodes.runtime import NODE_OPTIONS, QOS_LATCHED, declare_all, result, run_node
+from heol_usv_ros.nodes.runtime import (
+    NODE_OPTIONS,
+    QOS_LATCHED,
+    QOS_STREAM,
+    declare_all,
+    result,
+    run_node,
+)
 from heol_usv_ros.validation import ConfigError
 
 PARAMS = parameters.TRAJECTORY
@@ -43,11 +66,30 @@ WGS84 = "wgs84"
 #: clock [s] (its position would be where the boat was).
 MAX_ODOM_AGE_S = 1.0
 PENDING_S = 1.0  # [s] wall: a first mission waits this long for an odometry sample
-#: More waypoints than this in one mission is refused (before a spline is built of them).
-MAX_MISSION_WAYPOINTS = 10_000
+#: [s] wall: how often the mission is checked against the boat
+FOLLOW_PERIOD_S = 1.0
 #: Parameters that shape missions only: changing them does not republish the reference.
-MISSION_KEYS = frozenset({"mission_speed_mps", "mission_accel_mps2", "datum_from_adapter",
-                          "datum_latitude_deg", "datum_longitude_deg", "datum_altitude_m"})
+MISSION_KEYS = frozenset({*MissionLimits.__dataclass_fields__, "mission_shape",
+                          "mission_max_waypoints", "mission_replan_m", "geofence",
+                          "datum_from_adapter", "datum_latitude_deg", "datum_longitude_deg",
+                          "datum_altitude_m"})
+
+
+def geofence_of(flat: list[float]) -> list[complex]:
+    """The geofence polygon from its flat parameter (none under 3 vertices)."""
+    if len(flat) < 6:
+        return []
+    if len(flat) % 2:
+        raise ConfigError(f"geofence: expected x0, y0, x1, y1, ..., got {len(flat)} values")
+    pts = [complex(flat[i], flat[i + 1]) for i in range(0, len(flat), 2)]
+    if not all(map(math.isfinite, flat)):
+        raise ConfigError("geofence: a vertex is not finite")
+    return pts if len(pts) >= 3 else []
+
+
+def session_of(values: dict) -> MissionSession:
+    return MissionSession(limits_from(values), values["mission_shape"],
+                          values["mission_replan_m"], geofence_of(list(values["geofence"])))
 
 
 def _pair(values, key: str) -> list[float]:
@@ -86,14 +128,16 @@ class TrajectoryNode(Node):
                                               QOS_LATCHED)
         self.pub_path = self.create_publisher(Path, topics.PATH.name, QOS_LATCHED)
         self._sampled = None
-        self._boat: tuple[float, complex, complex] | None = None  # t, position, velocity
+        #: t [s], position [m], world velocity [m/s], heading [rad] of the last odometry
+        self._boat: tuple[float, complex, complex, float] | None = None
         self._adapter_datum: Datum | None = None
         self._mission_problem: str | None = None
-        self.missions = 0
+        self._fence_error: str | None = None
         try:
+            self.session = session_of(self.values)
             if self.values["type"] != "mission":
                 self._publish(self.values)
-        except ConfigError as exc:
+        except (ConfigError, ValueError) as exc:
             raise ConfigError(f"{self.get_fully_qualified_name()}: {exc}") from None
         # The pose is needed only when a mission arrives: read raw, deserialised then (each
         # of 100 odometry messages a second cost this node most of its CPU), and for a
@@ -106,7 +150,16 @@ class TrajectoryNode(Node):
         self.create_subscription(Path, topics.MISSION.name, self._on_mission, 10)
         self.create_subscription(NavSatFix, topics.DATUM.name, self._on_datum, QOS_LATCHED)
         self.add_on_set_parameters_callback(self._on_set_parameters)
+        for name, action in (("pause", "pause"), ("resume", "resume"), ("cancel", "cancel")):
+            self.create_service(Trigger, f"~/{name}",
+                                lambda req, resp, a=action: self._on_trigger(a, resp))
+        self.create_timer(FOLLOW_PERIOD_S, self._follow,
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.diagnostics = DiagnosticsPublisher(self, self._status)
+
+    @property
+    def missions(self) -> int:
+        return self.session.count
 
     def _status(self) -> Status:
         s = self._sampled
@@ -119,16 +172,19 @@ class TrajectoryNode(Node):
         values = {"type": self.values["type"], "points": str(len(s.times)),
                   "t_start_s": f"{s.times[0]:.3f}", "t_end_s": f"{s.t_end:.3f}",
                   "missions": str(self.missions)}
+        values.update(self.session.progress(self.get_clock().now().nanoseconds * 1e-9))
         if mismatch:
             return ERROR, mismatch, values
+        if self._fence_error:
+            return ERROR, self._fence_error, values
         if self._mission_problem:
             return WARN, f"last mission refused: {self._mission_problem}", values
         now = self.get_clock().now().nanoseconds * 1e-9
         if now > s.t_end:
             return WARN, f"reference ended at t={s.t_end:.1f} s (now {now:.1f} s)", values
         if self.missions:
-            return OK, f"mission {self.missions}: to {len(s.times)} points, holding the " \
-                       f"last one from t={s.t_end - self.values['duration_s']:.1f} s", values
+            return OK, f"mission {self.missions} ({values.get('kind', '')}): " \
+                       f"{values.get('state', '')}", values
         return OK, f"publishing a {self.values['type']} reference", values
 
     # Missions ------------------------------------------------------------------------
@@ -165,8 +221,9 @@ class TrajectoryNode(Node):
             self.get_logger().info(f"datum {tuple(self._adapter_datum)} from {topics.DATUM.name}")
 
     def _subscribe_odom(self) -> None:
+        # Best effort: takes a sensor-data (best-effort) driver and a reliable one alike.
         self._odom_sub = self.create_subscription(Odometry, topics.ODOM.name,
-                                                  self._on_odom_raw, 10, raw=True)
+                                                  self._on_odom_raw, QOS_STREAM, raw=True)
         self.create_timer(PENDING_S / 2, self._pending_timeout,
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
 
@@ -196,13 +253,15 @@ class TrajectoryNode(Node):
         if msg.header.frame_id != self.values["frame_id"] or not all(map(math.isfinite, values)):
             return  # the guidance reports bad odometry; a mission starts from a good one
         self._boat = (stamp_to_s(msg.header.stamp), complex(p.x, p.y),
-                      body * complex(math.cos(psi), math.sin(psi)))
+                      body * complex(math.cos(psi), math.sin(psi)), psi)
 
     def _waypoints(self, msg: Path) -> list[complex]:
         """The mission's waypoints in the world frame [m], or ConfigError naming why not."""
         frame = msg.header.frame_id
-        if len(msg.poses) > MAX_MISSION_WAYPOINTS:
-            raise ConfigError(f"{len(msg.poses)} waypoints (more than {MAX_MISSION_WAYPOINTS})")
+        limit = self.values["mission_max_waypoints"]
+        if len(msg.poses) > limit:
+            raise ConfigError(f"{len(msg.poses)} waypoints (more than mission_max_waypoints "
+                              f"{limit})")
         pts = [(ps.pose.position.x, ps.pose.position.y) for ps in msg.poses]
         if not all(math.isfinite(a) and math.isfinite(b) for a, b in pts):
             raise ConfigError("a waypoint is not finite")
@@ -226,12 +285,8 @@ class TrajectoryNode(Node):
         else:
             raise ConfigError(f"frame_id {frame!r} is neither {self.values['frame_id']!r} "
                               f"nor {WGS84!r}")
-        limit = parameters.MAX_MISSION_DISTANCE_M
-        far = [w for w in out if abs(w) > limit]
-        if far:
-            raise ConfigError(f"a waypoint is {abs(far[0]):.0f} m from the origin of the frame "
-                              f"(more than {limit:g} m)")
-        return out
+        return checked_points(out, self.values["mission_max_waypoints"],
+                              parameters.MAX_MISSION_DISTANCE_M)
 
     def _on_mission(self, msg: Path) -> None:
         if self._odom_sub is None:
@@ -240,36 +295,97 @@ class TrajectoryNode(Node):
             return
         self._take_mission(msg)
 
+    def _boat_now(self) -> tuple[Boat, float]:
+        """The boat from its last odometry, and the clock now [s]; ConfigError when there
+        is none, or it is too old to start from."""
+        if self._boat_state() is None:
+            raise ConfigError(f"no odometry yet on {topics.ODOM.name}: a mission starts "
+                              "where the boat is")
+        now = self.get_clock().now().nanoseconds * 1e-9
+        t, position, velocity, psi = self._boat
+        age = now - t
+        if now > 0.0 and age > MAX_ODOM_AGE_S:
+            raise ConfigError(f"the last odometry is {age:.1f} s old (more than "
+                              f"{MAX_ODOM_AGE_S:g} s): a mission starts where the boat is")
+        return Boat(position, velocity, psi), now
+
     def _take_mission(self, msg: Path) -> None:
         log = self.get_logger()
         try:
-            waypoints = self._waypoints(msg)
-            if self._boat_state() is None:
-                raise ConfigError(f"no odometry yet on {topics.ODOM.name}: a mission starts "
-                                  "where the boat is")
-            now = self.get_clock().now().nanoseconds * 1e-9
-            age = now - self._boat[0]
-            if now > 0.0 and age > MAX_ODOM_AGE_S:
-                raise ConfigError(f"the last odometry is {age:.1f} s old (more than "
-                                  f"{MAX_ODOM_AGE_S:g} s): a mission starts where the boat is")
-            _, position, velocity = self._boat
-            v = self.values
-            mission = Mission(waypoints, 0.0, position, velocity, v["mission_speed_mps"],
-                              v["mission_accel_mps2"], v["mission_corner_m"],
-                              v["mission_turn_accel_mps2"])
-            sampled = sample_reference(mission, mission.duration_s + v["duration_s"],
-                                       v["sample_period_s"], now)
-        except (ConfigError, ValueError) as exc:  # a path the spline cannot be built of
-            self._mission_problem = str(exc)
-            log.error(f"mission refused: {exc}")
+            waypoints = self._waypoints(msg) if msg.poses else []
+            boat, now = self._boat_now()
+            plan = (self.session.start(waypoints, boat, now) if waypoints
+                    else self.session.cancel(boat, now))
+            sampled = self._sampled_plan(plan, now)
+        except Exception as exc:  # noqa: BLE001 - any bad mission: refused, the node lives
+            self._mission_problem = str(exc).splitlines()[0] if str(exc) else repr(exc)
+            log.error(f"mission refused: {self._mission_problem}")
             return
         self._mission_problem = None
-        self.missions += 1
-        self._send(sampled, v["frame_id"])
-        log.info(f"mission {self.missions}: {len(waypoints)} waypoint(s) from "
-                 f"({position.real:.2f}, {position.imag:.2f}) m, {mission.duration_s:.1f} s "
-                 f"at up to {v['mission_speed_mps']:g} m/s, then holding "
-                 f"({mission.goal.real:.2f}, {mission.goal.imag:.2f}) m")
+        self._send(sampled, self.values["frame_id"])
+        what = (f"{len(plan.spans)} survey line(s)" if plan.kind == "survey" else
+                f"{len(waypoints)} waypoint(s) ({plan.kind})" if waypoints else "hold")
+        log.info(f"mission {self.missions}: {what} from ({boat.position.real:.2f}, "
+                 f"{boat.position.imag:.2f}) m, {plan.duration_s:.1f} s at up to "
+                 f"{self.values['mission_speed_mps']:g} m/s, then holding "
+                 f"({plan.goal.real:.2f}, {plan.goal.imag:.2f}) m")
+
+    def _sampled_plan(self, plan: Plan, now: float) -> SampledReference:
+        """The plan sampled every sample_period_s, its end held for duration_s;
+        ValueError when that is more than max_reference_points."""
+        v = self.values
+        period = v["sample_period_s"]
+        total = plan.duration_s + v["duration_s"]
+        n = int(math.floor(total / period + 1e-9)) + 1
+        if n > v["max_reference_points"]:
+            raise ValueError(f"the mission's reference would have {n} points (more than "
+                             f"max_reference_points {v['max_reference_points']}): raise "
+                             "sample_period_s or shorten the mission")
+        offsets = np.arange(n) * period
+        p, vel, acc = plan.samples(now + offsets)
+        return SampledReference(now, offsets.tolist(), p.tolist(), vel.tolist(), acc.tolist())
+
+    def _follow(self) -> None:
+        """The mission against the boat: re-planned when the boat is far from its
+        reference; held where it is when outside the geofence."""
+        if self.session.plan is None:
+            return
+        try:
+            boat, now = self._boat_now()
+        except ConfigError:
+            return
+        try:
+            if self.session.outside_fence(boat.position):
+                if self.session.plan.kind != "hold":
+                    self._fence_error = (f"boat at ({boat.position.real:.1f}, "
+                                         f"{boat.position.imag:.1f}) m is outside the "
+                                         "geofence: holding where it is")
+                    self.get_logger().error(self._fence_error)
+                    self._send(self._sampled_plan(self.session.hold(boat, now), now),
+                               self.values["frame_id"])
+                return
+            self._fence_error = None
+            why = self.session.follow(boat, now)
+            if why is not None:
+                self._send(self._sampled_plan(self.session.plan, now),
+                           self.values["frame_id"])
+                throttled(self.get_logger(), "warn", why, 5.0)
+        except Exception as exc:  # noqa: BLE001 - a re-plan that fails: keep the plan
+            throttled(self.get_logger(), "error", f"re-plan failed: {exc}", 5.0)
+
+    def _on_trigger(self, action: str, response: Trigger.Response) -> Trigger.Response:
+        try:
+            boat, now = self._boat_now()
+            plan = getattr(self.session, action)(boat, now)
+            self._send(self._sampled_plan(plan, now), self.values["frame_id"])
+        except Exception as exc:  # noqa: BLE001 - refused in one line
+            response.success, response.message = False, f"{action} refused: {exc}"
+            self.get_logger().error(response.message)
+            return response
+        response.success, response.message = True, f"{action}: {plan.kind}"
+        self.get_logger().info(f"mission {action}d: {plan.kind} from "
+                               f"({boat.position.real:.2f}, {boat.position.imag:.2f}) m")
+        return response
 
     def _build(self, values: dict):
         ref = reference_from_dict(reference_spec(values), prefix="")
@@ -280,6 +396,10 @@ class TrajectoryNode(Node):
             t0 = self.get_clock().now().nanoseconds * 1e-9
         else:
             t0 = values["start_time_s"]
+        n = int(math.floor(values["duration_s"] / values["sample_period_s"] + 1e-9)) + 1
+        if n > values["max_reference_points"]:
+            raise ConfigError(f"duration_s / sample_period_s gives {n} points (more than "
+                              f"max_reference_points {values['max_reference_points']})")
         return sample_reference(ref, values["duration_s"], values["sample_period_s"], t0)
 
     def _send(self, sampled, frame: str) -> None:
@@ -299,10 +419,16 @@ class TrajectoryNode(Node):
         values.update({p.name: p.value for p in params})
         reference_keys = {p.name for p in params} - MISSION_KEYS
         try:
+            session = session_of(values)
             if reference_keys and values["type"] != "mission":
                 self._publish(values)
         except (ConfigError, ValueError, TypeError) as exc:
             return result(False, str(exc))
+        # The running mission keeps its plan; later plans use the new limits.
+        session.task, session.plan, session.paused = (self.session.task, self.session.plan,
+                                                      self.session.paused)
+        session.count, session.replans = self.session.count, self.session.replans
+        self.session = session
         self.values = values
         return result(True)
 

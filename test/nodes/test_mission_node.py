@@ -144,8 +144,82 @@ def test_a_declared_datum_that_differs_from_the_adapters_is_an_error_naming_both
 
 
 def test_a_mission_of_too_many_waypoints_is_refused_before_any_spline(node):
-    from heol_usv_ros.nodes.trajectory import MAX_MISSION_WAYPOINTS
-
     node._on_odom(_odom(0.0, 0.0, 0.0, 0.0))
-    node._on_mission(_path("odom", [(k, 0) for k in range(MAX_MISSION_WAYPOINTS + 1)]))
-    assert node.sent == [] and "more than" in node._mission_problem
+    limit = node.values["mission_max_waypoints"]
+    node._on_mission(_path("odom", [(k, 0) for k in range(limit + 1)]))
+    assert node.sent == [] and "more than mission_max_waypoints" in node._mission_problem
+
+
+LAWNMOWER = [(0, 0), (60, 0), (60, 10), (0, 10), (0, 20), (60, 20)]
+
+
+@pytest.mark.parametrize("beside", [0.06, 0.4, 5.0])
+def test_a_survey_from_a_boat_beside_its_first_leg_is_planned_whatever_the_limits(
+        node, beside):
+    # Reproduction: mission_turn_accel_mps2 0.05 (as the docs advised) and a boat at rest
+    # 0.06-5 m beside its first leg killed the node (ZeroDivisionError).
+    node.set_parameters([__import__("rclpy.parameter").parameter.Parameter(
+        "mission_turn_accel_mps2", value=0.05)])
+    node._on_odom(_odom(0.0, beside, 0.0, 0.0))
+    node._on_mission(_path("odom", LAWNMOWER))
+    assert node._mission_problem is None and len(node.sent) == 1
+    assert node.session.plan.kind == "survey"
+
+
+@pytest.mark.parametrize("points, why", [
+    ([(0, 0), (math.nan, 1)], "not finite"),
+    ([(0, 0), (10, 0), (10, 0)], "waypoints 1 and 2 are 0 m apart"),
+    ([(0, 0), (6e4, 0)], "more than 50000 m"),
+    ([(0, 0), (10, 0), (10, 1), (20, 1)], "shorter than its corner turns need"),
+])
+def test_bad_missions_are_refused_in_one_line_and_the_last_one_goes_on(node, points, why):
+    node._on_odom(_odom(0.0, -3.0, 0.0, 0.0))
+    node._on_mission(_path("odom", LAWNMOWER))
+    assert len(node.sent) == 1
+    node._on_mission(_path("odom", points))
+    assert len(node.sent) == 1 and why in node._mission_problem, node._mission_problem
+    assert "\n" not in node._mission_problem and node._status()[0] == WARN
+    assert node.session.plan.kind == "survey"  # the survey before it goes on
+
+
+def test_a_mission_too_long_to_sample_is_refused_not_built(node):
+    from rclpy.parameter import Parameter
+
+    node.set_parameters([Parameter("sample_period_s", value=0.001)])
+    node._on_odom(_odom(0.0, -3.0, 0.0, 0.0))
+    node._on_mission(_path("odom", LAWNMOWER))
+    assert node.sent == [] and "max_reference_points" in node._mission_problem
+    # The timed references too: 1e6 s every 1 ms is refused before any sample is built.
+    refused = node.set_parameters_atomically([Parameter("type", value="line"),
+                                              Parameter("duration_s", value=1e6)])
+    assert not refused.successful and "max_reference_points" in refused.reason
+
+
+def test_pause_holds_resume_goes_on_from_the_boat_and_cancel_forgets(node):
+    from std_srvs.srv import Trigger
+
+    node._on_odom(_odom(0.0, -3.0, 0.0, 0.0))
+    node._on_mission(_path("odom", LAWNMOWER))
+    resp = node._on_trigger("pause", Trigger.Response())
+    assert resp.success and node.session.paused and node.session.plan.kind == "hold"
+    node._on_odom(_odom(20.0, 1.0, 0.0, 0.0))  # drifted while paused
+    resp = node._on_trigger("resume", Trigger.Response())
+    assert resp.success and node.session.plan.kind == "survey"
+    assert _points(node.sent[-1])[0] == pytest.approx(20 + 1j)  # from where the boat is
+    node._on_trigger("cancel", Trigger.Response())
+    resp = node._on_trigger("resume", Trigger.Response())
+    assert not resp.success and "nothing to resume" in resp.message
+
+
+def test_a_boat_far_behind_its_reference_gets_a_new_plan_from_where_it_is(node):
+    node._on_odom(_odom(0.0, -3.0, 0.0, 0.0))
+    node._on_mission(_path("odom", LAWNMOWER))
+    node._follow()
+    assert len(node.sent) == 1  # on its reference: nothing to do
+    # 10 m from its reference (inactive for a while): re-planned from the boat, gently.
+    t = node.get_clock().now().nanoseconds * 1e-9
+    node._on_odom(_odom(-10.0, -12.0, 0.0, 0.0, t))
+    node._follow()
+    assert len(node.sent) == 2 and node.session.replans == 1
+    assert _points(node.sent[-1])[0] == pytest.approx(-10 - 12j)
+    assert _speeds(node.sent[-1])[0] == 0.0

@@ -15,7 +15,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from heol_usv_ros.control.mission import Mission
+from heol_usv_ros.mission.limits import MissionLimits
+from heol_usv_ros.mission.plan import Boat, plan_route
 from heol_usv_ros.tools.scenario import load_scenario
 from heol_usv_ros.tools.simulate import run_offline
 from sim_node.environment import Noise
@@ -27,11 +28,11 @@ class _TwoMissions:
     """Mission A from the boat's start at t = 0 (position, world velocity); at T_SECOND,
     mission B from where A's reference is then (position and velocity)."""
 
-    def __init__(self, start: complex, velocity: complex = 0j):
-        self.a = Mission([30 + 0j, 30 + 30j], 0.0, start, velocity, cruise=1.0,
-                         accel_max=0.1)
+    def __init__(self, start: complex, velocity: complex = 0j, heading: float = 0.0):
+        limits = MissionLimits()
+        self.a = plan_route([30 + 0j, 30 + 30j], Boat(start, velocity, heading), limits, 0.0)
         p, v, _ = self.a.sample(T_SECOND)
-        self.b = Mission([0j, -10 + 5j], T_SECOND, p, v, cruise=1.0, accel_max=0.1)
+        self.b = plan_route([0j, -10 + 5j], Boat(p, v, float(np.angle(v))), limits, T_SECOND)
 
     def sample(self, t: float):
         return self.a.sample(t) if t < T_SECOND else self.b.sample(t)
@@ -45,7 +46,7 @@ def test_two_missions_join_gently_and_track_within_5_cm(seed):
     start = complex(*s.initial_state[:2])
     noise = Noise(position_std=0.02, heading_std=np.radians(0.3), velocity_std=0.03,
                   yaw_rate_std=0.01, seed=seed)
-    s = replace(s, reference=_TwoMissions(start)).with_plant(
+    s = replace(s, reference=_TwoMissions(start, heading=s.initial_state[2])).with_plant(
         environment=replace(s.environment, noise=noise))
     s = s.with_plant(duration_s=T_SECOND + 80.0)
     log = run_offline(s)
@@ -74,7 +75,7 @@ def test_a_mission_sent_to_a_drifting_boat_joins_without_a_chase():
                   yaw_rate_std=0.01, seed=13)
     s = s.with_plant(initial_state=(x, y, psi, body.real, body.imag, 0.0),
                      environment=replace(s.environment, noise=noise), duration_s=80.0)
-    s = replace(s, reference=_TwoMissions(complex(x, y), drift))
+    s = replace(s, reference=_TwoMissions(complex(x, y), drift, psi))
     log = run_offline(s)
     err = np.abs(log.position - log.reference)
     joining = log.t < 30.0

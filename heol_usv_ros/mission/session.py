@@ -1,0 +1,186 @@
+"""A mission as it runs: started, followed, re-planned from the boat, paused, resumed,
+cancelled (ROS-free; the trajectory node hosts one, the offline tools another).
+
+The reference's progress follows the boat, not the clock: whenever the boat is further
+than `replan_m` from where its reference is (a pause, the controllers disarmed or
+inactive, a current stronger than the boat), the rest of the mission is planned again
+from the boat's state (the line it was on from its lead-in), so nothing ever asks for a
+chase. A new mission replaces the one running from where the boat is; a survey starts at
+whichever of its two ends is nearer the boat.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from heol_usv_ros.mission.inputs import inside_polygon, shape_of, survey_lines
+from heol_usv_ros.mission.limits import MissionLimits
+from heol_usv_ros.mission.plan import (
+    Boat,
+    Plan,
+    plan_goto,
+    plan_hold,
+    plan_route,
+    plan_survey,
+)
+
+
+@dataclass(frozen=True)
+class Task:
+    """What remains to do: `kind` survey (lines, the first one's index), route (points)
+    or goto (points[0])."""
+
+    kind: str
+    points: tuple[complex, ...] = ()
+    lines: tuple[tuple[complex, complex], ...] = ()
+    first_index: int = 0
+
+
+def _reversed_survey(lines: Sequence[tuple[complex, complex]]
+                     ) -> list[tuple[complex, complex]]:
+    return [(b, a) for a, b in reversed(lines)]
+
+
+class MissionSession:
+    """The running mission of one boat: its task, its plan, its state."""
+
+    def __init__(self, limits: MissionLimits, shape: str = "auto", replan_m: float = 3.0,
+                 geofence: Sequence[complex] = ()):
+        self.limits, self.shape, self.replan_m = limits, shape, replan_m
+        self.geofence = list(geofence)
+        self.task: Task | None = None
+        self.plan: Plan | None = None
+        self.paused = False
+        self.count = 0  # missions started
+        self.replans = 0
+
+    # -- what the operator does -------------------------------------------------------
+    def start(self, points: Sequence[complex], boat: Boat, now: float) -> Plan:
+        """Plan the mission of `points` (checked by `inputs.checked_points`) from the
+        boat; ValueError (one line) leaves the running one as it was."""
+        shape = shape_of(points, self.shape)
+        if shape == "survey":
+            lines = survey_lines(points)
+            first, last = lines[0][0], lines[-1][1]
+            if abs(boat.position - last) < abs(boat.position - first):
+                lines = _reversed_survey(lines)  # start at the nearer end
+            task = Task("survey", lines=tuple(lines))
+        elif shape == "line":
+            if len(points) < 2:
+                raise ValueError("mission_shape line needs two waypoints")
+            task = Task("survey", lines=((points[0], points[1]),))
+        elif shape == "goto":
+            task = Task("goto", points=(points[-1],))
+        else:
+            task = Task("route", points=tuple(points))
+        plan = self._plan(task, boat, now)
+        self.task, self.plan, self.paused = task, plan, False
+        self.count += 1
+        return plan
+
+    def hold(self, boat: Boat, now: float) -> Plan:
+        """Station keeping where the boat is; the task is kept (resume goes on with it)."""
+        self.task = self.remaining(now) if self.plan is not None else self.task
+        self.plan = plan_hold(boat, self.limits, now)
+        return self.plan
+
+    def pause(self, boat: Boat, now: float) -> Plan:
+        plan = self.hold(boat, now)
+        self.paused = True
+        return plan
+
+    def resume(self, boat: Boat, now: float) -> Plan:
+        """The rest of the task, from the boat (ValueError when there is none)."""
+        if self.task is None:
+            raise ValueError("nothing to resume: no mission, or it was cancelled")
+        self.plan, self.paused = self._plan(self.task, boat, now), False
+        return self.plan
+
+    def cancel(self, boat: Boat, now: float) -> Plan:
+        self.task, self.paused = None, False
+        self.plan = plan_hold(boat, self.limits, now)
+        return self.plan
+
+    # -- what the boat does -------------------------------------------------------------
+    def follow(self, boat: Boat, now: float) -> str | None:
+        """Re-plan from the boat when it is further than replan_m from its reference; the
+        reason (one line) when it did, else None."""
+        plan = self.plan
+        if plan is None or self.paused:
+            return None
+        ref = plan.sample(now)[0]
+        off = abs(boat.position - ref)
+        if off <= self.replan_m:
+            return None
+        task = self.remaining(now)
+        if plan.kind == "hold" or task is None:
+            task = Task("goto", points=(plan.goal,))
+        self.task, self.plan = task, self._plan(task, boat, now)
+        self.replans += 1
+        what = (f"line {task.first_index + 1} from its lead-in" if task.kind == "survey"
+                else f"the {task.kind} to its end")
+        return f"boat {off:.1f} m from its reference: re-planned from where it is ({what})"
+
+    def remaining(self, now: float) -> Task | None:
+        """What the plan has not done by now."""
+        plan, task = self.plan, self.task
+        if plan is None or task is None:
+            return task
+        if plan.kind == "survey":
+            left = plan.unfinished(now)
+            if not left:
+                return Task("goto", points=(plan.goal,))
+            return Task("survey", lines=tuple((sp.a, sp.b) for sp in left),
+                        first_index=left[0].index)
+        if plan.kind == "route":
+            s = plan.arc_length(now)
+            pts = [p for p, m in zip(task.points, plan.marks) if m > s]
+            return Task("route", points=tuple(pts)) if pts else Task("goto", (plan.goal,))
+        return task if plan.kind != "hold" else task
+
+    def progress(self, now: float) -> dict[str, str]:
+        """Where the mission is, for /diagnostics."""
+        plan = self.plan
+        if plan is None:
+            return {"mission": "none"}
+        out = {"mission": str(self.count), "kind": plan.kind,
+               "state": "paused" if self.paused else (
+                   "holding" if now >= plan.t0 + plan.duration_s else "running"),
+               "time_to_go_s": f"{max(0.0, plan.t0 + plan.duration_s - now):.1f}"}
+        if plan.spans:
+            s = plan.arc_length(now)
+            left = [sp for sp in plan.spans if sp.s_end > s]
+            if left:
+                sp = left[0]
+                out["line"] = f"{sp.index + 1}"
+                out["along_line_m"] = f"{max(0.0, s - sp.s_start):.1f}"
+        return out
+
+    # -- internals ----------------------------------------------------------------------
+    def _plan(self, task: Task, boat: Boat, now: float) -> Plan:
+        lim = self.limits
+        if task.kind == "survey":
+            plan = plan_survey(task.lines, boat, lim, now, task.first_index)
+        elif task.kind == "route":
+            plan = plan_route(task.points, boat, lim, now)
+        else:
+            plan = plan_goto(task.points[0], boat, lim, now)
+        self._check_fence(plan)
+        return plan
+
+    def _check_fence(self, plan: Plan) -> None:
+        if len(self.geofence) < 3 or plan.path is None:
+            return
+        s = np.linspace(0.0, plan.path.length, max(2, int(plan.path.length) + 1))
+        p, _, _ = plan.path.frames(s)
+        inside = inside_polygon(p, self.geofence)
+        if not all(inside):
+            q = p[inside.index(False)]
+            raise ValueError(f"the mission leaves the geofence at ({q.real:.1f}, "
+                             f"{q.imag:.1f}) m")
+
+    def outside_fence(self, position: complex) -> bool:
+        return len(self.geofence) >= 3 and not inside_polygon([position], self.geofence)[0]
