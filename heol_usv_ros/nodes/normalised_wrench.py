@@ -9,6 +9,9 @@ command older than `cmd_timeout_s` than the other counts as zero), stamped with 
 
 from __future__ import annotations
 
+import math
+import time
+
 from geometry_msgs.msg import WrenchStamped
 from rclpy.node import Node
 
@@ -24,11 +27,16 @@ from heol_usv_ros.nodes.runtime import (
     QOS_PUB,
     declare_all,
     keep_current,
+    result,
     run_node,
+    safety_refusal,
     stream_subscription,
 )
 
 PARAMS = parameters.NORMALISED_WRENCH
+#: [s] a command out within this long: the adapter is commanding (its safety parameters
+#: locked, as the armed nodes' are)
+COMMANDING_S = 2.0
 
 
 def normalised_wrench(tau_u: float, tau_r: float, surge_max: float, yaw_max: float,
@@ -46,6 +54,10 @@ class NormalisedWrenchNode(Node):
         v = self.values = declare_all(self, PARAMS)
         self.pair = CommandPair(v["cmd_timeout_s"])
         self.stamps = CommandStampGate(self, v["cmd_timeout_s"], v["max_cmd_lead_s"])
+        self._published_at = -math.inf  # monotonic time of the last command out
+        # The scale and the timeout bound what reaches the driver: locked while commanding.
+        self.add_on_set_parameters_callback(
+            lambda params: safety_refusal(params, self.commanding()) or result(True))
         keep_current(self, self.values, self._follow_values)
         self.count = 0
         self.pub = self.create_publisher(WrenchStamped, v["output_topic"], QOS_PUB)
@@ -63,6 +75,10 @@ class NormalisedWrenchNode(Node):
             f"{self._resolved['surge']} / {v['surge_force_max']} N, {self._resolved['yaw']} / "
             f"{v['yaw_moment_max']} N.m -> {self.pub.topic_name} in [-1, 1]"
             + (" (FRD: yaw sign turned)" if v["frd"] else ""))
+
+    def commanding(self) -> bool:
+        """Whether a command went out within COMMANDING_S (the driver is being driven)."""
+        return time.monotonic() - self._published_at < COMMANDING_S
 
     def _follow_values(self, values: dict) -> None:
         self.pair.timeout_s = self.stamps.timeout_s = values["cmd_timeout_s"]
@@ -97,6 +113,7 @@ class NormalisedWrenchNode(Node):
             *done[1:], v["surge_force_max"], v["yaw_moment_max"], v["frd"])
         self.pub.publish(out)
         self.count += 1
+        self._published_at = time.monotonic()
 
 
 def main(args: list[str] | None = None) -> int:

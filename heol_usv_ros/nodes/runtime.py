@@ -24,6 +24,7 @@ from rcl_interfaces.msg import (
 )
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
+from rclpy.parameter_service import ParameterService
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 
@@ -109,7 +110,9 @@ def ns_to_stamp(ns: int) -> Time:
 #: Every node is built with these: parameters given to it (params file, -p) are declared
 #: from the overrides, so that `declare_all` can tell, through the public API, which of
 #: them no declaration claims (rclpy would silently ignore those, hiding typos).
-NODE_OPTIONS = {"automatically_declare_parameters_from_overrides": True}
+#: rclpy's parameter services are started by `declare_all` (`SafetyParameterService`).
+NODE_OPTIONS = {"automatically_declare_parameters_from_overrides": True,
+                "start_parameter_services": False}
 #: Parameters every rclpy node has, or that rclpy reads itself.
 _BUILTIN = ("use_sim_time", "start_type_description_service")
 
@@ -159,7 +162,24 @@ def declare_all(node: Node, params: Iterable[Param]) -> dict[str, Any]:
         if p.name not in done:
             declare_one(node, p)
     check_no_unknown_overrides(node)
+    if getattr(node, "_parameter_service", None) is None:
+        node._parameter_service = SafetyParameterService(node)
     return dict(done)
+
+
+class SafetyParameterService(ParameterService):
+    """rclpy's parameter services, with one rule on the whole of a call: a SetParameters
+    request that touches `armed` and a safety-critical parameter is refused whole. rclpy
+    applies a SetParameters request one parameter at a time, so [armed: false,
+    odom_timeout_s: 60, armed: true] passed every per-parameter check: disarmed, loosened
+    while disarmed, armed again."""
+
+    def _set_parameters_callback(self, request, response):
+        refused = same_call_refusal({p.name for p in request.parameters})
+        if refused is None:
+            return super()._set_parameters_callback(request, response)
+        response.results = [refused for _ in request.parameters]
+        return response
 
 
 def keep_current(node: Node, values: dict[str, Any],
@@ -276,8 +296,21 @@ SAFETY_CRITICAL = frozenset({
     "max_reference_distance_m", "max_reference_lead_s"})
 
 
+def same_call_refusal(names: set[str]) -> SetParametersResult | None:
+    """A refusal for one call that touches `armed` and a safety-critical parameter."""
+    touched = sorted(names & SAFETY_CRITICAL)
+    if "armed" in names and touched:
+        return result(False, f"{', '.join(touched)}: safety-critical, not changed in the same "
+                             "call as armed (disarm, change them, then arm, in three calls)")
+    return None
+
+
 def safety_refusal(params, commanding: bool) -> SetParametersResult | None:
-    """A refusal for a change of a safety-critical parameter while `commanding`, else None."""
+    """A refusal for a change of a safety-critical parameter while `commanding`, or in the
+    same call as `armed`; else None."""
+    same = same_call_refusal({p.name for p in params})
+    if same is not None:
+        return same
     touched = sorted(p.name for p in params if p.name in SAFETY_CRITICAL)
     if commanding and touched:
         return result(False, f"{', '.join(touched)}: safety-critical, not changed while "
