@@ -23,7 +23,8 @@ import signal
 import sys
 import time
 from collections.abc import Mapping
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import InvalidStateError, ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -419,29 +420,48 @@ def sweep(campaign: Campaign, out: Path, workers: int = 2, dask: str | None = No
     return rows
 
 
+def _ignore_sigint() -> None:
+    """A pool worker's initializer: Ctrl-C is the parent's to handle (a worker that took
+    it printed its own traceback and went on to the next case)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def _run_pool(workers: int, todo: list[Case], campaign: Campaign, record, results: Path,
               total: int, done: dict) -> None:
     """The cases on a local process pool. Ctrl-C: the queued cases are dropped and the
-    running ones stopped at once (their workers terminated), what finished is on disk."""
-    pool = ProcessPoolExecutor(workers)
-    futures = []
+    running ones stopped at once (their workers terminated), what finished is on disk,
+    one line says so."""
+    pool = ProcessPoolExecutor(workers, initializer=_ignore_sigint)
     try:
         futures = [pool.submit(run_case, c, campaign.metrics, campaign.timeout_s)
                    for c in todo]
         for fut in as_completed(futures):
             record(fut.result())
     except KeyboardInterrupt:
-        for fut in futures:
-            fut.cancel()
-        # The workers got the SIGINT too, and a pool's worker goes on to the next case:
-        # stop them (the executor has no public call for it).
-        for proc in list(getattr(pool, "_processes", {}).values()):
-            proc.terminate()
-        pool.shutdown(wait=False, cancel_futures=True)
+        _stop_pool(pool)
         print(f"heol-usv: sweep interrupted: {len(done)} of {total} cases are in {results}; "
               "run the same command again to do the rest", file=sys.stderr)
         raise
     pool.shutdown()
+
+
+def _stop_pool(pool: ProcessPoolExecutor) -> None:
+    """Stop a pool now: its workers terminated, its queue dropped. The executor's manager
+    thread then marks the futures broken, and one it finds cancelled raised
+    InvalidStateError from that thread (a traceback on Ctrl-C, 3 times in 7): that thread's
+    errors are the stop's own, not reported."""
+    import threading
+
+    hook = threading.excepthook
+    threading.excepthook = lambda args: None if issubclass(
+        args.exc_type, (InvalidStateError, BrokenProcessPool)) else hook(args)
+    try:
+        # The executor has no public call to stop running work.
+        for proc in list((getattr(pool, "_processes", None) or {}).values()):
+            proc.terminate()
+        pool.shutdown(wait=True, cancel_futures=True)
+    finally:
+        threading.excepthook = hook
 
 
 def _run_dask(address: str, todo: list[Case], campaign: Campaign, record) -> None:
