@@ -66,7 +66,8 @@ class BagSamples:
     """One vessel's topics. odom: (x, y, ψ, u, v, r) in recorded order, repeats included, as
     the guidance received them; truth: (x, y, ψ, u, v, r); fhat, disturbance: (x, y);
     heading: (ψ*,); surge, yaw, applied (what the simulator applied): (force.x, torque.z);
-    reference: the last one recorded."""
+    references: every one recorded, in order (a mission, re-tasks, re-plans); reference:
+    the last one."""
 
     odom: Series = field(default_factory=Series)
     truth: Series = field(default_factory=Series)
@@ -77,6 +78,7 @@ class BagSamples:
     yaw: Series = field(default_factory=Series)
     applied: Series = field(default_factory=Series)
     reference: SampledReference | None = None
+    references: list[SampledReference] = field(default_factory=list)
     messages: int = 0
 
 
@@ -321,6 +323,7 @@ def read_samples(bag: Path, namespace: str = "", progress: bool | None = None,
             key = want[conn.topic]
             if key == "reference/trajectory":
                 out.reference = SampledReference.from_msg(reader.deserialize(raw, conn.msgtype))
+                out.references.append(out.reference)
             else:
                 raws[key].append(raw)
             n += 1
@@ -378,6 +381,17 @@ def unwrap_gappy(angle: np.ndarray) -> np.ndarray:
     return out
 
 
+def reference_in_force(refs: list[SampledReference], t: np.ndarray) -> np.ndarray:
+    """ζ*(t) [m] from the reference the guidance held at each time: the last one recorded
+    that starts at or before it (a mission replaces the one before it from its start; a
+    run scored against its last reference alone read 17.5 m RMS for two missions)."""
+    out = refs[0].positions(t)
+    for ref in refs[1:]:
+        after = t >= ref.times[0]
+        out[after] = ref.positions(t[after])
+    return out
+
+
 def run_log(s: BagSamples, bag: Path | str = "bag") -> RunLog:
     if s.reference is None:
         raise BagError(f"{bag}: reference/trajectory has no message")
@@ -388,7 +402,8 @@ def run_log(s: BagSamples, bag: Path | str = "bag") -> RunLog:
     ts = stamps / 1e9  # correctly rounded: 110 s stays 110.0
     return RunLog(
         t=ts, position=pose.at(stamps, 0) + 1j * pose.at(stamps, 1),
-        reference=s.reference.positions(ts), psi=unwrap_gappy(pose.at(stamps, 2)),
+        reference=reference_in_force(s.references or [s.reference], ts),
+        psi=unwrap_gappy(pose.at(stamps, 2)),
         psi_ref=unwrap_gappy(s.heading.at(stamps, 0)),
         tau_u=s.surge.at(stamps, 0), tau_r=s.yaw.at(stamps, 1),
         F_hat=s.fhat.at(stamps, 0) + 1j * s.fhat.at(stamps, 1),

@@ -455,3 +455,17 @@ def test_the_recorder_reads_a_header_stamp_off_raw_cdr():
     msg.header.stamp.sec = -2  # builtin_interfaces/Time.sec is signed
     assert stamp_of(serialize_message(msg)) == -2 * 10**9 + 456_789
     assert stamp_of(b"\x00\x01\x00\x00") is None
+
+
+def test_each_sample_is_scored_against_the_reference_in_force_then():
+    # Two missions: the second replaces the first from its start (a bag of two missions
+    # scored against the last reference alone read 17.5 m RMS).
+    from heol_usv_ros.control.reference import SampledReference
+    from heol_usv_ros.tools.bags import reference_in_force
+
+    first = SampledReference(0.0, [0.0, 10.0, 20.0], [0j, 10 + 0j, 20 + 0j], [1 + 0j] * 3,
+                             [0j] * 3)
+    second = SampledReference(12.0, [0.0, 10.0], [50j, 50j + 10], [1 + 0j] * 2, [0j] * 2)
+    t = np.array([0.0, 5.0, 11.9, 12.0, 17.0, 30.0])
+    z = reference_in_force([first, second], t)
+    assert np.allclose(z, [0, 5, 11.9, 50j, 50j + 5, 50j + 10])
