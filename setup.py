@@ -3,7 +3,7 @@ from glob import glob
 from setuptools import setup
 
 package_name = "heol_usv_ros"
-SUBPACKAGES = ("model", "control", "contract", "nodes", "tools")
+SUBPACKAGES = ("model", "control", "mission", "contract", "nodes", "tools")
 
 setup(
     name=package_name,

@@ -68,3 +68,18 @@ def test_license_file_and_no_link_out_of_the_repository():
     assert root.find("license").text == "Apache-2.0"
     for doc in [REPO / "README.md", *(REPO / "doc").glob("*.md")]:
         assert "](../shared" not in doc.read_text(), f"{doc.name} links outside the repository"
+
+
+def test_every_subpackage_is_installed():
+    # A new subpackage missing from setup.py installs nodes that cannot import it (the
+    # mission layer's did, until this test).
+    import ast
+
+    from conftest import REPO
+
+    tree = ast.parse((REPO / "setup.py").read_text())
+    subs = next(ast.literal_eval(n.value) for n in ast.walk(tree) if isinstance(n, ast.Assign)
+                and getattr(n.targets[0], "id", "") == "SUBPACKAGES")
+    found = {p.parent.name for p in (REPO / "heol_usv_ros").glob("*/__init__.py")}
+    assert found == set(subs), found ^ set(subs)
+

@@ -1,0 +1,188 @@
+"""A surveyor's run through the README's boat recipe on the wall clock (issue 35's
+acceptance): `boat.launch.py namespace:=usv1 adapter:=gnss_odometry` against the VRX-style
+stand-in (NavSatFix 10 Hz, Vector3Stamped fix velocity, Imu 50 Hz, RTK-grade noise, S3's
+Otter and weather) powered on 5 m from the survey; a lawnmower with 10 m lanes sent in
+WGS-84 20 s after power-on, a second survey mid-run, a 15 s pause and resume through
+`~/pause` and `~/resume`, the end held; every mission setting at its default.
+
+Measured on the boat's true position, as a surveyor would: off the planned lines over the
+lines' middles (10 % cut at each end), the surge force in each join (mission, re-task,
+resume), the hold at the end. HEOL_FULL_SURVEY=1 runs the issue's 60 m x 40 m survey
+(about 9 minutes); by default (CI) a shorter one with the same events (about 5).
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+import test_boat_recipe as recipe
+from conftest import REPO
+from test_boat_launch import _arm
+from test_launch import RUNNER, pytestmark  # noqa: F401 - skipped where launch is absent
+
+from heol_usv_ros.contract.geodesy import fix_of_enu
+from heol_usv_ros.tools.run import child_env
+
+FULL = os.environ.get("HEOL_FULL_SURVEY") == "1"
+NS = recipe.NS
+if FULL:  # the issue's: 60 m x 40 m, 10 m lanes; then the same box, lanes 5 m over
+    SURVEY_A = [(5, 0), (65, 0), (65, 10), (5, 10), (5, 20), (65, 20), (65, 30), (5, 30),
+                (5, 40), (65, 40)]
+    SURVEY_B = [(5, 5), (65, 5), (65, 15), (5, 15), (5, 25), (65, 25), (65, 35), (5, 35)]
+    T_B, T_PAUSE, T_END = 150.0, 330.0, 560.0
+else:
+    SURVEY_A = [(5, 0), (45, 0), (45, 10), (5, 10), (5, 20), (45, 20)]
+    SURVEY_B = [(5, 5), (45, 5), (45, 15), (5, 15)]
+    T_B, T_PAUSE, T_END = 90.0, 160.0, 300.0
+MISSION_AFTER_S, PAUSE_S, HOLD_S = 20.0, 15.0, 40.0
+
+
+def _lines(points):
+    return [(complex(*points[i]), complex(*points[i + 1])) for i in range(0, len(points), 2)]
+
+
+def _send(boat, points) -> float:
+    from geometry_msgs.msg import PoseStamped
+
+    path = boat.Path()
+    path.header.frame_id = "wgs84"
+    for e, n in points:
+        lat, lon, _ = fix_of_enu(e, n, 0.0, recipe.ORIGIN)
+        pose = PoseStamped()
+        pose.pose.position.x, pose.pose.position.y = lon, lat
+        path.poses.append(pose)
+    boat.pub_mission.publish(path)
+    return time.monotonic()
+
+
+def _trigger(boat, executor, name: str) -> str:
+    from std_srvs.srv import Trigger
+
+    client = boat.node.create_client(Trigger, f"/{NS}/trajectory/{name}")
+    assert client.wait_for_service(timeout_sec=10.0), name
+    future = client.call_async(Trigger.Request())
+    while not future.done():
+        boat.run(executor, 0.05)
+    assert future.result().success, future.result().message
+    return future.result().message
+
+
+@pytest.mark.long_realtime
+@pytest.mark.xdist_group("survey")
+def test_a_survey_re_tasked_paused_and_held_through_the_boat_recipe(ros_env, tmp_path):
+    import rclpy
+    from geometry_msgs.msg import WrenchStamped
+    from rclpy.executors import SingleThreadedExecutor
+
+    params = tmp_path / "my_boat.params.yaml"
+    recipe._boat_params(params)
+    env = {**child_env(), **ros_env}
+    env["AMENT_PREFIX_PATH"] = os.pathsep.join([str(REPO / "install" / "heol_usv_ros"),
+                                                sys.prefix])
+    launch = subprocess.Popen([sys.executable, str(RUNNER), "heol_usv_ros", "boat.launch.py",
+                               f"params_file:={params}", f"namespace:={NS}",
+                               "adapter:=gnss_odometry"], env=env, cwd=tmp_path,
+                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                              start_new_session=True)
+    rclpy.init(args=[])
+    out = ""
+    try:
+        boat = recipe.WallClockVrx(rclpy)
+        # Powered on 5 m from the survey's first waypoint (the stand-in starts at 0, 0).
+        yaw: list[tuple[float, float]] = []  # (wall time, τ_r)
+        boat.node.create_subscription(
+            WrenchStamped, "cmd/yaw_moment",
+            lambda m: yaw.append((time.monotonic(), m.wrench.torque.z)), 10)
+        surge: list[tuple[float, float]] = []
+        boat.node.create_subscription(
+            WrenchStamped, "cmd/surge_force",
+            lambda m: surge.append((time.monotonic(), m.wrench.force.x)), 10)
+        track: list[tuple[float, complex]] = []
+        run = boat.run
+
+        def run_and_track(executor, seconds):
+            end = time.monotonic() + seconds
+            while time.monotonic() < end:
+                run(executor, min(0.5, end - time.monotonic()))
+                track.append((time.monotonic(), complex(*boat.sim.state[:2])))
+
+        executor = SingleThreadedExecutor()
+        executor.add_node(boat.node)
+        deadline = time.monotonic() + 60
+        while not any(name.endswith("gnss_odometry") for _, name, _, _ in boat.diagnostics):
+            assert time.monotonic() < deadline, "no /diagnostics from gnss_odometry"
+            run(executor, 0.5)
+        boat.velocity = True
+        t_power = time.monotonic()
+        for name in ("guidance", "autopilot"):
+            _arm(boat.node, executor, f"{NS}/{name}")
+        run_and_track(executor, MISSION_AFTER_S - (time.monotonic() - t_power))
+        events = {"mission": _send(boat, SURVEY_A)}
+        run_and_track(executor, T_B - MISSION_AFTER_S)
+        events["re-task"] = _send(boat, SURVEY_B)
+        run_and_track(executor, T_PAUSE - T_B)
+        events["pause"] = time.monotonic()
+        _trigger(boat, executor, "pause")
+        run_and_track(executor, PAUSE_S)
+        events["resume"] = time.monotonic()
+        _trigger(boat, executor, "resume")
+        run_and_track(executor, T_END - T_PAUSE - PAUSE_S)
+        t_hold = time.monotonic()
+        run_and_track(executor, HOLD_S)
+        # Off the planned lines over their middles (the lines of the survey in force).
+        off = []
+        for t, z in track:
+            lines = _lines(SURVEY_A if t < events["re-task"] else SURVEY_B)
+            for a, b in lines:
+                d = (b - a) / abs(b - a)
+                along = ((z - a) * d.conjugate()).real
+                cross = ((z - a) * d.conjugate()).imag
+                if 0.1 * abs(b - a) <= along <= 0.9 * abs(b - a) and abs(cross) < 2.5:
+                    off.append(abs(cross))
+        off = np.array(off)
+        joins = {}
+        for name in ("mission", "re-task", "resume"):
+            f = [u for t, u in surge if events[name] <= t <= events[name] + 40.0]
+            joins[name] = (max(f), min(f))
+        goal = complex(*SURVEY_B[-1])
+        hold = np.array([abs(z - goal) for t, z in track if t >= t_hold + 10.0])
+        tau_max = boat_yaw_limit(params)
+        held = [abs(r) >= 0.999 * tau_max for t, r in yaw if t >= t_hold]
+        limit = boat.surge_limit
+        print(f"survey through the boat recipe ({'full' if FULL else 'short'}): "
+              f"off the lines over their middles {np.sqrt(np.mean(off ** 2)) * 100:.2f} cm "
+              f"RMS, {off.max() * 100:.2f} cm max ({len(off)} samples); joins (largest, "
+              f"least surge force [N] of {limit}): "
+              + ", ".join(f"{k} {v[0]:.1f} / {v[1]:.1f}" for k, v in joins.items())
+              + f"; hold {hold.mean():.3f} m mean, {hold.max():.3f} max, yaw moment at its "
+              f"limit {np.mean(held) * 100:.0f} % of the time")
+        assert len(off) > 100
+        assert np.sqrt(np.mean(off ** 2)) <= 0.03 and off.max() <= 0.15
+        for name, (most, least) in joins.items():
+            assert most <= 0.6 * limit and least >= -1e-9, (name, most, least)
+        assert hold.mean() <= 0.2 and np.mean(held) < 0.1
+    except AssertionError as failure:
+        os.killpg(launch.pid, signal.SIGINT)
+        out = launch.communicate(timeout=60)[0]
+        said = "\n".join(line for line in out.splitlines() if "WARN" in line or "ERROR" in line)
+        raise AssertionError(f"{failure}\n{said[-3000:]}") from None
+    finally:
+        rclpy.try_shutdown()
+        if launch.poll() is None:
+            os.killpg(launch.pid, signal.SIGINT)
+            out = launch.communicate(timeout=60)[0]
+    assert launch.returncode == 0, out[-3000:]
+    assert "Traceback" not in out, out[-3000:]
+
+
+def boat_yaw_limit(params) -> float:
+    import yaml
+
+    data = yaml.safe_load(params.read_text())
+    return float(data["/**/autopilot"]["ros__parameters"]["yaw_moment_max"])
