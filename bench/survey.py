@@ -3,17 +3,19 @@ mid-run, paused 15 s and resumed, held at the end; HEOL against LOS + PID and fl
 
 Run: .venv/bin/python bench/survey.py [--seeds 21 22 23] [--vessel 3dof|full|both]
      [--workers 2]
-The timeline (mission time): survey A (60 m x 40 m, 10 m lanes) sent to a boat powered on
-5 m from its first waypoint and drifting with the current; at 200 s survey B (the same box,
-lanes 5 m over) replaces it from where the boat is; at 420 s a 15 s pause, then resume; the
-end held 60 s. The mission layer plans each step from the reference's own state then (the
-boat tracks it within centimetres; on the graph the trajectory node plans from the
-odometry). Printed per controller, median / worst over the seeds:
+The run is S5 (config/s5_otter_survey_mission.yaml): survey A (60 m x 40 m, 10 m lanes)
+for a boat powered on 5 m from its first waypoint and drifting with the current; at 200 s
+survey B (the same box, lanes 5 m over) replaces it; at 420 s a 15 s pause, then resume;
+the end held 60 s. The mission layer plans each step from the reference's own state then
+(the boat tracks it within centimetres; on the graph the trajectory node plans from the
+odometry); only the noise seed changes between runs. Printed per controller, median /
+worst over the seeds:
 - cross-track off the planned lines over the legs' middles (10 % of each line cut at both
   ends) [cm], RMS and max;
 - the reference's furthest from the lines (extended) outside the joins [m];
-- joins (start, re-task, resume: from the plan's start to the first line's start): the
-  largest surge force as a share of the limit, and the most reverse [N];
+- joins (start, re-task, resume: from the plan's start to where the first line's lead-in
+  starts): the largest surge force as a share of the limit, and the most reverse [N]
+  (at the cruise speed into S5's wind and current the boat needs about 55 % of it);
 - the hold: mean distance to the last waypoint over its 60 s [m], share of the time the
   yaw moment sits at its limit.
 """
@@ -21,110 +23,64 @@ odometry). Printed per controller, median / worst over the seeds:
 from __future__ import annotations
 
 import argparse
-import math
 import time
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import replace
 
 import numpy as np
 
-from heol_usv_ros.mission.inputs import survey_lines
 from heol_usv_ros.mission.limits import MissionLimits
-from heol_usv_ros.mission.plan import Boat
-from heol_usv_ros.mission.session import MissionSession
 from heol_usv_ros.tools.compare import controller_setup
 from heol_usv_ros.tools.scenario import load_scenario
 from heol_usv_ros.tools.simulate import run_offline
-from sim_node.environment import Noise
 
-RTK = {"position_std": 0.02, "heading_std": math.radians(0.3), "velocity_std": 0.03,
-       "yaw_rate_std": 0.01}
-SURVEY_A = [0j, 60 + 0j, 60 + 10j, 10j, 20j, 60 + 20j, 60 + 30j, 30j, 40j, 60 + 40j]
-SURVEY_B = [5j, 60 + 5j, 60 + 15j, 15j, 25j, 60 + 25j, 60 + 35j, 35j]
-START = -3 - 4j  # powered on 5 m from the first waypoint
-T_RETASK, T_PAUSE, PAUSE_S, HOLD_S = 200.0, 420.0, 15.0, 60.0
+SCENARIO = "s5_otter_survey_mission"
 CONTROLLERS = ("heol", "los-pid", "flatness-pid")
 
 
-class Timeline:
-    """The mission's reference over the run: each plan from its start time on."""
-
-    def __init__(self, heading: float, drift: complex):
-        session = MissionSession(MissionLimits())
-        self.plans = [session.start(SURVEY_A, Boat(START, drift, heading), 0.0)]
-        self.joins = [(0.0, self.plans[0])]
-
-        def boat_at(t: float) -> Boat:
-            p, v, _ = self.sample(t)
-            return Boat(p, v, float(np.angle(v)) if abs(v) > 1e-9 else heading)
-
-        self.plans.append(session.start(SURVEY_B, boat_at(T_RETASK), T_RETASK))
-        self.joins.append((T_RETASK, self.plans[-1]))
-        self.plans.append(session.pause(boat_at(T_PAUSE), T_PAUSE))
-        self.plans.append(session.resume(boat_at(T_PAUSE + PAUSE_S), T_PAUSE + PAUSE_S))
-        self.joins.append((T_PAUSE + PAUSE_S, self.plans[-1]))
-        last = self.plans[-1]
-        self.end_s = last.t0 + last.duration_s
-        self.duration_s = self.end_s + HOLD_S
-
-    def plan_at(self, t: float):
-        return [p for p in self.plans if p.t0 <= t][-1] if t >= 0 else self.plans[0]
-
-    def sample(self, t: float):
-        return self.plan_at(t).sample(t)
-
-    def line_samples(self, t: np.ndarray) -> tuple[np.ndarray, list]:
-        """For each time, the (a, d) of the line whose middle the reference is on (None
-        elsewhere)."""
-        out = [None] * len(t)
-        for i, ti in enumerate(t):
-            plan = self.plan_at(ti)
-            if not plan.spans or ti >= plan.t0 + plan.duration_s:
-                continue
-            s = plan.arc_length(ti)
-            for sp in plan.spans:
-                cut = 0.1 * (sp.s_end - sp.s_start)
-                if sp.s_start + cut <= s <= sp.s_end - cut:
-                    out[i] = (sp.a, (sp.b - sp.a) / abs(sp.b - sp.a))
-                    break
-        return t, out
+def line_at(mission, t: float):
+    """(a, unit d) of the survey line whose middle (10 % cut at each end) the reference is
+    on at t [s], or None."""
+    plan = mission.plan_at(t)
+    if not plan.spans or t >= plan.t0 + plan.duration_s:
+        return None
+    s = plan.arc_length(t)
+    for sp in plan.spans:
+        cut = 0.1 * (sp.s_end - sp.s_start)
+        if sp.s_start + cut <= s <= sp.s_end - cut:
+            return sp.a, (sp.b - sp.a) / abs(sp.b - sp.a)
+    return None
 
 
 def run(args):
     controller, seed, vessel = args
-    s = load_scenario("s3_otter_figure8")
-    x, y, psi = START.real, START.imag, s.initial_state[2]
-    drift = complex(s.environment.current)
-    body = drift * complex(math.cos(psi), -math.sin(psi))
-    env = replace(s.environment, noise=Noise(**RTK, fix_period_s=0.1, seed=seed))
-    timeline = Timeline(psi, drift)
-    s = s.with_plant(environment=env, period_s=0.02, integration_step_s=0.01,
-                     initial_state=(x, y, psi, body.real, body.imag, 0.0),
-                     duration_s=timeline.duration_s)
+    s = load_scenario(SCENARIO)
+    env = s.environment
+    s = s.with_plant(environment=replace(env, noise=replace(env.noise, seed=seed)))
     if vessel == "full":
         s = s.with_plant(vessel=replace(s.vessel, dynamics="otter_6dof"))
-    s = s.with_controller(period_s=0.02, velocity_period_s=0.1)
-    s = replace(s, reference=timeline)
+    mission = s.reference
     s, guidance = controller_setup(s, controller)
     t0 = time.perf_counter()
     log = run_offline(s, guidance=guidance)
     # Cross-track over the legs' middles, against the planned lines.
-    _, lines = timeline.line_samples(log.t)
+    lines = [line_at(mission, t) for t in log.t]
     on = np.array([ln is not None for ln in lines])
     cross = np.array([abs(((z - ln[0]) * ln[1].conjugate()).imag)
                       for z, ln in zip(log.position[on], [ln for ln in lines if ln])])
-    before = log.t[on] < T_PAUSE
-    # Joins: surge force from each plan's start to its first line's start.
+    t_pause = next(p.t0 for p in mission.plans if p.kind == "hold")
+    before = log.t[on] < t_pause
+    # Joins: surge force from each plan's start to where its first lead-in starts.
     joins = []
-    for t_start, plan in timeline.joins:
-        first = plan.spans[0].s_start
+    for t_start, plan in mission.joins:
+        first = plan.spans[0].s_lead
         t_on = next(t for t in np.arange(t_start, plan.t0 + plan.duration_s, 0.1)
                     if plan.arc_length(t) >= first)
         m = (log.t >= t_start) & (log.t <= t_on)
         joins.append((np.max(log.tau_u[m]) / s.limits.surge_force_max,
                       min(0.0, float(np.min(log.tau_u[m])))))
-    hold = log.t >= timeline.end_s
-    goal = timeline.plans[-1].goal
+    hold = log.t >= mission.end_s
+    goal = mission.plans[-1].goal
     hold_mean = float(np.mean(np.abs(log.position[hold] - goal)))
     yaw_limit = np.mean(np.abs(log.tau_r[hold]) >= 0.999 * s.limits.yaw_moment_max)
     return (controller, seed, vessel, float(np.sqrt(np.mean(cross ** 2))),
@@ -135,14 +91,16 @@ def run(args):
 
 def reference_off_lines() -> float:
     """The reference's furthest [m] from the nearer of its survey's lines (extended),
-    outside the joins (plan property: the same for every controller)."""
-    tl = Timeline(math.radians(45.0), 0j)
+    after each survey's join (a property of the plans: the same for every controller)."""
     worst = 0.0
-    for plan, pts in ((tl.plans[0], SURVEY_A), (tl.plans[1], SURVEY_B)):
+    for plan in load_scenario(SCENARIO).reference.plans:
+        if plan.kind != "survey":
+            continue
         s = np.linspace(plan.spans[0].s_lead, plan.path.length, 20001)
         p, _, _ = plan.path.frames(s)
-        lanes = np.array(sorted({a.imag for a, _ in survey_lines(pts)}))
-        worst = max(worst, float(np.max(np.min(np.abs(p.imag[:, None] - lanes), axis=1))))
+        lanes = [(sp.a, (sp.b - sp.a) / abs(sp.b - sp.a)) for sp in plan.spans]
+        off = np.min([np.abs(((p - a) * d.conjugate()).imag) for a, d in lanes], axis=0)
+        worst = max(worst, float(off.max()))
     return worst
 
 

@@ -70,8 +70,13 @@ AUTOPILOT = (
 #: guidance's default max_reference_distance_m: it would refuse the reference anyway).
 MAX_MISSION_DISTANCE_M = 5e4
 TRAJECTORY = (
-    Param("type", "circle", "reference: line, circle, figure8, waypoints, or mission (nothing "
-          "until a mission arrives on the mission topic)"),
+    Param("type", "circle", "reference: line, circle, figure8, waypoints, mission (nothing "
+          "until a mission arrives on the mission topic), or script (a scripted mission: "
+          "script, planned from script_start)"),
+    Param("script", "", "type script: the mission and its events, as a scenario's "
+          "reference: {type: mission, points, events} mapping, in YAML"),
+    Param("script_start", [0.0, 0.0, 0.0, 0.0, 0.0], "type script: the boat it is planned "
+          "from [x, y, psi, u, v] [m, rad, m/s in base_link]"),
     Param("start", [0.0, 0.0], "line: position at the start time [x, y] [m]"),
     Param("velocity", [1.0, 0.0], "line: velocity [vx, vy] [m/s]"),
     Param("centre", [0.0, 0.0], "circle, figure8: centre [x, y] [m]"),

@@ -34,7 +34,7 @@ MISSION = Topic("mission", "nav_msgs/msg/Path", False,
                 "operator -> trajectory: waypoints in odom [m], or in wgs84 (position.x = "
                 "longitude, y = latitude [deg]); the reference starts where the boat is when "
                 "it arrives and ends holding the last waypoint; an empty path holds the boat "
-                "where it is")
+                "where it comes to rest")
 DATUM = Topic("gnss/datum", "sensor_msgs/msg/NavSatFix", True,
               "gnss_odometry -> trajectory, viewers: the WGS-84 origin of odom (ENU), once "
               "known")

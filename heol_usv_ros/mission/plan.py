@@ -33,8 +33,14 @@ from heol_usv_ros.mission.turns import (
 
 #: [m/s] a boat slower than this may start its join in any direction (it turns in place)
 AT_REST_MPS = 0.2
-#: [m] lead-in extensions tried, in order, for a join the limits allow
-EXTENSIONS_M = (0.0, 1.0, 2.0, 4.0, 8.0, 16.0, 32.0, 64.0)
+#: [m] lead-in extensions tried for a join the limits allow
+EXTENSIONS_M = (0.0, 2.0, 8.0, 32.0)
+#: shares of the lead-in a join may end along it (a boat already beside the line's start)
+JOIN_SHORTER = (0.25, 0.5, 0.75)
+#: shares of the cruise speed a join's turns are tried at (tighter when slower)
+JOIN_SPEEDS = (1.0, 0.6, 0.35)
+#: [s/m] what a join's loop costs per metre it swings wider than needed
+EXCURSION_S_PER_M = 5.0
 
 
 @dataclass(frozen=True)
@@ -65,27 +71,59 @@ def _unit(z: complex) -> complex:
 
 
 def join(boat: Boat, target: complex, direction: complex, limits: MissionLimits,
-         extend: bool = True) -> tuple[list[Segment], float]:
-    """The join from the boat to `target` [m] arriving along `direction` (unit): the
-    shortest turn–straight–turn path within the turn limits (`turns.join_shape`; a boat
-    at rest starts straight in any direction, turning in place), and how far [m] the
-    target was moved back along the line's extension (a longer lead-in) for one to exist.
-    A boat already on the target's pose needs none ([])."""
+         extend: bool = True, lead_in_m: float = 0.0) -> tuple[list[Segment], float]:
+    """The join from the boat to `target` [m] (the start of a lead-in) arriving along
+    `direction` (unit): a turn–straight–turn path (`turns.join_shape`; a boat at rest
+    starts straight in any direction, turning in place), its turns at the cruise speed or
+    slower and tighter, the target moved back along the line's extension or (up to
+    3/4 of `lead_in_m`) forward along the lead-in: the quickest of those. Returns the
+    segments and how far [m] the lead-in grew (< 0: shortened). A boat already on the
+    target's pose needs none ([])."""
     p0 = complex(boat.position)
     moving = abs(boat.velocity) > AT_REST_MPS
     theta0 = cmath.phase(boat.velocity) if moving else boat.heading
     theta1 = cmath.phase(direction)
-    kappa, sharp = limits.turn_curvature(), limits.sharpness()
-    for ext in EXTENSIONS_M if extend else (0.0,):
-        tgt = target - ext * direction
-        if abs(tgt - p0) < 1e-6 and (not moving or abs(
-                cmath.exp(1j * theta0) - direction) < 1e-6):
-            return [], ext
-        found = join_shape(p0, theta0, tgt, theta1, kappa, sharp, free_start=not moving)
-        if found is not None:
-            return chain(p0, found[0], found[1]), ext
-    raise ValueError(f"no join from ({p0.real:.1f}, {p0.imag:.1f}) m to "
-                     f"({target.real:.1f}, {target.imag:.1f}) m within the turn limits")
+    cruise, accel = limits.mission_speed_mps, limits.mission_accel_mps2
+    ahead = [f * lead_in_m for f in JOIN_SHORTER] if lead_in_m > 0.0 else []
+    offsets = [-e for e in (EXTENSIONS_M if extend else (0.0,))] + ahead
+    best: tuple[float, list, float] | None = None
+    start_off = float(_distance_to_line(np.array([p0]), target, direction)[0])
+    speed0 = abs(boat.velocity) if moving else 0.0
+    for share in JOIN_SPEEDS:
+        v = share * cruise
+        kappa, sharp = limits.turn_curvature(v), limits.sharpness(v)
+        # A moving boat slows down to v straight ahead before turning tighter.
+        brake = 0.5 * SMOOTHSTEP_PEAK / accel * max(speed0 * speed0 - v * v, 0.0)
+        p1 = p0 + brake * cmath.exp(1j * theta0)
+        for off in offsets:
+            tgt = target + off * direction
+            if abs(tgt - p0) < 1e-6 and (not moving or abs(
+                    cmath.exp(1j * theta0) - direction) < 1e-6):
+                return [], -off
+            found = join_shape(p1, theta0, tgt, theta1, kappa, sharp, free_start=not moving)
+            if found is None:
+                continue
+            shape = [(brake, 0.0, 0.0)] + found[1]
+            turning = sum(length for length, k0, k1 in shape if k0 or k1)
+            straight_m = sum(length for length, k0, k1 in shape if not (k0 or k1))
+            # Time: the straight at cruise, the turns at v and the speed changes to it, a
+            # shorter lead-in counted twice (the boat settles on the line less).
+            cost = (straight_m / cruise + turning / v + SMOOTHSTEP_PEAK * (cruise - v) / accel
+                    + 2.0 * max(off, 0.0) / cruise)
+            if best is not None and cost - EXCURSION_S_PER_M * 1e3 > best[0]:
+                continue  # slower than the best even with no excursion at all
+            segs = chain(p0, found[0] if not moving else theta0, shape)
+            # A loop wider than the boat's own distance from the line (or the turn
+            # allowance) costs EXCURSION_S_PER_M seconds a metre: keep joins compact.
+            wide = _turn_offset(segs, (target, direction), (target, direction)) - max(
+                start_off, limits.mission_turn_allowance_m)
+            cost += EXCURSION_S_PER_M * max(wide, 0.0)
+            if best is None or cost < best[0]:
+                best = (cost, segs, -off)
+    if best is None:
+        raise ValueError(f"no join from ({p0.real:.1f}, {p0.imag:.1f}) m to "
+                         f"({target.real:.1f}, {target.imag:.1f}) m within the turn limits")
+    return best[1], best[2]
 
 
 def _distance_to_line(z: np.ndarray, a: complex, d: complex) -> np.ndarray:
@@ -239,7 +277,7 @@ def plan_survey(lines: Sequence[tuple[complex, complex]], boat: Boat, limits: Mi
                 raise ValueError(_allowance_problem(first_index + i, off, limits))
         turns.append(turn)
     a0 = lines[0][0]
-    pieces, ext = join(boat, a0 - lead[0] * dirs[0], dirs[0], limits)
+    pieces, ext = join(boat, a0 - lead[0] * dirs[0], dirs[0], limits, lead_in_m=lead[0])
     lead[0] += ext
     spans = []
     s = sum(p.length for p in pieces)
@@ -363,5 +401,14 @@ def plan_goto(goal: complex, boat: Boat, limits: MissionLimits, t0: float) -> Pl
 
 
 def plan_hold(boat: Boat, limits: MissionLimits, t0: float) -> Plan:
-    """Station keeping where the boat is (its drift taken out within the acceleration)."""
-    return Plan(None, [], boat, limits, t0, complex(boat.position), "hold")
+    """Station keeping where the boat comes to rest: a moving boat brakes straight ahead
+    at the declared acceleration (a quintic smoothstep: 1.875 v / a seconds, half that
+    many times v metres), one at rest holds where it is."""
+    v = abs(boat.velocity)
+    if v <= 1e-3:
+        return Plan(None, [], boat, limits, t0, complex(boat.position), "hold")
+    heading = cmath.phase(boat.velocity)
+    length = 0.5 * SMOOTHSTEP_PEAK / limits.mission_accel_mps2 * v * v
+    path = Path([straight(boat.position, heading, length)])
+    return Plan(path, [], boat, limits, t0, complex(path.frames(np.array([length]))[0][0]),
+                "hold")

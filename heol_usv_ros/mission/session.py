@@ -11,12 +11,14 @@ whichever of its two ends is nearer the boat.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
-from heol_usv_ros.mission.inputs import inside_polygon, shape_of, survey_lines
+from heol_usv_ros.mission.inputs import checked_points, inside_polygon, shape_of, survey_lines
 from heol_usv_ros.mission.limits import MissionLimits
 from heol_usv_ros.mission.plan import (
     Boat,
@@ -26,6 +28,7 @@ from heol_usv_ros.mission.plan import (
     plan_route,
     plan_survey,
 )
+from heol_usv_ros.validation import ConfigError, number, reject_unknown, vector2
 
 
 @dataclass(frozen=True)
@@ -184,3 +187,96 @@ class MissionSession:
 
     def outside_fence(self, position: complex) -> bool:
         return len(self.geofence) >= 3 and not inside_polygon([position], self.geofence)[0]
+
+
+@dataclass(frozen=True)
+class Event:
+    """A step of a scripted mission at `at_s` [s]: a new survey or route (`points`), or a
+    pause of `pause_s` [s] then resume."""
+
+    at_s: float
+    points: tuple[complex, ...] = ()
+    pause_s: float = 0.0
+
+
+class ScriptedMission:
+    """A mission and its events planned ahead, each from the reference's own state then
+    (offline: the boat tracks it within centimetres; the trajectory node's `type: script`
+    publishes the same): `sample(t)` is the plan in force at t."""
+
+    def __init__(self, points: Sequence[complex], events: Sequence[Event], boat: Boat,
+                 limits: MissionLimits, shape: str = "auto"):
+        session = MissionSession(limits, shape)
+        self.plans = [session.start(list(points), boat, 0.0)]
+        #: (time [s], plan) of each join: the start, every new mission, every resume
+        self.joins = [(0.0, self.plans[0])]
+        heading = boat.heading
+        for ev in sorted(events, key=lambda e: e.at_s):
+            p, v, _ = self.sample(ev.at_s)
+            here = Boat(p, v, float(np.angle(v)) if abs(v) > 1e-9 else heading)
+            if ev.points:
+                self.plans.append(session.start(list(ev.points), here, ev.at_s))
+                self.joins.append((ev.at_s, self.plans[-1]))
+            elif ev.pause_s > 0.0:
+                self.plans.append(session.pause(here, ev.at_s))
+                t = ev.at_s + ev.pause_s
+                p, v, _ = self.sample(t)
+                self.plans.append(session.resume(Boat(p, v, here.heading), t))
+                self.joins.append((t, self.plans[-1]))
+        last = self.plans[-1]
+        #: [s] when the last plan comes to rest (the hold after it)
+        self.end_s = last.t0 + last.duration_s
+
+    def plan_at(self, t: float) -> Plan:
+        return [p for p in self.plans if p.t0 <= t][-1] if t >= 0.0 else self.plans[0]
+
+    def sample(self, t: float) -> tuple[complex, complex, complex]:
+        return self.plan_at(t).sample(t)
+
+
+#: The keys of a scripted mission's mapping (a scenario's `reference: {type: mission}`)
+SCRIPT_KEYS = {"type", "points", "events", "shape", *MissionLimits.__dataclass_fields__}
+
+
+def _points(value: object, name: str) -> tuple[complex, ...]:
+    if not isinstance(value, list) or not value:
+        raise ConfigError(f"{name}: expected a list of [x, y] waypoints")
+    return tuple(vector2({f"{name}[{i}]": p}, f"{name}[{i}]") for i, p in enumerate(value))
+
+
+def scripted_from_dict(data: Mapping[str, Any], boat: Boat, prefix: str = "reference."
+                       ) -> ScriptedMission:
+    """A ScriptedMission from `{type: mission, points: [[x, y], ...], events: [{at_s,
+    points} | {at_s, pause_s}], shape, mission_*}` planned from the boat; ConfigError
+    (one line, naming the key) for a bad one."""
+    reject_unknown(data, SCRIPT_KEYS, prefix)
+    points = _points(data.get("points"), prefix + "points")
+    events = []
+    raw = data.get("events", [])
+    if not isinstance(raw, list):
+        raise ConfigError(f"{prefix}events: expected a list")
+    for i, ev in enumerate(raw):
+        name = f"{prefix}events[{i}]."
+        if not isinstance(ev, Mapping):
+            raise ConfigError(f"{name[:-1]}: expected a mapping")
+        reject_unknown(ev, {"at_s", "points", "pause_s"}, name)
+        at = number(ev, "at_s", name, lo=0.0, hi=1e7)
+        if "points" in ev:
+            events.append(Event(at, points=_points(ev["points"], name + "points")))
+        else:
+            events.append(Event(at, pause_s=number(ev, "pause_s", name, lo=0.0, lo_open=True,
+                                                   hi=1e6)))
+    limits = MissionLimits(**{k: number(data, k, prefix) for k in MissionLimits.__dataclass_fields__
+                              if k in data}).validated()
+    shape = str(data.get("shape", "auto"))
+    try:
+        return ScriptedMission(checked_points(points, 100_000, 1e7), events, boat, limits,
+                               shape)
+    except ValueError as exc:
+        raise ConfigError(f"{prefix}points: {exc}") from None
+
+
+def start_boat(state: Sequence[float]) -> Boat:
+    """The boat of a state (x, y, ψ, u, v, ...) [m, rad, m/s in base_link]: world velocity."""
+    x, y, psi, u, v = (float(c) for c in state[:5])
+    return Boat(complex(x, y), complex(u, v) * complex(math.cos(psi), math.sin(psi)), psi)

@@ -161,10 +161,10 @@ def join_shape(start: complex, theta0: float, target: complex, theta1: float, ka
         c2 = _chord(a2, kappa, sharpness) * complex(math.cos(phi), math.sin(phi))
         return (target - start - c1 - c2) * complex(math.cos(phi), -math.sin(phi))
 
-    grid = [tau * k / 720 for k in range(721)]
+    grid = [tau * k / 360 for k in range(361)]
     for s1, s2 in sides:
         f = [residual(phi, s1, s2).imag for phi in grid]
-        for k in range(720):
+        for k in range(360):
             if f[k] == 0.0 or f[k] * f[k + 1] < 0.0:
                 phi = grid[k] if f[k] == 0.0 else brentq(
                     lambda x: residual(x, s1, s2).imag, grid[k], grid[k + 1], xtol=1e-14)

@@ -12,10 +12,11 @@ planned by the mission layer (`heol_usv_ros/mission/`) from the boat's last odom
 the declared limits: legs on the lines, turns beyond their ends, a join within the
 declared accelerations, the hold at the end. The plan follows the boat: further than
 `mission_replan_m` from its reference, the rest is planned again from where the boat is.
-`~/pause` holds the boat where it is, `~/resume` goes on from there, `~/cancel` holds and
-forgets the mission (std_srvs/Trigger). A new mission replaces the old one from where the
-boat is; an empty path holds the boat where it is. A mission that cannot be planned is
-refused in one line and the one before it goes on.
+`~/pause` brakes and holds the boat where it comes to rest, `~/resume` goes on from
+there, `~/cancel` holds and forgets the mission (std_srvs/Trigger). A new mission replaces
+the old one from where the boat is; an empty path holds the boat where it comes to rest.
+A mission that cannot be planned is refused in one line and the one before it goes on.
+`type: script` publishes a scripted mission (a scenario's, S5) planned from `script_start`.
 """
 
 from __future__ import annotations
@@ -44,7 +45,7 @@ from heol_usv_ros.control.reference import (
 from heol_usv_ros.mission.inputs import checked_points
 from heol_usv_ros.mission.limits import MissionLimits, limits_from
 from heol_usv_ros.mission.plan import Boat, Plan
-from heol_usv_ros.mission.session import MissionSession
+from heol_usv_ros.mission.session import MissionSession, scripted_from_dict, start_boat
 from heol_usv_ros.nodes.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, Status
 from heol_usv_ros.nodes.log import throttled
 from heol_usv_ros.nodes.reference_msgs import path_msg, trajectory_msg
@@ -85,6 +86,19 @@ def geofence_of(flat: list[float]) -> list[complex]:
     if not all(map(math.isfinite, flat)):
         raise ConfigError("geofence: a vertex is not finite")
     return pts if len(pts) >= 3 else []
+
+
+def read_script(text: str) -> dict:
+    """The `script` parameter's mapping; ConfigError (one line) for bad YAML."""
+    import yaml
+
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"script: not YAML ({str(exc).splitlines()[0]})") from None
+    if not isinstance(data, dict):
+        raise ConfigError("script: expected a mapping {type: mission, points, events}")
+    return data
 
 
 def session_of(values: dict) -> MissionSession:
@@ -180,7 +194,7 @@ class TrajectoryNode(Node):
         if self._mission_problem:
             return WARN, f"last mission refused: {self._mission_problem}", values
         now = self.get_clock().now().nanoseconds * 1e-9
-        if now > s.t_end:
+        if now > s.t_end and not self.missions:
             return WARN, f"reference ended at t={s.t_end:.1f} s (now {now:.1f} s)", values
         if self.missions:
             return OK, f"mission {self.missions} ({values.get('kind', '')}): " \
@@ -331,11 +345,13 @@ class TrajectoryNode(Node):
                  f"({plan.goal.real:.2f}, {plan.goal.imag:.2f}) m")
 
     def _sampled_plan(self, plan: Plan, now: float) -> SampledReference:
-        """The plan sampled every sample_period_s, its end held for duration_s;
-        ValueError when that is more than max_reference_points."""
+        """The plan sampled every sample_period_s to its end and one more sample (the
+        guidance holds a reference's last point after it: the hold costs no samples, and a
+        re-plan's message stays small); ValueError when that is more than
+        max_reference_points."""
         v = self.values
         period = v["sample_period_s"]
-        total = plan.duration_s + v["duration_s"]
+        total = plan.duration_s + period
         n = int(math.floor(total / period + 1e-9)) + 1
         if n > v["max_reference_points"]:
             raise ValueError(f"the mission's reference would have {n} points (more than "
@@ -388,7 +404,13 @@ class TrajectoryNode(Node):
         return response
 
     def _build(self, values: dict):
-        ref = reference_from_dict(reference_spec(values), prefix="")
+        if values["type"] == "script":
+            if len(values["script_start"]) != 5:
+                raise ConfigError("script_start: expected [x, y, psi, u, v]")
+            ref = scripted_from_dict(read_script(values["script"]),
+                                     start_boat(values["script_start"]), prefix="script.")
+        else:
+            ref = reference_from_dict(reference_spec(values), prefix="")
         off = _pair(values, "offset")
         if off != [0.0, 0.0]:
             ref = Offset(ref, complex(*off))

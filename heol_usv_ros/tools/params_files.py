@@ -7,6 +7,7 @@ Keys are `/**/NODE` so the file applies in any namespace (`-r __ns:=/usv1`); the
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import asdict
 from typing import Any
@@ -24,8 +25,21 @@ def _finite(d: dict[str, Any]) -> dict[str, Any]:
     return {k: v for k, v in d.items() if not (isinstance(v, float) and math.isinf(v))}
 
 
-def reference_params(spec: dict[str, Any]) -> dict[str, Any]:
-    """Trajectory-node parameters from a scenario's reference mapping."""
+def _plain(value: Any) -> Any:
+    """A mapping of a YAML file as plain lists, dicts and floats (for safe_dump)."""
+    if isinstance(value, dict):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    return value
+
+
+def reference_params(spec: dict[str, Any], initial_state=None) -> dict[str, Any]:
+    """Trajectory-node parameters from a scenario's reference mapping (a scripted mission:
+    its mapping as YAML and the state it is planned from, `type: script`)."""
+    if spec["type"] == "mission":
+        return {"type": "script", "script": json.dumps(_plain(spec)),
+                "script_start": [float(c) for c in initial_state[:5]]}
     out: dict[str, Any] = {"type": spec["type"]}
     for key, value in spec.items():
         if key == "type":
@@ -56,7 +70,7 @@ def scenario_params(scenario: Scenario, scenario_ref: str, mode: str = "lockstep
         declared = {"cg_x_m": otter_cg_x(vessel.payload_kg)}
     guidance.update(declared)
     autopilot = {**_finite(asdict(scenario.autopilot)), "armed": armed}
-    trajectory = reference_params(dict(scenario.reference_spec))
+    trajectory = reference_params(dict(scenario.reference_spec), scenario.initial_state)
     if boat:
         trajectory.update(duration_s=float(scenario.duration_s + END_MARGIN_S),
                           sample_period_s=SAMPLE_PERIOD_S, start_now=True)

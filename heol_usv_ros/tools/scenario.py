@@ -16,6 +16,7 @@ from heol_usv_ros.control.defaults import (
     with_declared_bounds,
 )
 from heol_usv_ros.control.reference import Reference, reference_from_dict
+from heol_usv_ros.mission.session import scripted_from_dict, start_boat
 from heol_usv_ros.model.thrusters import ActuatorLimits
 from heol_usv_ros.model.vessel import VesselParams
 from heol_usv_ros.validation import ConfigError, number, section
@@ -89,7 +90,10 @@ def scenario_from_dict(data: Mapping[str, Any], default_name: str = "scenario") 
     plant = plant_from_dict(data, default_name)
     settle = number(data, "settle_after_s", default=0.0, lo=0.0, hi=plant.duration_s)
     ref_spec = section(data.get("reference"), "reference")
-    reference = reference_from_dict(ref_spec)
+    if ref_spec.get("type") == "mission":  # planned by the mission layer from the start
+        reference = scripted_from_dict(ref_spec, start_boat(plant.initial_state))
+    else:
+        reference = reference_from_dict(ref_spec)
     # The controller knows the vessel: its β defaults to β_u, its masses to the vessel's.
     ctrl = dict(section(data.get("controller"), "controller"))
     if "period_s" in ctrl:

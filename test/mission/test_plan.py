@@ -169,8 +169,12 @@ def test_go_to_and_hold():
     plan = plan_goto(20 + 5j, Boat(0j), LIMITS, 0.0)
     t, p, v, a = _timed(plan)
     assert p[-1] == 20 + 5j and np.max(np.abs(((p - 0) * np.conj(20 + 5j)).imag)) < 1e-6 * 21
+    # A moving boat brakes straight ahead: v T / 2 metres in T = 1.875 v / a seconds.
     hold = plan_hold(Boat(3 + 1j, 0.2 + 0j), LIMITS, 0.0)
-    assert hold.sample(0.0)[1] == pytest.approx(0.2) and hold.sample(1e3) == (3 + 1j, 0j, 0j)
+    T = 1.875 * 0.2 / LIMITS.mission_accel_mps2
+    assert hold.sample(0.0)[1] == pytest.approx(0.2) and hold.duration_s == pytest.approx(T)
+    assert hold.sample(1e3) == (pytest.approx(3 + 1j + 0.1 * T), 0j, 0j)
+    assert plan_hold(Boat(3 + 1j), LIMITS, 0.0).sample(5.0) == (3 + 1j, 0j, 0j)
 
 
 @pytest.mark.parametrize("points, why", [

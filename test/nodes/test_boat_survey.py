@@ -35,11 +35,11 @@ if FULL:  # the issue's: 60 m x 40 m, 10 m lanes; then the same box, lanes 5 m o
     SURVEY_A = [(5, 0), (65, 0), (65, 10), (5, 10), (5, 20), (65, 20), (65, 30), (5, 30),
                 (5, 40), (65, 40)]
     SURVEY_B = [(5, 5), (65, 5), (65, 15), (5, 15), (5, 25), (65, 25), (65, 35), (5, 35)]
-    T_B, T_PAUSE, T_END = 150.0, 330.0, 560.0
+    T_B, T_PAUSE, T_END = 150.0, 330.0, 900.0
 else:
     SURVEY_A = [(5, 0), (45, 0), (45, 10), (5, 10), (5, 20), (45, 20)]
     SURVEY_B = [(5, 5), (45, 5), (45, 15), (5, 15)]
-    T_B, T_PAUSE, T_END = 90.0, 160.0, 300.0
+    T_B, T_PAUSE, T_END = 90.0, 160.0, 420.0
 MISSION_AFTER_S, PAUSE_S, HOLD_S = 20.0, 15.0, 40.0
 
 
@@ -61,11 +61,9 @@ def _send(boat, points) -> float:
     return time.monotonic()
 
 
-def _trigger(boat, executor, name: str) -> str:
+def _trigger(boat, executor, client) -> str:
     from std_srvs.srv import Trigger
 
-    client = boat.node.create_client(Trigger, f"/{NS}/trajectory/{name}")
-    assert client.wait_for_service(timeout_sec=10.0), name
     future = client.call_async(Trigger.Request())
     while not future.done():
         boat.run(executor, 0.05)
@@ -112,6 +110,16 @@ def test_a_survey_re_tasked_paused_and_held_through_the_boat_recipe(ros_env, tmp
                 run(executor, min(0.5, end - time.monotonic()))
                 track.append((time.monotonic(), complex(*boat.sim.state[:2])))
 
+        # The stand-in's own copy of the reference is not needed here (errors are measured
+        # against the planned lines), and parsing each re-plan's in its publishing thread
+        # would stall its sensors.
+        for sub in list(boat.node.subscriptions):
+            if sub.topic_name.endswith("reference/trajectory"):
+                boat.node.destroy_subscription(sub)
+        from std_srvs.srv import Trigger
+
+        clients = {name: boat.node.create_client(Trigger, f"/{NS}/trajectory/{name}")
+                   for name in ("pause", "resume")}
         executor = SingleThreadedExecutor()
         executor.add_node(boat.node)
         deadline = time.monotonic() + 60
@@ -120,6 +128,9 @@ def test_a_survey_re_tasked_paused_and_held_through_the_boat_recipe(ros_env, tmp
             run(executor, 0.5)
         boat.velocity = True
         t_power = time.monotonic()
+        while not all(c.service_is_ready() for c in clients.values()):
+            assert time.monotonic() < deadline + 60, "no ~/pause, ~/resume services"
+            run(executor, 0.1)
         for name in ("guidance", "autopilot"):
             _arm(boat.node, executor, f"{NS}/{name}")
         run_and_track(executor, MISSION_AFTER_S - (time.monotonic() - t_power))
@@ -128,11 +139,17 @@ def test_a_survey_re_tasked_paused_and_held_through_the_boat_recipe(ros_env, tmp
         events["re-task"] = _send(boat, SURVEY_B)
         run_and_track(executor, T_PAUSE - T_B)
         events["pause"] = time.monotonic()
-        _trigger(boat, executor, "pause")
+        _trigger(boat, executor, clients["pause"])
         run_and_track(executor, PAUSE_S)
         events["resume"] = time.monotonic()
-        _trigger(boat, executor, "resume")
-        run_and_track(executor, T_END - T_PAUSE - PAUSE_S)
+        _trigger(boat, executor, clients["resume"])
+        # Until the trajectory node says it holds the last waypoint (its /diagnostics).
+        deadline = time.monotonic() + T_END - T_PAUSE - PAUSE_S
+        seen = len(boat.diagnostics)
+        while time.monotonic() < deadline and not any(
+                name.endswith("trajectory") and "holding" in msg
+                for _, name, _, msg in boat.diagnostics[seen:]):
+            run_and_track(executor, 1.0)
         t_hold = time.monotonic()
         run_and_track(executor, HOLD_S)
         # Off the planned lines over their middles (the lines of the survey in force).
@@ -170,6 +187,10 @@ def test_a_survey_re_tasked_paused_and_held_through_the_boat_recipe(ros_env, tmp
     except AssertionError as failure:
         os.killpg(launch.pid, signal.SIGINT)
         out = launch.communicate(timeout=60)[0]
+        (tmp_path / "launch.log").write_text(out)
+        if os.environ.get("HEOL_SURVEY_LOG"):
+            with open(os.environ["HEOL_SURVEY_LOG"], "w") as f:
+                f.write(out)
         said = "\n".join(line for line in out.splitlines() if "WARN" in line or "ERROR" in line)
         raise AssertionError(f"{failure}\n{said[-3000:]}") from None
     finally:

@@ -71,10 +71,10 @@ def test_a_mission_starts_where_the_boat_is_and_replaces_the_last_one(node):
     node._on_mission(_path("odom", [(10, 0)]))  # before any odometry: refused, with why
     assert node.sent == [] and "no odometry yet" in node._mission_problem
     node._on_odom(_odom(3.0, -4.0, 0.0, 0.0))
-    node._on_mission(_path("odom", [(10, 0), (20, 10)]))
+    node._on_mission(_path("odom", [(30, 0), (60, 30)]))
     first = node.sent[-1]
     pts = _points(first)
-    assert abs(pts[0] - (3 - 4j)) < 1e-9 and abs(pts[-1] - (20 + 10j)) < 1e-6
+    assert abs(pts[0] - (3 - 4j)) < 1e-9 and abs(pts[-1] - (60 + 30j)) < 1e-6
     assert max(_speeds(first)) == pytest.approx(1.0, abs=1e-3)  # cruises at 1 m/s
     assert _speeds(first)[0] == 0.0  # from rest, no full-thrust chase
     # A second mission mid-run: it starts from where the boat is now, moving at 0.8 m/s.
@@ -83,10 +83,12 @@ def test_a_mission_starts_where_the_boat_is_and_replaces_the_last_one(node):
     second = node.sent[-1]
     assert abs(_points(second)[0] - (12 + 1j)) < 1e-9 and node.missions == 2
     assert _speeds(second)[0] == pytest.approx(0.8)  # it starts with the boat's velocity
-    # An empty mission holds the boat where it is (its 0.8 m/s taken out first).
+    # An empty mission holds the boat where it comes to rest: braking straight ahead at
+    # mission_accel_mps2 (0.1 m/s^2: 1.875 x 0.8 / 0.1 = 15 s, 6 m).
     node._on_mission(_path("odom", []))
     hold = _points(node.sent[-1])
-    assert abs(hold[0] - (12 + 1j)) < 1e-9 and abs(hold[-1] - (12 + 1j)) < 1e-9
+    ahead = 6.0 * complex(math.cos(0.5), math.sin(0.5))
+    assert abs(hold[0] - (12 + 1j)) < 1e-9 and abs(hold[-1] - (12 + 1j + ahead)) < 1e-9
     assert _speeds(node.sent[-1])[-1] == 0.0
 
 

@@ -63,9 +63,9 @@ def test_one_call_that_disarms_loosens_and_re_arms_is_refused_whole(rclpy_args):
 
 def test_normalised_wrench_locks_its_scale_and_timeout_while_commanding(rclpy_args):  # noqa: F811
     from rclpy.parameter import Parameter
+    from test_command_stamps import _feed_pair, _now
 
     from heol_usv_ros.nodes.normalised_wrench import NormalisedWrenchNode
-    from test_command_stamps import _feed_pair, _now
 
     rclpy_args("use_sim_time:=false")
     node = NormalisedWrenchNode()

@@ -11,7 +11,7 @@ from heol_usv_ros.tools.cli import main
 
 
 @pytest.mark.parametrize("name", ["s1_hovercraft_line", "s2_otter_circle", "s3_otter_figure8",
-                                  "s4_otter_survey"])
+                                  "s4_otter_survey", "s5_otter_survey_mission"])
 def test_config_params_file_matches_scenario(name, tmp_path):
     out = tmp_path / "p.yaml"
     assert main(["params", name, "--out", str(out)]) == 0
@@ -22,7 +22,7 @@ def test_config_params_file_matches_scenario(name, tmp_path):
     for node in ("guidance", "autopilot", "trajectory", "sim", "flatness_pid_guidance",
                  "los_guidance"):
         assert f"/**/{node}" in data
-    assert ("/**/allocator" in data) == name.startswith(("s3", "s4"))  # thruster vessels
+    assert ("/**/allocator" in data) == name.startswith(("s3", "s4", "s5"))  # thruster vessels
 
 
 def test_launch_file_is_valid_python_with_a_launch_description():
