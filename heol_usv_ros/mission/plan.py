@@ -39,6 +39,9 @@ EXTENSIONS_M = (0.0, 2.0, 8.0, 32.0)
 JOIN_SHORTER = (0.25, 0.5, 0.75)
 #: shares of the cruise speed a join's turns are tried at (tighter when slower)
 JOIN_SPEEDS = (1.0, 0.6, 0.35)
+#: [m] room before a slower turn beyond the speed change itself (`slow_zones` widens each
+#: zone by two of its 5 cm samples)
+ZONE_MARGIN_M = 0.25
 #: [s/m] what a join's loop costs per metre it swings wider than needed
 EXCURSION_S_PER_M = 5.0
 
@@ -73,34 +76,39 @@ def _unit(z: complex) -> complex:
 def join(boat: Boat, target: complex, direction: complex, limits: MissionLimits,
          extend: bool = True, lead_in_m: float = 0.0) -> tuple[list[Segment], float]:
     """The join from the boat to `target` [m] (the start of a lead-in) arriving along
-    `direction` (unit): a turn–straight–turn path (`turns.join_shape`; a boat at rest
-    starts straight in any direction, turning in place), its turns at the cruise speed or
+    `direction` (unit): a turn–straight–turn path (`turns.join_shape`) leaving along the
+    bow, its turns at the cruise speed or
     slower and tighter, the target moved back along the line's extension or (up to
     3/4 of `lead_in_m`) forward along the lead-in: the quickest of those. Returns the
     segments and how far [m] the lead-in grew (< 0: shortened). A boat already on the
     target's pose needs none ([])."""
     p0 = complex(boat.position)
-    moving = abs(boat.velocity) > AT_REST_MPS
-    theta0 = cmath.phase(boat.velocity) if moving else boat.heading
+    # The path leaves along the bow, not along the velocity over ground: a boat moves
+    # through the water along its heading (a drifting one's velocity is the current's,
+    # carried by the drift blend), and turning it in place first is slow (the Otter
+    # needs 10 s for half a turn) while the reference would already be leaving.
+    theta0 = boat.heading
+    bow = cmath.exp(1j * theta0)
+    speed0 = max(0.0, (complex(boat.velocity) * bow.conjugate()).real)
     theta1 = cmath.phase(direction)
     cruise, accel = limits.mission_speed_mps, limits.mission_accel_mps2
     ahead = [f * lead_in_m for f in JOIN_SHORTER] if lead_in_m > 0.0 else []
     offsets = [-e for e in (EXTENSIONS_M if extend else (0.0,))] + ahead
     best: tuple[float, list, float] | None = None
     start_off = float(_distance_to_line(np.array([p0]), target, direction)[0])
-    speed0 = abs(boat.velocity) if moving else 0.0
     for share in JOIN_SPEEDS:
         v = share * cruise
         kappa, sharp = limits.turn_curvature(v), limits.sharpness(v)
-        # A moving boat slows down to v straight ahead before turning tighter.
-        brake = 0.5 * SMOOTHSTEP_PEAK / accel * max(speed0 * speed0 - v * v, 0.0)
+        # Straight ahead first while the speed changes to v (a moving boat slows down, one
+        # at rest speeds up): the turns are then flown at v, their yaw acceleration v² dκ/ds
+        # within the limit (a speed change in a turn adds v̇ κ).
+        brake = 0.5 * SMOOTHSTEP_PEAK / accel * abs(speed0 * speed0 - v * v) + ZONE_MARGIN_M
         p1 = p0 + brake * cmath.exp(1j * theta0)
         for off in offsets:
             tgt = target + off * direction
-            if abs(tgt - p0) < 1e-6 and (not moving or abs(
-                    cmath.exp(1j * theta0) - direction) < 1e-6):
+            if abs(tgt - p0) < 1e-6 and abs(bow - direction) < 1e-6:
                 return [], -off
-            found = join_shape(p1, theta0, tgt, theta1, kappa, sharp, free_start=not moving)
+            found = join_shape(p1, theta0, tgt, theta1, kappa, sharp)
             if found is None:
                 continue
             shape = [(brake, 0.0, 0.0)] + found[1]
@@ -112,7 +120,7 @@ def join(boat: Boat, target: complex, direction: complex, limits: MissionLimits,
                     + 2.0 * max(off, 0.0) / cruise)
             if best is not None and cost - EXCURSION_S_PER_M * 1e3 > best[0]:
                 continue  # slower than the best even with no excursion at all
-            segs = chain(p0, found[0] if not moving else theta0, shape)
+            segs = chain(p0, theta0, shape)
             # A loop wider than the boat's own distance from the line (or the turn
             # allowance) costs EXCURSION_S_PER_M seconds a metre: keep joins compact.
             wide = _turn_offset(segs, (target, direction), (target, direction)) - max(
@@ -261,7 +269,7 @@ def plan_survey(lines: Sequence[tuple[complex, complex]], boat: Boat, limits: Mi
             # A slower turn: the run-out and the next lead-in grow by the distance the
             # speed takes to change, so the lines are flown at the cruise speed.
             grow = 0.5 * SMOOTHSTEP_PEAK / limits.mission_accel_mps2 * (
-                limits.mission_speed_mps ** 2 - speed ** 2)
+                limits.mission_speed_mps ** 2 - speed ** 2) + ZONE_MARGIN_M
             out[i] += grow
             lead[i + 1] += grow
             start = b0 + out[i] * d0

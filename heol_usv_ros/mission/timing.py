@@ -18,6 +18,9 @@ import numpy as np
 #: Peak acceleration of a quintic smoothstep S(x) = 10x³ − 15x⁴ + 6x⁵ over Δv in T:
 #: S'(1/2) Δv / T = 1.875 Δv / T.
 SMOOTHSTEP_PEAK = 1.875
+#: [m/s] a speed-up this small before a slow-down (or after a speed-up) is left out: its
+#: jerk, a²/Δv at the acceleration a, grows without bound as Δv shrinks
+BUMP_MPS = 0.05
 
 
 @dataclass(frozen=True)
@@ -46,6 +49,8 @@ class SpeedProfile:
         t, s, v = 0.0, 0.0, v0
         for s_a, s_b, v_t in slow:
             t, s, v = self._reach(t, s, v, cruise, s_a, v_t)
+            if s_b > s and v < v_t:  # slower than the zone allows at its start (from rest)
+                t, s, v = self._speed_up(t, s, v, v_t, s_b)
             if s_b > s:
                 self.phases.append(_Phase(t, s, v, v, (s_b - s) / v))
                 t, s = t + (s_b - s) / v, s_b
@@ -53,6 +58,16 @@ class SpeedProfile:
         self.length = length
         last = self.phases[-1]
         self.duration_s = last.t0 + last.T
+
+    def _speed_up(self, t: float, s: float, v: float, v_t: float, s_end: float
+                  ) -> tuple[float, float, float]:
+        """One change of speed from v up to v_t at accel_max, or to what the distance to
+        s_end allows: (k/2) Δv² + k v Δv = L."""
+        k, L = self._k, s_end - s
+        dv = min(v_t - v, -v + (v * v + 2.0 * L / k) ** 0.5)
+        T = k * dv
+        self.phases.append(_Phase(t, s, v, v + dv, T))
+        return t + T, s + (v + 0.5 * dv) * T, v + dv
 
     def _reach(self, t: float, s: float, v: float, cruise: float, s_end: float,
                v_end: float) -> tuple[float, float, float]:
@@ -63,6 +78,9 @@ class SpeedProfile:
         if L <= 0.0:
             return t, s, v
         V = min(cruise, (L / k + 0.5 * (v * v + v_end * v_end)) ** 0.5)
+        if 0.0 < max(v, v_end) and V - max(v, v_end) < BUMP_MPS and \
+                0.5 * k * abs(v_end * v_end - v * v) <= L:
+            V = max(v, v_end)  # no bump up and down again (a jerk of a²/Δv): level
         d1, d3 = 0.5 * k * abs(V * V - v * v), 0.5 * k * abs(V * V - v_end * v_end)
         if d1 + d3 > L:  # no room: one change over the whole distance
             T = 2.0 * L / (v + v_end)

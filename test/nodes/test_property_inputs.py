@@ -82,6 +82,9 @@ def test_allocator_thrusts_are_finite_and_within_the_limits(rclpy_args):  # noqa
             node._watch()
             assert all(math.isfinite(x) and th.thrust_min_n <= x <= th.thrust_max_n
                        for x in out), out
+            # Every drawn stamp is decades from the wall clock: refused, so the one pair
+            # stamped now is all that is allocated (no command from a bad sample).
+            assert len(out) <= 2, out
             seen.append(len(out))
 
         seen: list[int] = []
@@ -108,6 +111,7 @@ def test_normalised_wrench_stays_finite_within_minus_one_one(rclpy_args):  # noq
             out.clear()
             _feed(node, commands, seq)
             assert all(math.isfinite(x) and -1.0 <= x <= 1.0 for pair in out for x in pair), out
+            assert len(out) <= 1, out  # only the pair stamped now (see the allocator's)
             seen.append(len(out))
 
         seen: list[int] = []
