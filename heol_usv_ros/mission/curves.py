@@ -102,6 +102,27 @@ class Path:
             p[m], t[m], k[m] = self.pieces[j].frames(s[m] - self.starts[j])
         return p, t, k
 
+    def tail(self, s0: float) -> Path:
+        """The path from arc length s0 [m] on (the same points, arc length less s0)."""
+        s0 = min(max(s0, 0.0), self.length)
+        i = int(np.clip(np.searchsorted(self.starts, s0, side="right") - 1, 0,
+                        len(self.pieces) - 1))
+        first = self.pieces[i]
+        cut = s0 - self.starts[i]
+        p, th = first.position(np.array(cut)), first.theta(np.array(cut))
+        rest = Segment(complex(p), float(th), first.length - cut,
+                       float(first.kappa(np.array(cut))), first.k1)
+        return Path([rest, *self.pieces[i + 1:]])
+
+    def nearest(self, z: complex, s_lo: float, s_hi: float, ds: float = 0.1
+                ) -> tuple[float, float]:
+        """(s, distance [m]) of the point of the path nearest z between s_lo and s_hi."""
+        s = np.linspace(max(s_lo, 0.0), min(s_hi, self.length),
+                        max(2, int((s_hi - s_lo) / ds) + 1))
+        d = np.abs(self.frames(s)[0] - z)
+        i = int(np.argmin(d))
+        return float(s[i]), float(d[i])
+
     def kinematics(self, s: float, s_dot: float, s_ddot: float
                    ) -> tuple[complex, complex, complex]:
         """(ζ, ζ̇, ζ̈) at arc length s [m] travelled at ṡ [m/s], s̈ [m/s²]."""

@@ -38,7 +38,7 @@ EXTENSIONS_M = (0.0, 2.0, 8.0, 32.0)
 #: shares of the lead-in a join may end along it (a boat already beside the line's start)
 JOIN_SHORTER = (0.25, 0.5, 0.75)
 #: shares of the cruise speed a join's turns are tried at (tighter when slower)
-JOIN_SPEEDS = (1.0, 0.6, 0.35)
+JOIN_SPEEDS = (1.0, 0.7)
 #: [m] room before a slower turn beyond the speed change itself (`slow_zones` widens each
 #: zone by two of its 5 cm samples)
 ZONE_MARGIN_M = 0.25
@@ -197,6 +197,17 @@ class Plan:
         done = t - self.t0 >= self.duration_s
         p, v, a = (np.where(done, x0, x) for x, x0 in ((p, self.goal), (v, 0j), (a, 0j)))
         return p, v, a
+
+    def from_here(self, boat: Boat, t: float, s_from: float) -> Plan:
+        """The same path from arc length s_from [m] on, timed afresh from the boat at t
+        [s] (its speed along the path, its drift taken out): a boat held back waits for
+        nothing and is asked for no chase, and no loop is flown again."""
+        tail = self.path.tail(s_from)
+        spans = [LineSpan(sp.index, sp.a, sp.b, sp.s_lead - s_from, sp.s_start - s_from,
+                          sp.s_end - s_from) for sp in self.spans if sp.s_end > s_from]
+        plan = Plan(tail, spans, boat, self.limits, t, self.goal, self.kind)
+        plan.marks = [m - s_from for m in self.marks]
+        return plan
 
     def unfinished(self, t: float) -> list[LineSpan]:
         """The lines not yet finished at t [s] (the one the reference is on included)."""

@@ -118,6 +118,16 @@ class MissionSession:
         off = abs(boat.position - ref)
         if off <= self.replan_m:
             return None
+        if plan.path is not None and plan.kind != "hold":
+            # Held back but still on its path (a slow turn, a current): the rest of the
+            # same path, timed from where the boat is on it.
+            s_now = plan.arc_length(now)
+            s_boat, d = plan.path.nearest(boat.position, s_now - 4.0 * self.replan_m, s_now)
+            if d <= 0.5 * self.replan_m:
+                self.plan = plan.from_here(boat, now, s_boat)
+                self.replans += 1
+                return (f"boat {off:.1f} m behind its reference, {d:.1f} m off its path: the "
+                        "rest of the path timed from where it is")
         task = self.remaining(now)
         if plan.kind == "hold" or task is None:
             task = Task("goto", points=(plan.goal,))

@@ -92,3 +92,21 @@ def test_the_s5_scenario_is_planned_from_its_initial_state_and_its_params_reprod
     again = scripted_from_dict(json.loads(traj["script"]), start_boat(traj["script_start"]))
     t = np.linspace(0.0, s.duration_s, 997)
     assert all(again.sample(x) == s.reference.sample(x) for x in t)
+
+
+def test_a_boat_held_back_on_its_path_gets_the_rest_of_the_path_timed_from_it():
+    s = MissionSession(MissionLimits(), replan_m=3.0)
+    s.start(A, Boat(-5 + 0j), 0.0)
+    old = s.plan
+    t = 60.0
+    s_now = old.arc_length(t)
+    behind = old.path.frames(np.array([s_now - 5.0]))[0][0]  # 5 m back along its path
+    why = s.follow(Boat(behind, 0.5 + 0j, 0.0), t)
+    assert why and "rest of the path" in why
+    new = s.plan
+    assert new.sample(t)[0] == pytest.approx(behind, abs=0.06)
+    # The same points from there on: the path's end, its lines, its length less 5 m.
+    assert new.goal == old.goal and len(new.spans) == len(old.spans)
+    assert new.path.length == pytest.approx(old.path.length - (s_now - 5.0), abs=0.06)
+    far = old.path.frames(np.array([old.path.length]))[0][0]
+    assert abs(new.path.frames(np.array([new.path.length]))[0][0] - far) < 1e-9
