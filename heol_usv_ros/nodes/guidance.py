@@ -66,6 +66,9 @@ class FlatnessCore:
         self.keys = (set(GuidanceParams.__dataclass_fields__)
                      | set(LAWS[law][1].__dataclass_fields__))
         self.guidance: Guidance = make_guidance(law, **{k: values[k] for k in self.keys})
+        #: whether a new reference that starts at the boat keeps the law's window (its
+        #: state is the boat's and the water's; Riachy's estimates from e itself)
+        self.keeps_window = law in ("heol", "pd", "pid")
 
     def update(self, changes: dict[str, Any]) -> None:
         update_guidance(self.guidance, changes)
@@ -75,6 +78,7 @@ class LosCore:
     """LosGuidance, built and updated from flat node parameters."""
 
     keys = set(LosParams.__dataclass_fields__)
+    keeps_window = False  # its progress along the path is the path's
 
     def __init__(self, values: dict[str, Any]):
         self.guidance: Guidance = LosGuidance(LosParams(**{f.name: values[f.name]
@@ -92,6 +96,10 @@ class GuidanceSpec:
     name: str
     params: Callable[[Node], tuple[Param, ...]]
     make_core: Callable[[dict[str, Any]], Any]
+
+
+#: [m] a new reference within this of the boat at the last odometry starts where it is
+KEEP_WINDOW_M = 0.5
 
 
 class GuidanceNode(ArmedLifecycle):
@@ -129,6 +137,9 @@ class GuidanceNode(ArmedLifecycle):
         # boat (an odometry source's re-acquisition or reset) starts the window afresh:
         # the estimator would read the jump as a huge disturbance.
         self._jumps = PositionGate(GateParams(reacquire_fixes=1))
+        #: (stamp [s], position [m]) of the last odometry: a new reference starting there
+        #: keeps the estimator window
+        self._last_position: tuple[float, complex] | None = None
         self.pub_surge = self.create_publisher(WrenchStamped, topics.SURGE_FORCE.name, QOS_PUB)
         self.pub_heading = self.create_publisher(QuaternionStamped, topics.HEADING.name,
                                                  QOS_PUB)
@@ -317,7 +328,15 @@ class GuidanceNode(ArmedLifecycle):
             return
         self.reference = ref
         self.core.guidance.set_reference(ref, ref.times[0], ref.t_end)
-        self.core.guidance.reset()
+        # A reference that starts where the boat is (a mission's re-plan, a re-task)
+        # keeps the estimator window: F̂ is the boat's and the water's, not the
+        # reference's, and a fresh window leaves it blind for a window's length in the
+        # current, every re-plan (on the wall clock: a re-plan loop). Riachy's variant
+        # estimates from e itself, and a reference elsewhere makes e jump: a fresh window.
+        last = self._last_position
+        if last is None or not self.core.keeps_window or abs(
+                ref.sample(last[0])[0] - last[1]) > KEEP_WINDOW_M:
+            self.core.guidance.reset()
         self._warned_end = False
         self.get_logger().info(f"reference: {len(ref.times)} points from t={ref.times[0]:.3f} "
                                f"to {ref.t_end:.3f} s")
@@ -339,6 +358,8 @@ class GuidanceNode(ArmedLifecycle):
             self.health.fresh_start = True
             self._jumps.reset()
         x, y, psi, u, v, r = odometry_state(msg)
+        if math.isfinite(x + y):
+            self._last_position = (ns * 1e-9, complex(x, y))
         if math.isfinite(x + y) and self._jumps.check(ns * 1e-9, x, y, 0.0) == REACQUIRED:
             self.get_logger().warn(f"odometry position jumped {self._jumps.last_offset_m:.2f} "
                                    "m from where its velocity carried it: fresh window")
