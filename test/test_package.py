@@ -19,7 +19,7 @@ ROSDEP_KEYS = {"numpy": "python3-numpy", "scipy": "python3-scipy", "yaml": "pyth
 OPTIONAL = {"dask", "distributed"}
 #: Imports that are ROS packages of their own name.
 ROS_PACKAGES = re.compile(r"^(rclpy|builtin_interfaces|rcl_interfaces|std_srvs|"
-                          r"ament_index_python|launch|launch_ros|[a-z0-9_]+_msgs)$")
+                          r"ament_index_python|launch|launch_ros|[a-z0-9_]+_msgs|[a-z0-9_]+_interfaces)$")
 
 
 def _imports(paths) -> set[str]:

@@ -71,6 +71,14 @@ RECORDED = Topic("/recorder/recorded_until", "builtin_interfaces/msg/Time", Fals
 DIAGNOSTICS = Topic("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", False,
                     "every node (1 Hz): OK / WARN / ERROR, rate, latency, counters")
 
+#: The mission interface (heol_usv_interfaces, built by interfaces/build-into-venv): not in
+#: ALL, since a bag's reader would need the package's definitions.
+MISSION_STATUS = Topic("mission/status", "heol_usv_interfaces/msg/MissionStatus", True,
+                       "trajectory (at every change and 1 Hz): mission, kind, state, line, "
+                       "distance along it, cross-track, time to go, last refusal")
+#: The action (heol_usv_interfaces/action/FollowMission) the trajectory node serves.
+MISSION_ACTION = "follow_mission"
+
 CONTRACT = (ODOM, SURGE_FORCE, HEADING, YAW_MOMENT, TRAJECTORY, PATH, THRUST_LEFT,
             THRUST_RIGHT, THRUST_COMMAND)
 EXTRAS = (MISSION, DATUM, F_HAT, TRACKING_ERROR, GROUND_TRUTH, TRUE_DISTURBANCE,

@@ -61,10 +61,12 @@ class MissionSession:
         self.replans = 0
 
     # -- what the operator does -------------------------------------------------------
-    def start(self, points: Sequence[complex], boat: Boat, now: float) -> Plan:
+    def start(self, points: Sequence[complex], boat: Boat, now: float,
+              shape: str | None = None) -> Plan:
         """Plan the mission of `points` (checked by `inputs.checked_points`) from the
-        boat; ValueError (one line) leaves the running one as it was."""
-        shape = shape_of(points, self.shape)
+        boat, read as `shape` (None: the session's); ValueError (one line) leaves the
+        running one as it was."""
+        shape = shape_of(points, shape or self.shape)
         if shape == "survey":
             lines = survey_lines(points)
             first, last = lines[0][0], lines[-1][1]

@@ -15,6 +15,8 @@ declared accelerations, the hold at the end. The plan follows the boat: further 
 `~/pause` brakes and holds the boat where it comes to rest, `~/resume` goes on from
 there, `~/cancel` holds and forgets the mission (std_srvs/Trigger). A new mission replaces
 the old one from where the boat is; an empty path holds the boat where it comes to rest.
+The same missions as the `follow_mission` action (goal, feedback, result, cancel → hold)
+and their progress on the latched `mission/status` (nodes/mission_action.py).
 A mission that cannot be planned is refused in one line and the one before it goes on.
 `type: script` publishes a scripted mission (a scenario's, S5) planned from `script_start`.
 """
@@ -48,6 +50,7 @@ from heol_usv_ros.mission.plan import Boat, Plan
 from heol_usv_ros.mission.session import MissionSession, scripted_from_dict, start_boat
 from heol_usv_ros.nodes.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, Status
 from heol_usv_ros.nodes.log import throttled
+from heol_usv_ros.nodes.mission_action import MissionAction, interfaces
 from heol_usv_ros.nodes.reference_msgs import path_msg, trajectory_msg
 from heol_usv_ros.nodes.runtime import (
     NODE_OPTIONS,
@@ -170,6 +173,17 @@ class TrajectoryNode(Node):
         self.create_timer(FOLLOW_PERIOD_S, self._follow,
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.diagnostics = DiagnosticsPublisher(self, self._status)
+        types = interfaces()
+        self.action = None
+        if types is None:
+            self.get_logger().warn(
+                "heol_usv_interfaces is not installed: no follow_mission action, no "
+                f"{topics.MISSION_STATUS.name} (interfaces/build-into-venv builds it); "
+                f"missions on {topics.MISSION.name} and ~/pause ~/resume ~/cancel")
+        else:
+            self.action = MissionAction(self, types, self._action_take, self._boat_position,
+                                        self._action_cancel, lambda: self._mission_problem
+                                        or self._fence_error)
 
     @property
     def missions(self) -> int:
@@ -323,18 +337,21 @@ class TrajectoryNode(Node):
                               f"{MAX_ODOM_AGE_S:g} s): a mission starts where the boat is")
         return Boat(position, velocity, psi), now
 
-    def _take_mission(self, msg: Path) -> None:
+    def _take_mission(self, msg: Path, shape: str | None = None) -> str | None:
+        """Plan the mission `msg` carries (read as `shape`, None: mission_shape) and send
+        its reference; the refusal in one line (the mission before it goes on), or None."""
         log = self.get_logger()
         try:
             waypoints = self._waypoints(msg) if msg.poses else []
             boat, now = self._boat_now()
-            plan = (self.session.start(waypoints, boat, now) if waypoints
+            plan = (self.session.start(waypoints, boat, now, shape) if waypoints
                     else self.session.cancel(boat, now))
             sampled = self._sampled_plan(plan, now)
         except Exception as exc:  # noqa: BLE001 - any bad mission: refused, the node lives
             self._mission_problem = str(exc).splitlines()[0] if str(exc) else repr(exc)
             log.error(f"mission refused: {self._mission_problem}")
-            return
+            self._status_changed()
+            return self._mission_problem
         self._mission_problem = None
         self._send(sampled, self.values["frame_id"])
         what = (f"{len(plan.spans)} survey line(s)" if plan.kind == "survey" else
@@ -343,6 +360,33 @@ class TrajectoryNode(Node):
                  f"{boat.position.imag:.2f}) m, {plan.duration_s:.1f} s at up to "
                  f"{self.values['mission_speed_mps']:g} m/s, then holding "
                  f"({plan.goal.real:.2f}, {plan.goal.imag:.2f}) m")
+        self._status_changed()
+        return None
+
+    def _action_take(self, msg: Path, shape: str) -> str | None:
+        """A follow_mission goal: planned now when there is odometry (a goal is answered
+        at once: no waiting for a first sample as the topic does)."""
+        if self._odom_sub is None:
+            self._subscribe_odom()
+        if not msg.poses:
+            return "a follow_mission goal needs waypoints (cancel the goal to hold)"
+        return self._take_mission(msg, shape or None)
+
+    def _action_cancel(self) -> None:
+        try:
+            boat, now = self._boat_now()
+            self._send(self._sampled_plan(self.session.cancel(boat, now), now),
+                       self.values["frame_id"])
+        except Exception as exc:  # noqa: BLE001 - no odometry: the reference runs on
+            self.get_logger().error(f"cancel: could not hold: {exc}")
+
+    def _boat_position(self) -> complex | None:
+        state = self._boat_state()
+        return None if state is None else state[1]
+
+    def _status_changed(self) -> None:
+        if self.action is not None:
+            self.action.publish_status()
 
     def _sampled_plan(self, plan: Plan, now: float) -> SampledReference:
         """The plan sampled every sample_period_s to its end and one more sample (the
@@ -399,9 +443,15 @@ class TrajectoryNode(Node):
             self.get_logger().error(response.message)
             return response
         response.success, response.message = True, f"{action}: {plan.kind}"
+        self._status_changed()
         self.get_logger().info(f"mission {action}d: {plan.kind} from "
                                f"({boat.position.real:.2f}, {boat.position.imag:.2f}) m")
         return response
+
+    def destroy_node(self) -> None:
+        if self.action is not None:
+            self.action.destroy()
+        super().destroy_node()
 
     def _build(self, values: dict):
         if values["type"] == "script":

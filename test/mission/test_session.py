@@ -110,3 +110,20 @@ def test_a_boat_held_back_on_its_path_gets_the_rest_of_the_path_timed_from_it():
     assert new.path.length == pytest.approx(old.path.length - (s_now - 5.0), abs=0.06)
     far = old.path.frames(np.array([old.path.length]))[0][0]
     assert abs(new.path.frames(np.array([new.path.length]))[0][0] - far) < 1e-9
+
+
+def test_a_missions_own_shape_overrides_the_sessions():
+    # The follow_mission goal's shape: the lawnmower's corners as one line or a goal, a
+    # wider one as a route; the session's own (auto: a survey) when none is given.
+    boat = Boat(-3 - 4j, 0j, 0.0)
+    session = MissionSession(MissionLimits())
+    assert session.start(A, boat, 0.0).kind == "survey"
+    wide = [0j, 60 + 0j, 60 + 60j, 60j]
+    assert session.start(wide, boat, 0.0, "route").kind == "route"
+    line = session.start(A, boat, 0.0, "line")
+    assert line.kind == "survey" and [(sp.a, sp.b) for sp in line.spans] == [(A[0], A[1])]
+    goto = session.start(A, boat, 0.0, "goto")
+    assert goto.kind == "goto" and goto.goal == A[-1]
+    with pytest.raises(ValueError, match="spiral"):
+        session.start(A, boat, 0.0, "spiral")
+    assert session.count == 4 and session.plan is goto  # the refused one changed nothing
