@@ -30,6 +30,9 @@ from heol_usv_ros.mission.plan import (
 )
 from heol_usv_ros.validation import ConfigError, number, reject_unknown, vector2
 
+#: [m] the rest of a line shorter than this is left out of a resumed or re-planned survey
+MIN_LINE_M = 1.0
+
 
 @dataclass(frozen=True)
 class Task:
@@ -146,10 +149,22 @@ class MissionSession:
             return task
         if plan.kind == "survey":
             left = plan.unfinished(now)
-            if not left:
+            lines = [(sp.a, sp.b) for sp in left]
+            if left:
+                # The line the reference is on goes on from where it is (less an overlap
+                # of replan_m, as far as the boat may be behind it), not from its start: a
+                # pause near a line's end resumed from its start looped 50 m back.
+                first = left[0]
+                done = plan.arc_length(now) - first.s_start - self.replan_m
+                if done > 0.0:
+                    a = first.a + (first.b - first.a) / abs(first.b - first.a) * done
+                    lines[0] = (a, first.b)
+                    if abs(first.b - a) < MIN_LINE_M:
+                        lines.pop(0)
+                        left = left[1:]
+            if not lines:
                 return Task("goto", points=(plan.goal,))
-            return Task("survey", lines=tuple((sp.a, sp.b) for sp in left),
-                        first_index=left[0].index)
+            return Task("survey", lines=tuple(lines), first_index=left[0].index)
         if plan.kind == "route":
             s = plan.arc_length(now)
             pts = [p for p, m in zip(task.points, plan.marks) if m > s]

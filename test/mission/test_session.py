@@ -13,6 +13,7 @@ from heol_usv_ros.mission.session import (
     Event,
     MissionSession,
     ScriptedMission,
+    Task,
     scripted_from_dict,
 )
 from heol_usv_ros.validation import ConfigError
@@ -127,3 +128,34 @@ def test_a_missions_own_shape_overrides_the_sessions():
     with pytest.raises(ValueError, match="spiral"):
         session.start(A, boat, 0.0, "spiral")
     assert session.count == 4 and session.plan is goto  # the refused one changed nothing
+
+
+def test_a_line_paused_in_its_middle_is_resumed_from_there_less_the_overlap():
+    # The wall-clock survey paused 3 m before a 40 m line's end was resumed from the line's
+    # start: a 50 m loop back. Now the rest of the line, from replan_m before the pause.
+    session = MissionSession(MissionLimits(), replan_m=3.0)
+    boat = Boat(-8 + 0j, 1 + 0j, 0.0)
+    plan = session.start(A, boat, 0.0)
+    first = plan.spans[0]
+    t = next(t for t in np.arange(0.0, plan.duration_s, 0.1)
+             if plan.arc_length(t) >= first.s_start + 30.0)
+    s_pause = plan.arc_length(t)
+    p, v, _ = plan.sample(t)
+    session.pause(Boat(p, v, 0.0), t)
+    along = s_pause - first.s_start - 3.0
+    assert session.task.lines[0] == pytest.approx(
+        (first.a + along * (first.b - first.a) / abs(first.b - first.a), first.b))
+    assert session.task.lines[1:] == tuple((sp.a, sp.b) for sp in plan.spans[1:])
+    assert session.task.first_index == first.index
+    resumed = session.resume(Boat(p + 2.0, 0j, 0.0), t + 15.0)
+    # The resumed line lies on the planned one: its start 3 m behind the pause point.
+    assert abs(resumed.spans[0].a.imag - first.a.imag) < 1e-12
+    assert resumed.spans[0].b == first.b
+    # Near its end with a small overlap (replan_m 0.5), the rest shorter than MIN_LINE_M
+    # (1 m): the line is done, the next one next.
+    near = MissionSession(MissionLimits(), replan_m=0.5)
+    near.plan, near.task = plan, Task("survey", lines=tuple((sp.a, sp.b) for sp in plan.spans))
+    t_end = next(t for t in np.arange(0.0, plan.duration_s, 0.01)
+                 if plan.arc_length(t) >= first.s_end - 0.2)
+    assert near.remaining(t_end).lines[0] == (plan.spans[1].a, plan.spans[1].b)
+    assert near.remaining(t_end).first_index == plan.spans[1].index
