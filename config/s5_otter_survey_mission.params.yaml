@@ -66,7 +66,7 @@
     - 0.785398
     - 0.2598
     - -0.15
-    duration_s: 925.0
+    duration_s: 995.0
     sample_period_s: 0.1
     start_now: false
     start_time_s: 0.0

@@ -5,7 +5,7 @@
 # step with its defaults; bench/survey.py measures it against the planned lines.
 name: s5_otter_survey_mission
 description: Fossen's Otter on a lawnmower survey from the mission layer (10 m lanes, lines at 1 m/s, U-turns beyond the lines' ends), behind a 10 Hz RTK receiver, re-tasked at 200 s, paused 15 s at 420 s, then held; gusting wind about 20 N, current 0.3 m/s at 30 deg.
-duration_s: 915.0                # the last plan at rest at 851 s, then held 60 s
+duration_s: 985.0                # the last plan at rest at 921 s, then held 60 s
 settle_after_s: 20.0
 control_period_s: 0.02
 integration_step_s: 0.01
