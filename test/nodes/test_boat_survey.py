@@ -75,13 +75,19 @@ def _trigger(boat, executor, client) -> str:
 @pytest.mark.xdist_group("survey")
 @pytest.mark.skipif(
     os.environ.get("HEOL_BOAT_SURVEY") != "1",
-    reason="issue 35's wall-clock acceptance, not met yet (2026-12-25, 843715e: 55 cm RMS off "
-           "the lines, joins 101-130 N of 239.4, the resumed survey re-planned every 10 s "
-           "and never reaching its hold); HEOL_BOAT_SURVEY=1 runs it (8 min)")
+    reason="issue 35's wall-clock acceptance, not met yet (2026-12-25: 71.6 cm RMS off the "
+           "lines past their lead-ins, joins 104-125 N of 239.4, psi* beyond the heading "
+           "loop's reach in 6-100 % of each second from the first one, the resumed line "
+           "re-planned every 10 s; offline, bench/survey_follow.py --short --pause-at-x 42 "
+           "meets every bar); HEOL_BOAT_SURVEY=1 runs it (8 min)")
 def test_a_survey_re_tasked_paused_and_held_through_the_boat_recipe(ros_env, tmp_path):
     import rclpy
     from geometry_msgs.msg import WrenchStamped
+    from heol_usv_interfaces.msg import MissionStatus
     from rclpy.executors import SingleThreadedExecutor
+    from trajectory_msgs.msg import MultiDOFJointTrajectory
+
+    from heol_usv_ros.nodes.runtime import QOS_LATCHED
 
     params = tmp_path / "my_boat.params.yaml"
     recipe._boat_params(params)
@@ -106,21 +112,30 @@ def test_a_survey_re_tasked_paused_and_held_through_the_boat_recipe(ros_env, tmp
         boat.node.create_subscription(
             WrenchStamped, "cmd/surge_force",
             lambda m: surge.append((time.monotonic(), m.wrench.force.x)), 10)
-        track: list[tuple[float, complex]] = []
+        track: list[tuple[float, float, complex]] = []  # (monotonic, wall, true position)
         run = boat.run
 
         def run_and_track(executor, seconds):
             end = time.monotonic() + seconds
             while time.monotonic() < end:
                 run(executor, min(0.5, end - time.monotonic()))
-                track.append((time.monotonic(), complex(*boat.sim.state[:2])))
+                track.append((time.monotonic(), time.time(), complex(*boat.sim.state[:2])))
 
-        # The stand-in's own copy of the reference is not needed here (errors are measured
-        # against the planned lines), and parsing each re-plan's in its publishing thread
-        # would stall its sensors.
+        # The stand-in's own copy of the reference is not needed here, and parsing each
+        # re-plan's in its publishing thread would stall its sensors: the references are
+        # kept raw and read after the run (to tell when the reference is on a line), with
+        # the trajectory node's mission/status (past a line's lead-in: along_line_m > 0).
         for sub in list(boat.node.subscriptions):
             if sub.topic_name.endswith("reference/trajectory"):
                 boat.node.destroy_subscription(sub)
+        refs: list[bytes] = []
+        boat.node.create_subscription(MultiDOFJointTrajectory, "reference/trajectory",
+                                      refs.append, QOS_LATCHED, raw=True)
+        statuses: list[tuple[float, int, str, float]] = []  # (wall, line, state, along)
+        boat.node.create_subscription(
+            MissionStatus, "mission/status",
+            lambda m: statuses.append((time.time(), m.line, m.state, m.along_line_m)),
+            QOS_LATCHED)
         from std_srvs.srv import Trigger
 
         clients = {name: boat.node.create_client(Trigger, f"/{NS}/trajectory/{name}")
@@ -157,23 +172,25 @@ def test_a_survey_re_tasked_paused_and_held_through_the_boat_recipe(ros_env, tmp
             run_and_track(executor, 1.0)
         t_hold = time.monotonic()
         run_and_track(executor, HOLD_S)
-        # Off the planned lines over their middles (the lines of the survey in force).
+        # Off the planned lines over their middles (the lines of the survey in force), when
+        # the reference is on one past its lead-in (not a join running beside a line).
+        reference = _reference_in_force(refs)
         off = []
-        for t, z in track:
-            lines = _lines(SURVEY_A if t < events["re-task"] else SURVEY_B)
-            for a, b in lines:
-                d = (b - a) / abs(b - a)
-                along = ((z - a) * d.conjugate()).real
-                cross = ((z - a) * d.conjugate()).imag
-                if 0.1 * abs(b - a) <= along <= 0.9 * abs(b - a) and abs(cross) < 2.5:
-                    off.append(abs(cross))
+        for t, wall, z in track:
+            ref = reference(wall)
+            if ref is None or not _past_lead_in(statuses, wall):
+                continue
+            line = _line_of(ref, _lines(SURVEY_A if t < events["re-task"] else SURVEY_B))
+            if line is not None:
+                a, d = line
+                off.append(abs(((z - a) * d.conjugate()).imag))
         off = np.array(off)
         joins = {}
         for name in ("mission", "re-task", "resume"):
             f = [u for t, u in surge if events[name] <= t <= events[name] + 40.0]
             joins[name] = (max(f), min(f))
         goal = complex(*SURVEY_B[-1])
-        hold = np.array([abs(z - goal) for t, z in track if t >= t_hold + 10.0])
+        hold = np.array([abs(z - goal) for t, _, z in track if t >= t_hold + 10.0])
         tau_max = boat_yaw_limit(params)
         held = [abs(r) >= 0.999 * tau_max for t, r in yaw if t >= t_hold]
         limit = boat.surge_limit
@@ -184,7 +201,7 @@ def test_a_survey_re_tasked_paused_and_held_through_the_boat_recipe(ros_env, tmp
               + ", ".join(f"{k} {v[0]:.1f} / {v[1]:.1f}" for k, v in joins.items())
               + f"; hold {hold.mean():.3f} m mean, {hold.max():.3f} max, yaw moment at its "
               f"limit {np.mean(held) * 100:.0f} % of the time")
-        assert len(off) > 100
+        assert len(off) > 60
         assert np.sqrt(np.mean(off ** 2)) <= 0.03 and off.max() <= 0.15
         for name, (most, least) in joins.items():
             assert most <= 0.6 * limit and least >= -1e-9, (name, most, least)
@@ -205,6 +222,49 @@ def test_a_survey_re_tasked_paused_and_held_through_the_boat_recipe(ros_env, tmp
             out = launch.communicate(timeout=60)[0]
     assert launch.returncode == 0, out[-3000:]
     assert "Traceback" not in out, out[-3000:]
+
+
+def _reference_in_force(raw: list[bytes]):
+    """wall time [s] -> the reference's position [m] then (the newest message that had
+    started), or None before the first."""
+    from rclpy.serialization import deserialize_message
+    from trajectory_msgs.msg import MultiDOFJointTrajectory
+
+    refs = []
+    for data in raw:
+        msg = deserialize_message(data, MultiDOFJointTrajectory)
+        t0 = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+        t = np.array([p.time_from_start.sec + p.time_from_start.nanosec * 1e-9
+                      for p in msg.points]) + t0
+        z = np.array([complex(p.transforms[0].translation.x, p.transforms[0].translation.y)
+                      for p in msg.points])
+        refs.append((t0, t, z))
+    refs.sort(key=lambda r: r[0])
+
+    def at(wall: float):
+        started = [r for r in refs if r[0] <= wall]
+        if not started:
+            return None
+        _, t, z = started[-1]
+        i = min(int(np.searchsorted(t, wall)), len(t) - 1)
+        return z[i]
+
+    return at
+
+
+def _past_lead_in(statuses, wall: float) -> bool:
+    before = [s for s in statuses if s[0] <= wall]
+    return bool(before) and before[-1][2] == "running" and before[-1][3] > 0.0
+
+
+def _line_of(ref: complex, lines, tol_m: float = 0.05):
+    """(a, unit d) of the line whose middle (10 % cut at each end) the reference is on."""
+    for a, b in lines:
+        d = (b - a) / abs(b - a)
+        w = (ref - a) * d.conjugate()
+        if abs(w.imag) <= tol_m and 0.1 * abs(b - a) <= w.real <= 0.9 * abs(b - a):
+            return a, d
+    return None
 
 
 def boat_yaw_limit(params) -> float:
