@@ -23,11 +23,10 @@ from launch.actions import DeclareLaunchArgument, OpaqueFunction
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
+from heol_usv_ros.contract.controllers import REGISTRY
 from launch import LaunchDescription
 
 PACKAGE = "heol_usv_ros"
-GUIDANCE = {"heol": "guidance", "flatness-pid": "guidance_flatness_pid",
-            "los-pid": "guidance_los"}
 ADAPTERS = ("none", "gnss_odometry", "ned_odometry")
 
 
@@ -44,8 +43,9 @@ def _nodes(context):
     if not os.path.isfile(params):
         raise RuntimeError(f"params_file: {params} does not exist")
     guidance, adapter = arg("guidance"), arg("adapter")
-    if guidance not in GUIDANCE:
-        raise RuntimeError(f"guidance: {guidance!r} is not one of {', '.join(GUIDANCE)}")
+    if guidance not in REGISTRY:
+        raise RuntimeError(f"guidance: {guidance!r} is not one of {', '.join(REGISTRY)}")
+    controller = REGISTRY[guidance]
     if adapter not in ADAPTERS:
         raise RuntimeError(f"adapter: {adapter!r} is not one of {', '.join(ADAPTERS)}")
     import yaml
@@ -65,10 +65,10 @@ def _nodes(context):
                     ros_arguments=["--log-level", arg("log_level")], output="screen",
                     emulate_tty=True)
 
-    nodes = [node(GUIDANCE[guidance], "guidance" if guidance == "heol" else
-                  {"flatness-pid": "flatness_pid_guidance", "los-pid": "los_guidance"}[
-                      guidance], managed),
-             node("autopilot", "autopilot", managed)]
+    # The registry's heading loop for the controller (the LOS baseline's PID for los-pid,
+    # which this file once forgot: the LOS guidance ran with HEOL's autopilot).
+    nodes = [node(controller.executable, controller.node, managed),
+             node("autopilot", "autopilot", {**managed, **controller.autopilot_overrides()})]
     if _true(arg("trajectory")):
         nodes.append(node("trajectory", "trajectory"))
     if with_allocator:
@@ -98,7 +98,7 @@ def generate_launch_description():
         DeclareLaunchArgument("log_level", default_value="info",
                               description="debug, info, warn, error or fatal"),
         DeclareLaunchArgument("guidance", default_value="heol",
-                              description="heol, flatness-pid or los-pid"),
+                              description="the controller: " + ", ".join(REGISTRY)),
         DeclareLaunchArgument("adapter", default_value="none",
                               description="odometry adapter: none (the driver publishes "
                               "odom), gnss_odometry or ned_odometry"),

@@ -19,6 +19,7 @@ from launch.events import Shutdown
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
+from heol_usv_ros.contract.controllers import REGISTRY
 from heol_usv_ros.contract.graph import simulated_graph
 from launch import LaunchDescription
 
@@ -80,7 +81,7 @@ def generate_launch_description():
                               description="lockstep or realtime"),
         DeclareLaunchArgument("vessels", default_value="1", description="number of vessels"),
         DeclareLaunchArgument("guidance", default_value="heol",
-                              description="heol, flatness-pid or los-pid"),
+                              description="the controller: " + ", ".join(REGISTRY)),
         DeclareLaunchArgument("record", default_value="true", description="record a bag"),
         DeclareLaunchArgument("composed", default_value="false",
                               description="guidance, autopilot and allocator of every vessel "

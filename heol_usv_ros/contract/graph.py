@@ -13,15 +13,8 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from heol_usv_ros.contract import topics
+from heol_usv_ros.contract.controllers import REGISTRY
 from heol_usv_ros.contract.fleet import VESSEL_SPACING, fleet_namespaces, vessel_offset
-from heol_usv_ros.control.autopilot import AutopilotParams
-from heol_usv_ros.control.defaults import los_autopilot
-
-#: The executable of each controller the graph can run in the `guidance` slot, and the
-#: node name it runs under (its section of the params file).
-GUIDANCE_NODES = {"heol": ("guidance", "guidance"),
-                  "flatness-pid": ("guidance_flatness_pid", "flatness_pid_guidance"),
-                  "los-pid": ("guidance_los", "los_guidance")}
 
 
 @dataclass(frozen=True)
@@ -40,13 +33,6 @@ class NodeSpec:
         return f"{self.namespace}/{self.name}" if self.namespace else self.name
 
 
-def los_heading_loop(autopilot: AutopilotParams | None = None) -> dict[str, Any]:
-    """The autopilot parameters the LOS baseline runs with (`control.defaults.los_autopilot`
-    of the scenario's autopilot; the default one's when the launcher knows no scenario)."""
-    ap = los_autopilot(autopilot or AutopilotParams())
-    return {"type": ap.type, "k_i": ap.k_i}
-
-
 def simulated_graph(vessels: int = 1, thrusters: bool = False, mode: str = "lockstep",
                     guidance: str = "heol", record: bool = True, bag: str = "",
                     ready_file: str = "", autopilot: dict[str, Any] | None = None,
@@ -54,15 +40,15 @@ def simulated_graph(vessels: int = 1, thrusters: bool = False, mode: str = "lock
     """The nodes of a simulated run of `vessels` vessels, in start order.
 
     `thrusters`: the vessel is driven through the allocator (twin-thruster scenarios).
-    `autopilot`: parameters over the params file's for the autopilots (default: none, and
-    `los_heading_loop()` with the LOS baseline).
+    `autopilot`: parameters over the params file's for the autopilots (default: the
+    registry's for the controller: the LOS baseline's heading loop with `los-pid`).
     `composed`: every vessel's guidance, autopilot and allocator in one process (the
     `controllers` executable; HEOL only).
     `bag`: the recorder's output directory ('' = its default name). `ready_file`: the
     recorder creates it once it has discovered the command publishers (for a launcher
     that waits on it; the simulator itself waits for the recorder's subscriptions)."""
-    if guidance not in GUIDANCE_NODES:
-        raise ValueError(f"guidance: {guidance!r} is not one of {', '.join(GUIDANCE_NODES)}")
+    if guidance not in REGISTRY:
+        raise ValueError(f"guidance: {guidance!r} is not one of {', '.join(REGISTRY)}")
     names = fleet_namespaces(vessels)
     nodes = []
     if record:
@@ -74,9 +60,10 @@ def simulated_graph(vessels: int = 1, thrusters: bool = False, mode: str = "lock
         nodes.append(NodeSpec("recorder", "recorder", "", {
             "output": bag, "topics": rec_topics, "ready_topics": early,
             "ready_file": ready_file}))
-    exe, node = GUIDANCE_NODES[guidance]
+    controller = REGISTRY[guidance]
+    exe, node = controller.executable, controller.node
     if autopilot is None:
-        autopilot = los_heading_loop() if guidance == "los-pid" else {}
+        autopilot = controller.autopilot_overrides()
     if composed and guidance != "heol":
         raise ValueError(f"composed: the controllers executable runs HEOL, not {guidance}")
     for i, ns in enumerate(names):

@@ -10,6 +10,7 @@ import time
 from pathlib import Path
 
 from heol_usv_ros.config_files import writable_file, writable_output
+from heol_usv_ros.contract.controllers import REGISTRY
 from heol_usv_ros.control.names import CONTROLLERS, controller_name
 from heol_usv_ros.errors import BagError
 from heol_usv_ros.validation import ConfigError
@@ -264,11 +265,10 @@ def cmd_params(args: argparse.Namespace) -> int:
 
 
 def cmd_compare(args: argparse.Namespace) -> int:
-    from heol_usv_ros.tools.compare import CONTROLLERS as COMPARED
     from heol_usv_ros.tools.compare import SCENARIOS, compare, markdown, write
 
     controllers = ([controller_name(c, "--controllers") for c in args.controllers.split(",")]
-                   if args.controllers else list(COMPARED))
+                   if args.controllers else list(REGISTRY))
     writable_output(Path(args.out))
     rows = compare(args.scenarios or list(SCENARIOS), controllers)
     print(markdown(rows))
@@ -319,9 +319,10 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--out", help="output folder (default out/SCENARIO-MODE, or with the "
                                    "date appended if that one holds a run); must not hold a "
                                    "bag already")
-    run.add_argument("--guidance", choices=("heol", "flatness-pid", "los-pid"), default="heol",
-                     help="guidance executable: guidance (HEOL, default), "
-                          "guidance_flatness_pid or guidance_los (with a PID autopilot)")
+    run.add_argument("--guidance", choices=tuple(REGISTRY), default="heol",
+                     help="the controller in the guidance slot (default heol): "
+                          + ", ".join(f"{c.name} ({c.executable})" for c in REGISTRY.values())
+                          + "; los-pid with the LOS baseline's heading loop")
     run.add_argument("--composed", action="store_true",
                      help="every vessel's guidance, autopilot and allocator in one process "
                           "(the controllers executable) instead of one process per node")
@@ -355,8 +356,8 @@ def build_parser() -> argparse.ArgumentParser:
                                           "PID, offline: one table and figure per scenario")
     cmp_.add_argument("scenarios", nargs="*", help="YAML files or names under config/ "
                                                   "(default: all four scenarios)")
-    cmp_.add_argument("--controllers", help="comma-separated subset of heol, flatness-pid, "
-                                            "los-pid (default: all)")
+    cmp_.add_argument("--controllers", help="comma-separated subset of "
+                      + ", ".join(REGISTRY) + " (default: all)")
     cmp_.add_argument("--out", default="out/compare",
                       help="folder for compare.md, compare.json, compare.png")
     cmp_.add_argument("--no-figures", action="store_true")

@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
+from heol_usv_ros.contract.controllers import REGISTRY
 from heol_usv_ros.control.defaults import los_autopilot, los_defaults
 from heol_usv_ros.control.los import LosGuidance
 from heol_usv_ros.control.names import controller_name, law_of
@@ -33,7 +34,7 @@ from heol_usv_ros.tools.scenario import Scenario, load_scenario
 from heol_usv_ros.tools.simulate import published_reference, run_offline
 
 #: What `heol-usv compare` runs unless told otherwise.
-CONTROLLERS = ("heol", "flatness-pid", "los-pid")
+CONTROLLERS = tuple(REGISTRY)  # HEOL and the baselines the graph runs too
 SCENARIOS = ("s1_hovercraft_line", "s2_otter_circle", "s3_otter_figure8", "s4_otter_survey")
 
 

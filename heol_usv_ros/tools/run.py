@@ -18,7 +18,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from heol_usv_ros.config_files import resolve_scenario_path
-from heol_usv_ros.contract.graph import los_heading_loop, ros_arg, simulated_graph
+from heol_usv_ros.contract.controllers import REGISTRY
+from heol_usv_ros.contract.graph import ros_arg, simulated_graph
 from heol_usv_ros.tools.params_files import dump_params, scenario_params
 from heol_usv_ros.tools.scenario import Scenario
 
@@ -94,8 +95,8 @@ def plan(scenario: Scenario, scenario_arg: str, out: Path, mode: str, vessels: i
         nodes = simulated_graph(vessels, scenario.vessel.through_allocator, mode,
                                 guidance, record=True, bag=str(bag),
                                 ready_file=str(out / "recorder.ready"),
-                                autopilot=(los_heading_loop(scenario.autopilot)
-                                           if guidance == "los-pid" else None),
+                                autopilot=(REGISTRY[guidance].autopilot_overrides(
+                                    scenario.autopilot) if guidance in REGISTRY else None),
                                 composed=composed)
     except ValueError as exc:
         raise RunError(str(exc)) from None

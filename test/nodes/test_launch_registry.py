@@ -1,0 +1,74 @@
+"""Both launch files take their controllers from the registry (contract/controllers.py):
+`boat.launch.py guidance:=los-pid` once started the LOS guidance beside HEOL's heading
+loop, since it listed the controllers itself and forgot `los_heading_loop`."""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+
+import pytest
+from conftest import REPO
+from test_launch import RUNNER, pytestmark  # noqa: F401 - skipped where launch is absent
+
+from heol_usv_ros.contract.controllers import REGISTRY, los_heading_loop
+from heol_usv_ros.contract.graph import simulated_graph
+
+
+class RecordedNode:
+    """Stands in for launch_ros' Node: what the launch file asked for."""
+
+    def __init__(self, **kwargs):
+        self.kwargs = kwargs
+        self.overrides = {k: v for p in kwargs["parameters"] if isinstance(p, dict)
+                          for k, v in p.items()}
+
+
+def _boat_launch():
+    """launch/boat.launch.py as a module, its launch_ros Node recorded instead."""
+    sys.path.insert(0, str(RUNNER.parent))  # where ros2-launch finds launch, launch_ros
+    try:
+        spec = importlib.util.spec_from_file_location("boat_launch", REPO / "launch" /
+                                                      "boat.launch.py")
+        mod = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(mod)
+    finally:
+        sys.path.pop(0)
+    mod.Node = RecordedNode
+    return mod
+
+
+def _boat_nodes(**args: str) -> dict[str, RecordedNode]:
+    mod = _boat_launch()  # first: it puts the real launch in sys.modules (not ./launch)
+    from launch.actions import DeclareLaunchArgument
+
+    from launch import LaunchContext
+
+    context = LaunchContext()
+    for entity in mod.generate_launch_description().entities:
+        if isinstance(entity, DeclareLaunchArgument):
+            default = "".join(s.perform(context) for s in entity.default_value)
+            context.launch_configurations[entity.name] = default
+    context.launch_configurations.update(args)
+    context.launch_configurations["params_file"] = str(REPO / "config" /
+                                                       "boat_otter.params.yaml")
+    return {n.kwargs["name"]: n for n in mod._nodes(context)}
+
+
+@pytest.mark.parametrize("name", list(REGISTRY))
+def test_boat_launch_starts_each_controller_as_the_simulated_graph_does(name):
+    nodes = _boat_nodes(guidance=name)
+    entry = REGISTRY[name]
+    assert nodes[entry.node].kwargs["executable"] == entry.executable
+    sim = {n.name: n for n in simulated_graph(guidance=name, record=False)}
+    # The autopilot's overrides: the same as the simulated graph's, the LOS heading loop
+    # for los-pid (and only there).
+    ap = {k: v for k, v in nodes["autopilot"].overrides.items()
+          if k not in ("use_sim_time", "autostart")}
+    assert ap == sim["autopilot"].overrides
+    assert (ap == los_heading_loop()) == (name == "los-pid") and (ap == {}) != (name == "los-pid")
+
+
+def test_an_unknown_controller_is_refused_naming_the_choices():
+    with pytest.raises(RuntimeError, match="is not one of heol, flatness-pid, los-pid"):
+        _boat_nodes(guidance="pid-los")
