@@ -26,7 +26,7 @@ setup(
     tests_require=["pytest"],
     entry_points={
         "console_scripts": [
-            "heol-usv = heol_usv_ros.tools.cli:main",
+            "heol-usv = heol_usv_ros.tools.cli:entry",
             "sim = sim_node.node:main",
             "guidance = heol_usv_ros.nodes.guidance:main",
             "autopilot = heol_usv_ros.nodes.autopilot:main",

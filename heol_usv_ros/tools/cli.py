@@ -402,5 +402,21 @@ def main(argv: list[str] | None = None) -> int:
         return 130
 
 
+def entry() -> None:
+    """The `heol-usv` command: `main`, then the exit with Ctrl-C ignored. Once the command
+    is done (or stopped) there is nothing left to stop, and a SIGINT during the
+    interpreter's exit (Python's handler gone, the default one back) killed it: exit -2
+    instead of 0 or 130 (1 in 20 Ctrl-C's in test_sweep_interrupt on CI)."""
+    import signal
+
+    try:
+        code = main()
+    except KeyboardInterrupt:
+        code = 130
+    finally:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+    sys.exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    entry()

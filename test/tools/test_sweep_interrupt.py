@@ -36,16 +36,23 @@ def test_ctrl_c_at_any_moment_is_one_line_and_the_resume_is_identical(tmp_path):
     path = tmp_path / "c.yaml"
     path.write_text(yaml.safe_dump(CAMPAIGN))
     reference = tmp_path / "whole"
+    t0 = time.monotonic()
     subprocess.run(SWEEP + [str(path), "--out", str(reference), "--workers", "2"],
                    check=True, capture_output=True, text=True)
-    out = tmp_path / "interrupted"
+    whole_s = time.monotonic() - t0
+    # Each try from the start, in its own folder, Ctrl-C at a moment spread over the
+    # uninterrupted run's length (on a fast machine a resumed campaign is done before any
+    # fixed delay: an interrupt then lands in the interpreter's exit, the case that once
+    # gave -2), a few of them resumed to the end.
     rng = np.random.default_rng(5)
     said = 0
-    for delay in rng.uniform(0.8, 3.5, 20):
+    resumed = 0
+    for k, share in enumerate(rng.uniform(0.3, 1.1, 20)):
+        out = tmp_path / f"try{k}"
         proc = subprocess.Popen(SWEEP + [str(path), "--out", str(out), "--workers", "2"],
                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                                 start_new_session=True)
-        time.sleep(delay)
+        time.sleep(share * whole_s)
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGINT)
         stdout, stderr = proc.communicate(timeout=60)
@@ -55,8 +62,10 @@ def test_ctrl_c_at_any_moment_is_one_line_and_the_resume_is_identical(tmp_path):
             said += 1
             lines = [x for x in stderr.splitlines() if "heol-usv" in x]
             assert len(lines) == 1, stderr
-    assert said >= 5  # most interrupts came during the sweep itself
-    done = subprocess.run(SWEEP + [str(path), "--out", str(out), "--workers", "2"],
-                          capture_output=True, text=True)
-    assert done.returncode == 0, done.stderr
-    assert _rows(out) == _rows(reference)
+            if resumed < 3 and (out / "results.jsonl").exists():
+                done = subprocess.run(SWEEP + [str(path), "--out", str(out), "--workers",
+                                               "2"], capture_output=True, text=True)
+                assert done.returncode == 0, done.stderr
+                assert _rows(out) == _rows(reference)
+                resumed += 1
+    assert said >= 5 and resumed >= 1  # most interrupts came during the sweep itself
