@@ -182,6 +182,14 @@ GNSS_ODOMETRY = (
     Param("antenna_offset_m", [0.0, 0.0], "GNSS antenna position in base_link [x forward, y "
           "left] [m]: the odometry is base_link's (a WAM-V's antenna sits 0.3 m ahead)",
           read_only=True),
+    Param("velocity_std_mps", 0.0, "declared velocity noise [m/s], per axis: the twist's "
+          "covariance where the velocity source gives none (Vector3Stamped, TwistStamped, "
+          "a zero covariance); 0 = undeclared (left 0, unknown, as REP-145 has it)",
+          0.0, 100.0),
+    Param("heading_std_rad", 0.0, "declared heading noise [rad]: the yaw variance where the "
+          "IMU gives none (0 = undeclared)", 0.0, 10.0),
+    Param("yaw_rate_std_rps", 0.0, "declared yaw-rate noise [rad/s]: its variance where the "
+          "IMU gives none (0 = undeclared)", 0.0, 10.0),
     *params_of(GateParams),
     Param("frame_id", "odom", "world frame of the odometry (ENU at the datum)", read_only=True),
     Param("child_frame_id", "base_link", "body frame of the odometry twist", read_only=True),

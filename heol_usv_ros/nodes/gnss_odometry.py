@@ -16,7 +16,9 @@ until the next IMU sample). The velocity topic's type is
 publish it); when it gives nothing for 3 s, /diagnostics says so and names the type the
 topic carries. Covariances are carried through: the fix's ENU position covariance, the
 IMU's yaw and yaw-rate variances, the velocity's covariance rotated into the body frame
-(the slope's from the fixes' covariance; zero, unknown, where nothing gives one).
+(the slope's from the fixes' covariance); where a source gives none, the declared noise
+(`fix_std_m`, `heading_std_rad`, `velocity_std_mps`, `yaw_rate_std_rps`); zero, unknown,
+where nothing is declared either.
 
 Set the guidance's `period_s` to the fix period (it checks it from the stamps) and declare
 the receiver's noise (`position_std`, `velocity_std`).
@@ -445,19 +447,32 @@ class GnssOdometryNode(Node):
         pose = out.pose.pose
         pose.position.x, pose.position.y, pose.position.z = e, n, u
         pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w = quat
-        pc = np.zeros((6, 6))
-        pc[:3, :3] = pos_cov
-        pc[5, 5] = yaw_var
-        out.pose.covariance = pc.ravel().tolist()
+        out.pose.covariance, out.twist.covariance = odometry_covariances(
+            pos_cov, yaw_var, rotated_covariance(cov_v, -psi), r_var, self.values)
         out.twist.twist.linear.x, out.twist.twist.linear.y = u_b, v_b
         out.twist.twist.angular.z = r
-        tc = np.zeros((6, 6))
-        tc[:2, :2] = rotated_covariance(cov_v, -psi)
-        tc[5, 5] = r_var
-        out.twist.covariance = tc.ravel().tolist()
         self.pub.publish(out)
         self.published += 1
         self.problem = None
+
+
+def odometry_covariances(pos_cov: np.ndarray, yaw_var: float, vel_cov_body: np.ndarray,
+                         r_var: float, declared: dict) -> tuple[list[float], list[float]]:
+    """The pose and twist covariances (6x6, row-major, REP-145) of the odometry: what the
+    sources give, and where a source gives none (a zero block) the declared noise squared
+    (fix_std_m for x, y; heading_std_rad; velocity_std_mps for u, v; yaw_rate_std_rps).
+    Left 0 (unknown) where nothing is declared either."""
+    pc = np.zeros((6, 6))
+    pc[:3, :3] = pos_cov
+    if not pc[:2, :2].any():
+        pc[0, 0] = pc[1, 1] = declared["fix_std_m"] ** 2
+    pc[5, 5] = yaw_var if yaw_var > 0.0 else declared["heading_std_rad"] ** 2
+    tc = np.zeros((6, 6))
+    tc[:2, :2] = vel_cov_body
+    if not tc[:2, :2].any():
+        tc[0, 0] = tc[1, 1] = declared["velocity_std_mps"] ** 2
+    tc[5, 5] = r_var if r_var > 0.0 else declared["yaw_rate_std_rps"] ** 2
+    return pc.ravel().tolist(), tc.ravel().tolist()
 
 
 def main(args: list[str] | None = None) -> int:

@@ -251,8 +251,12 @@ def cmd_params(args: argparse.Namespace) -> int:
     if args.out:
         writable_file(Path(args.out))
     scenario = _load(args)
-    boat = " --boat" if args.boat else ""
-    text = dump_params(scenario_params(scenario, args.scenario, args.mode, args.boat),
+    if args.adapter != "none" and not args.boat:
+        raise ConfigError("--adapter: only with --boat (a simulated run needs no adapter)")
+    boat = (" --boat" if args.boat else "") + (
+        f" --adapter {args.adapter}" if args.adapter != "none" else "")
+    text = dump_params(scenario_params(scenario, args.scenario, args.mode, args.boat,
+                                       args.adapter),
                        f"ROS 2 parameters of {scenario.name} for every node, any namespace"
                        + ("; for the vessel itself (launch/boat.launch.py): wall clock, "
                           "disarmed at start" if args.boat else "")
@@ -383,6 +387,11 @@ def build_parser() -> argparse.ArgumentParser:
     par.add_argument("--boat", action="store_true",
                      help="for the vessel itself: no simulator, use_sim_time false, every "
                      "node disarmed at start, the reference starting with its node")
+    par.add_argument("--adapter", choices=("none", "gnss_odometry", "ned_odometry"),
+                     default="none",
+                     help="with --boat: a section for the odometry adapter the boat needs, "
+                          "its declared noise from the scenario's sensors (covariances "
+                          "where the driver gives none) and its topics, to remap")
     par.add_argument("--out", help="write to this file instead of standard output")
     par.set_defaults(func=cmd_params, controller=None)
     return parser

@@ -53,11 +53,38 @@ def reference_params(spec: dict[str, Any], initial_state=None) -> dict[str, Any]
     return out
 
 
+#: The odometry adapters `heol-usv params --boat --adapter` writes a section for.
+ADAPTERS = ("none", "gnss_odometry", "ned_odometry")
+
+
+def adapter_section(scenario: Scenario, adapter: str) -> dict[str, Any]:
+    """The adapter's parameters from the scenario's declared sensor noise (the receiver's
+    and the IMU's; the topics at their defaults, listed so that they are found and
+    remapped): the covariances where the driver gives none, the GNSS jump gate's floor."""
+    from heol_usv_ros.contract import parameters
+
+    noise = scenario.environment.noise
+    declared = scenario.controller.node_values()
+    # What the guidance is told about the boat's sensors first, the scenario's noise next.
+    position_std = declared.get("position_std") or noise.position_std
+    if adapter == "gnss_odometry":
+        topics = {p.name: p.default for p in parameters.GNSS_ODOMETRY
+                  if p.name in ("fix_topic", "imu_topic", "velocity_topic", "velocity_type",
+                                "publish_on")}
+        return {**topics, "fix_std_m": position_std,
+                "velocity_std_mps": declared.get("velocity_std") or noise.velocity_std,
+                "heading_std_rad": noise.heading_std, "yaw_rate_std_rps": noise.yaw_rate_std}
+    if adapter == "ned_odometry":
+        return {"input_topic": "ned/odom", "fix_std_m": position_std}
+    return {}
+
+
 def scenario_params(scenario: Scenario, scenario_ref: str, mode: str = "lockstep",
-                    boat: bool = False) -> dict[str, Any]:
+                    boat: bool = False, adapter: str = "none") -> dict[str, Any]:
     """The params mapping for sim, guidance, autopilot and trajectory of a scenario.
     `boat`: for the vessel itself (launch/boat.launch.py): no simulator, the wall clock,
-    every node disarmed at start, the reference starting when the trajectory node does."""
+    every node disarmed at start, the reference starting when the trajectory node does;
+    `adapter`: and a section for that odometry adapter (`adapter_section`)."""
     # The simulated scenarios arm at start; on a vessel the nodes start disarmed.
     armed = not boat
     ctrl = scenario.controller
@@ -90,6 +117,8 @@ def scenario_params(scenario: Scenario, scenario_ref: str, mode: str = "lockstep
     }
     if boat:
         del sections["sim"]
+        if adapter != "none":
+            sections[adapter] = adapter_section(scenario, adapter)
     th = scenario.vessel.thrusters
     if scenario.vessel.through_allocator:  # as on the boat
         if not boat:
