@@ -128,7 +128,9 @@ def run(seed: int, vessel: str, controller: str, trace: bool = False,
         out = ctl.step(OdometrySample(stamp, *state), plan.sample)
         commands = out.thrust if out.thrust is not None else (out.guidance.tau_u, out.tau_r)
         x, y = sim.state[:2]
-        log.append((stamp, complex(x, y), out.guidance.tau_u, out.tau_r, _line_at(plan, stamp)))
+        reach_err = abs(np.angle(np.exp(1j * (out.guidance.psi_ref - state[2]))))
+        log.append((stamp, complex(x, y), out.guidance.tau_u, out.tau_r, _line_at(plan, stamp),
+                    reach_err))
     return _metrics(s, session, log, joins, plan)
 
 
@@ -157,9 +159,11 @@ def _metrics(s, session, log, joins, last_plan) -> dict:
     tau_u = np.array([r[2] for r in log])
     tau_r = np.array([r[3] for r in log])
     off = np.array([abs(((p - ln[0]) * ln[1].conjugate()).imag)
-                    for (_, p, _, _, ln) in log if ln is not None])
+                    for (_, p, _, _, ln, _) in log if ln is not None])
     lim = s.limits.surge_force_max
+    beyond = np.array([r[5] > 0.2 for r in log])
     out = {"rms_cm": 100 * float(np.sqrt(np.mean(off ** 2))), "max_cm": 100 * float(off.max()),
+           "psi_beyond_0.2": float(np.mean(beyond)),
            "samples": len(off), "replans": session.replans}
     for name, t0 in joins.items():
         m = (t >= t0) & (t <= t0 + 40.0)
