@@ -17,14 +17,23 @@ timestamps and sequence numbers, no publisher gid), so two checks:
   lasting one (say, one whose writer numbers beyond the commanding one's) does. A
   restarted node keeps its name, so a crashed predecessor still in discovery is not
   taken for an intruder. A writer that numbers ahead of the commanding one (an intruder
-  that has sent more, named like the commanding node or not) is taken for its first
-  message; the commanding one's next is then out of sequence: that topic's commands stop
-  being applied at once, there is no telling which writer is which.
+  that has sent more, named like the commanding node or not) is refused: while a topic
+  has more than one writer, a message is taken only when it follows the last one taken
+  within `SEQUENCE_WINDOW` (the commanding writer's next, a few lost at most). Should one
+  be taken all the same (numbered just ahead), the commanding one's next is out of
+  sequence: that topic's commands stop being applied at once and stay stopped while it
+  has more than one writer (there is no telling which writer is which), not for a
+  report's 2 s (an intruder at 300 Hz numbering ahead drove the propellers after them).
+- A writer whose node name is not discovered yet (`_NODE_NAME_UNKNOWN_`) is no second
+  node: its name comes with the next graph read (it stopped every command for 3 s).
+
+What it cannot stop: a process that is the one writer from the start, or that takes
+over while the commanding writer is silent for `silence_s` (a restart looks the same);
+SROS2 (doc/safety.md) authenticates writers.
 """
 
 from __future__ import annotations
 
-import math
 import time
 from collections.abc import Mapping
 from typing import Any
@@ -34,10 +43,18 @@ from rclpy.node import Node
 
 from heol_usv_ros.nodes.log import throttled
 
+#: The node name rmw reports for an endpoint whose participant is not discovered yet.
+UNKNOWN_NODE = "_NODE_NAME_UNKNOWN_"
+#: While a topic has several writers, a message is taken only within this many sequence
+#: numbers after the last one taken (the commanding writer's next, a few lost at most).
+SEQUENCE_WINDOW = 5
+
 
 def _node_names(infos) -> list[str]:
-    """Fully qualified node names of a topic's endpoints (TopicEndpointInfo), once each."""
-    return sorted({f"{i.node_namespace.rstrip('/')}/{i.node_name}" for i in infos})
+    """Fully qualified node names of a topic's endpoints (TopicEndpointInfo), once each;
+    an endpoint whose node is not discovered yet is left out."""
+    return sorted({f"{i.node_namespace.rstrip('/')}/{i.node_name}" for i in infos
+                   if i.node_name != UNKNOWN_NODE})
 
 
 class CommandAuthority:
@@ -74,9 +91,13 @@ class CommandAuthority:
         for topic in self.topics:
             infos = self._node.get_publishers_info_by_topic(topic)
             names = _node_names(infos)
-            # The writer taken was overtaken by one numbering ahead (`in_sequence`): both
-            # alive, and no telling which is the commanding one, whatever their names.
-            taken_over = now - self.taken_over.get(topic, -math.inf) < self.REPORT_S
+            # The writer taken was overtaken by one numbering ahead (`in_sequence`): no
+            # telling which is the commanding one, whatever their names, as long as there
+            # are two.
+            if topic in self.taken_over and len(infos) <= 1:
+                del self.taken_over[topic]
+                log.info(f"{topic}: one writer again: its commands are applied")
+            taken_over = topic in self.taken_over
             if len(names) > 1 or taken_over:
                 if len(names) == 1 and len(infos) > 1:
                     names = [f"{names[0]} ({len(infos)} writers)"]
@@ -118,7 +139,17 @@ class CommandAuthority:
             return True
         now = time.monotonic()
         last = self._taken.get(topic)
-        if last is not None and seq <= last[0] and now - last[1] < self.silence_s:
+        alive = last is not None and now - last[1] < self.silence_s
+        if alive and seq > last[0] + SEQUENCE_WINDOW and self._writers(topic) > 1:
+            # Another writer numbering ahead: not taken (the commanding one goes on).
+            self.refused += 1
+            self.intruded[topic] = (now, seq, last[0])
+            throttled(self._node.get_logger(), "error",
+                      f"{topic}: a message from a second writer numbering ahead "
+                      f"(publication sequence {seq}, the commanding one is at {last[0]}): "
+                      "dropped", 1.0)
+            return False
+        if alive and seq <= last[0]:
             self.refused += 1
             self.intruded[topic] = (now, seq, last[0])
             throttled(self._node.get_logger(), "error",
@@ -132,6 +163,10 @@ class CommandAuthority:
             return False
         self._taken[topic] = (seq, now, last[0] if last is not None else 0)
         return True
+
+    def _writers(self, topic: str) -> int:
+        """How many writers `topic` has, read now (12 µs)."""
+        return self._node.count_publishers(topic)
 
     def allowed(self, topic: str) -> bool:
         """True unless `topic` (resolved) has had more than one publishing node for over

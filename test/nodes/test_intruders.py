@@ -25,12 +25,12 @@ def _allocator():
     return node, left
 
 
-def _command(node, k: int, surge: float, seq: int) -> None:
+def _command(node, k: int, surge: float, seq: int, ns: int | None = None) -> None:
     from geometry_msgs.msg import WrenchStamped
 
     msg = WrenchStamped()
     # Stamped now, as the commands answering fresh odometry are (k keeps them increasing).
-    ns = node.get_clock().now().nanoseconds + k
+    ns = node.get_clock().now().nanoseconds + k if ns is None else ns
     msg.header.stamp.sec, msg.header.stamp.nanosec = ns // 10**9, ns % 10**9
     info = {"publication_sequence_number": seq}
     node._on_command("surge", msg, surge, info)
@@ -126,42 +126,122 @@ def test_ten_short_lived_publishers_never_reach_the_propellers(rclpy_args):  # n
         node.destroy_node()
 
 
-def test_a_writer_named_like_the_commanding_one_and_numbering_ahead_stops_the_axis(
-        rclpy_args):  # noqa: F811
-    # The case the sequence numbers alone get wrong: an intruder named like the guidance
-    # (the graph shows one node name) whose writer has sent more messages is taken, the
-    # commanding one's next is out of sequence: nobody drives that axis from then on.
-    import rclpy
+def _surge(node, ns: int, surge: float, seq: int) -> None:
+    """A surge command alone, stamped ns (an intruder's, stamped as the guidance's step)."""
+    from geometry_msgs.msg import WrenchStamped
+
+    msg = WrenchStamped()
+    msg.header.stamp.sec, msg.header.stamp.nanosec = ns // 10**9, ns % 10**9
+    node._on_command("surge", msg, surge, {"publication_sequence_number": seq})
+
+
+def _twins(node, rclpy):
+    """Two writers on cmd/surge_force from nodes named `guidance`, discovered."""
     from geometry_msgs.msg import WrenchStamped
 
     from heol_usv_ros.nodes.runtime import QOS_PUB
 
+    twins = [rclpy.create_node("guidance") for _ in range(2)]
+    writers = [n.create_publisher(WrenchStamped, "/cmd/surge_force", QOS_PUB) for n in twins]
+    deadline = time.monotonic() + 5.0
+    topic = node.authority.topics[0]
+    while len(node.get_publishers_info_by_topic(topic)) < 2:
+        assert time.monotonic() < deadline, "the two writers were not discovered"
+        time.sleep(0.05)
+    node.authority.check()
+    assert node.authority.allowed(topic)  # one node name: a restart, not yet an intruder
+    return twins, writers, topic
+
+
+def test_a_writer_named_like_the_commanding_one_numbering_ahead_never_drives(
+        rclpy_args):  # noqa: F811
+    # Issue 36, item 2: a second process with a node named guidance sends 1000 N, a burst
+    # then 300 Hz, numbering ahead of the guidance: 287 allocator outputs at the limit, for
+    # as long as it sent (the alarm lapsed after 2 s). Now none of it is taken, however
+    # long it lasts, and the guidance's commands go on being allocated.
+    import rclpy
+
     rclpy_args()
     node, left = _allocator()
     del node.authority.allowed  # the graph check as it runs
-    twins = [rclpy.create_node("guidance") for _ in range(2)]
-    _writers = [n.create_publisher(WrenchStamped, "/cmd/surge_force", QOS_PUB)  # alive
-                for n in twins]
+    twins, _writers, topic = _twins(node, rclpy)
     try:
-        deadline = time.monotonic() + 5.0
-        topic = node.authority.topics[0]
-        while len(node.get_publishers_info_by_topic(topic)) < 2:
-            assert time.monotonic() < deadline, "the two writers were not discovered"
-            time.sleep(0.05)
-        node.authority.check()
-        assert node.authority.allowed(topic)  # one node name: a restart, not yet an intruder
         for k in range(1, 11):
             _command(node, k, 40.0, seq=k)
-        _command(node, 11, 300.0, seq=500)  # the intruder's first message is taken ...
-        _command(node, 12, 40.0, seq=11)  # ... the commanding one's is out of sequence
-        assert not node.authority.allowed(topic)
-        _command(node, 13, 300.0, seq=501)
-        _command(node, 14, 40.0, seq=12)
-        assert left[-1] == 0.0 and left.count(left[10]) >= 1
-        assert sum(x > left[9] for x in left) <= 1, left  # at most one sample of it
+        trusted = left[-1]
+        seq, k, own = 500, 11, 11
+        ns = node.get_clock().now().nanoseconds
+        for _ in range(50):  # the burst
+            _surge(node, ns, 1000.0, seq)
+            seq += 1
+        end = time.monotonic() + 3.0  # beyond the 2 s the alarm once lasted
+        while time.monotonic() < end:
+            ns = node.get_clock().now().nanoseconds  # the step's odometry stamp
+            for _ in range(3):  # 300 Hz against the guidance's 100 Hz, stamped as its step
+                _surge(node, ns, 1000.0, seq)
+                seq += 1
+            _command(node, k, 40.0, seq=own, ns=ns)  # the guidance and the autopilot
+            own, k = own + 1, k + 1
+            node.authority.check()
+            time.sleep(0.01)
+        assert set(left[10:]) == {trusted}, sorted(set(left))  # only the guidance's 40 N
+        assert len(left) == 10 + (own - 11)
         level, message, _ = node._status()
-        assert level == ERROR and "/guidance (2 writers)" in message, message
+        assert level == ERROR and "second writer dropped" in message, message
     finally:
         for n in twins:
             n.destroy_node()
         node.destroy_node()
+
+
+def test_a_writer_numbered_just_ahead_stops_the_axis_while_it_is_there(
+        rclpy_args):  # noqa: F811
+    # An intruder numbered within the window is taken once; the commanding writer's next
+    # is then out of sequence: nobody drives that axis while there are two writers (not
+    # for the 2 s of a report), and the guidance drives again once the intruder is gone.
+    import rclpy
+
+    rclpy_args()
+    node, left = _allocator()
+    del node.authority.allowed
+    twins, _writers, topic = _twins(node, rclpy)
+    try:
+        for k in range(1, 11):
+            _command(node, k, 40.0, seq=k)
+        _command(node, 11, 300.0, seq=12)  # just ahead: taken ...
+        _command(node, 12, 40.0, seq=11)  # ... the commanding one's is out of sequence
+        assert not node.authority.allowed(topic)
+        end, k, own, seq = time.monotonic() + 3.0, 13, 12, 13
+        while time.monotonic() < end:
+            _command(node, k, 300.0, seq=seq)
+            _command(node, k + 1, 40.0, seq=own)
+            k, own, seq = k + 2, own + 1, seq + 1
+            node.authority.check()
+            time.sleep(0.01)
+        assert not node.authority.allowed(topic) and left[-1] == 0.0
+        assert sum(x > left[9] for x in left) <= 1, left  # its one sample, then zero
+        level, message, _ = node._status()
+        assert level == ERROR and "/guidance (2 writers)" in message, message
+        twins[1].destroy_node()  # the intruder leaves
+        deadline = time.monotonic() + 5.0
+        while node.count_publishers(topic) > 1:
+            assert time.monotonic() < deadline, "the intruder's writer never left the graph"
+            time.sleep(0.05)
+        node.authority.check()
+        assert node.authority.allowed(topic)
+        time.sleep(1.1 * node.authority.silence_s)  # its last message older than silence_s
+        _command(node, k, 40.0, seq=own)
+        assert left[-1] == left[9]
+    finally:
+        twins[0].destroy_node()
+        node.destroy_node()
+
+
+def test_a_writer_not_yet_named_is_no_second_node():
+    from types import SimpleNamespace
+
+    from heol_usv_ros.nodes.authority import UNKNOWN_NODE, _node_names
+
+    infos = [SimpleNamespace(node_namespace="/", node_name="guidance"),
+             SimpleNamespace(node_namespace="/", node_name=UNKNOWN_NODE)]
+    assert _node_names(infos) == ["/guidance"]
