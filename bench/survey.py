@@ -41,7 +41,11 @@ CONTROLLERS = ("heol", "los-pid", "flatness-pid")
 def line_at(mission, t: float):
     """(a, unit d) of the survey line whose middle (10 % cut at each end) the reference is
     on at t [s], or None."""
-    plan = mission.plan_at(t)
+    return line_on(mission.plan_at(t), t)
+
+
+def line_on(plan, t: float):
+    """`line_at` for one plan."""
     if not plan.spans or t >= plan.t0 + plan.duration_s:
         return None
     s = plan.arc_length(t)

@@ -16,6 +16,7 @@ import argparse
 from dataclasses import replace
 
 import numpy as np
+from survey import line_on  # bench/survey.py, beside this script
 
 from heol_usv_ros.control.autopilot import HeadingAutopilot
 from heol_usv_ros.control.samples import OdometrySample
@@ -129,21 +130,9 @@ def run(seed: int, vessel: str, controller: str, trace: bool = False,
         commands = out.thrust if out.thrust is not None else (out.guidance.tau_u, out.tau_r)
         x, y = sim.state[:2]
         reach_err = abs(np.angle(np.exp(1j * (out.guidance.psi_ref - state[2]))))
-        log.append((stamp, complex(x, y), out.guidance.tau_u, out.tau_r, _line_at(plan, stamp),
+        log.append((stamp, complex(x, y), out.guidance.tau_u, out.tau_r, line_on(plan, stamp),
                     reach_err))
     return _metrics(s, session, log, joins, plan)
-
-
-def _line_at(plan, t: float):
-    """(a, unit d) of the line whose middle (10 % cut at each end) the reference is on."""
-    if not plan.spans or t >= plan.t0 + plan.duration_s:
-        return None
-    s = plan.arc_length(t)
-    for sp in plan.spans:
-        cut = 0.1 * (sp.s_end - sp.s_start)
-        if sp.s_start + cut <= s <= sp.s_end - cut:
-            return sp.a, (sp.b - sp.a) / abs(sp.b - sp.a)
-    return None
 
 
 def _points_of(plan) -> list[complex]:
