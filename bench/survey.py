@@ -56,13 +56,19 @@ def line_on(plan, t: float):
     return None
 
 
-def run(args):
-    controller, seed, vessel = args
+def s5_run(seed: int, vessel: str):
+    """S5 with the noise of `seed`, on the 3-DOF or the full Otter (`vessel` full)."""
     s = load_scenario(SCENARIO)
     env = s.environment
     s = s.with_plant(environment=replace(env, noise=replace(env.noise, seed=seed)))
     if vessel == "full":
         s = s.with_plant(vessel=replace(s.vessel, dynamics="otter_6dof"))
+    return s
+
+
+def run(args):
+    controller, seed, vessel = args
+    s = s5_run(seed, vessel)
     mission = s.reference
     s, guidance = controller_setup(s, controller)
     t0 = time.perf_counter()

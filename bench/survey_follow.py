@@ -13,10 +13,9 @@ re-plans, the hold's mean distance [m] and the yaw moment's time at its limit.
 from __future__ import annotations
 
 import argparse
-from dataclasses import replace
 
 import numpy as np
-from survey import line_on  # bench/survey.py, beside this script
+from survey import line_on, s5_run  # bench/survey.py, beside this script
 
 from heol_usv_ros.control.autopilot import HeadingAutopilot
 from heol_usv_ros.control.samples import OdometrySample
@@ -24,7 +23,6 @@ from heol_usv_ros.control.vessel_controller import VesselController
 from heol_usv_ros.mission.plan import Boat
 from heol_usv_ros.mission.session import MissionSession, start_boat
 from heol_usv_ros.tools.compare import controller_setup
-from heol_usv_ros.tools.scenario import load_scenario
 from sim_node.otter_full import make_simulator
 from sim_node.timeline import SAMPLE, events
 
@@ -46,11 +44,7 @@ SHORT_B = [5 + 5j, 45 + 5j, 45 + 15j, 5 + 15j]
 
 def run(seed: int, vessel: str, controller: str, trace: bool = False,
         short: bool = False, pause_at_x: float | None = None) -> dict:
-    s = load_scenario(SCENARIO)
-    env = s.environment
-    s = s.with_plant(environment=replace(env, noise=replace(env.noise, seed=seed)))
-    if vessel == "full":
-        s = s.with_plant(vessel=replace(s.vessel, dynamics="otter_6dof"))
+    s = s5_run(seed, vessel)
     script = s.reference
     s, guidance = controller_setup(s, controller)
     first = script.plans[0]
