@@ -71,6 +71,10 @@ RECORDED = Topic("/recorder/recorded_until", "builtin_interfaces/msg/Time", Fals
 DIAGNOSTICS = Topic("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", False,
                     "every node (1 Hz): OK / WARN / ERROR, rate, latency, counters")
 
+ESTOP = Topic("estop", "std_msgs/msg/Bool", False,
+              "operator -> guidance, autopilot, allocator: true stops (zero commands, "
+              "latched, activation refused), false clears (then arm again); heard from "
+              "reliable and best-effort publishers")
 #: The mission interface (heol_usv_interfaces, built by interfaces/build-into-venv): not in
 #: ALL, since a bag's reader would need the package's definitions.
 MISSION_STATUS = Topic("mission/status", "heol_usv_interfaces/msg/MissionStatus", True,
@@ -81,7 +85,7 @@ MISSION_ACTION = "follow_mission"
 
 CONTRACT = (ODOM, SURGE_FORCE, HEADING, YAW_MOMENT, TRAJECTORY, PATH, THRUST_LEFT,
             THRUST_RIGHT, THRUST_COMMAND)
-EXTRAS = (MISSION, DATUM, F_HAT, TRACKING_ERROR, GROUND_TRUTH, TRUE_DISTURBANCE,
+EXTRAS = (MISSION, ESTOP, DATUM, F_HAT, TRACKING_ERROR, GROUND_TRUTH, TRUE_DISTURBANCE,
           APPLIED_WRENCH, CLOCK, RECORDED, DIAGNOSTICS)
 ALL = CONTRACT + EXTRAS
 BY_NAME = {t.name: t for t in ALL}

@@ -104,6 +104,7 @@ class AllocatorNode(ArmedLifecycle):
         self.get_logger().info(f"propellers at +-{th.arm_m} m, thrust {th.thrust_min_n} .. "
                                f"{th.thrust_max_n} N each (|tau_r| <= "
                                f"{th.yaw_moment_max:.1f} N.m)")
+        self.enable_estop(self._zero_thrust)
         # No `armed`: active from the start, unless a manager is to drive it.
         self.start_lifecycle(True, None, v["autostart"])
 
@@ -194,10 +195,13 @@ class AllocatorNode(ArmedLifecycle):
         if self._last_new.elapsed() > self.pair.timeout_s:
             self.zeroed = True
             self.get_logger().error(f"{self._why_zero()}: zero thrust")
-            self.pub_left.publish(cdr.float64(0.0))
-            self.pub_right.publish(cdr.float64(0.0))
-            # Stamped after every command seen, so that it answers no step's odometry.
-            self.pub_command.publish(thrust_command_cdr(self._newest_ns + 1, 0.0, 0.0))
+            self._zero_thrust()
+
+    def _zero_thrust(self) -> None:
+        self.pub_left.publish(cdr.float64(0.0))
+        self.pub_right.publish(cdr.float64(0.0))
+        # Stamped after every command seen, so that it answers no step's odometry.
+        self.pub_command.publish(thrust_command_cdr(self._newest_ns + 1, 0.0, 0.0))
 
     def _why_zero(self) -> str:
         if self.repeats:
@@ -211,7 +215,7 @@ class AllocatorNode(ArmedLifecycle):
                   "repeated_command_stamps": str(self.repeats)}
         values["refused_command_stamps"] = str(self.stamps.refused)
         active = self.lifecycle_state == "active"
-        errors = self.authority.problems() + (
+        errors = ([self.estopped()] if self.estopped() else []) + self.authority.problems() + (
             [f"{self._why_zero()}: zero thrust"] if self.zeroed and active else []
         ) + self.stamps.problems()
         if errors:

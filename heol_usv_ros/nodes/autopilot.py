@@ -77,10 +77,11 @@ class AutopilotNode(ArmedLifecycle):
         p = self.core.params
         self.get_logger().info(f"{p.type} autopilot, k_psi {p.k_psi}, k_r {p.k_r}, "
                                f"gamma {p.gamma} 1/s, sync_heading {self.sync}")
+        self.enable_estop(self._publish_zero)
         self.start_lifecycle(values["armed"], self.health.armed_changed, values["autostart"])
 
     def _on_set_parameters(self, params):
-        refused = safety_refusal(params, self.health.armed)
+        refused = self.arming_refusal(params) or safety_refusal(params, self.health.armed)
         if refused is not None:
             return refused
         updates = {p.name: p.value for p in params}

@@ -156,10 +156,11 @@ class GuidanceNode(ArmedLifecycle):
                                  qos_profile_sensor_data, raw=True)
         self.get_logger().info(f"{self.core.guidance.describe()}; waiting for "
                                f"{topics.TRAJECTORY.name} and {topics.ODOM.name}")
+        self.enable_estop(self._publish_zero)
         self.start_lifecycle(values["armed"], self.health.armed_changed, values["autostart"])
 
     def _on_set_parameters(self, params):
-        refused = safety_refusal(params, self.health.armed)
+        refused = self.arming_refusal(params) or safety_refusal(params, self.health.armed)
         if refused is not None:
             return refused
         updates = {p.name: p.value for p in params}

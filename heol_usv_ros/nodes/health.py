@@ -252,7 +252,9 @@ class Health:
         self._count, self._busy_s, self._t_report = 0, 0.0, now
         problems = self.checks() if self.checks is not None else []
         errors = self.errors() if self.errors is not None else []
-        if self.stale:
+        if self.node.estopped():  # before all: what an operator must clear
+            level, message = ERROR, self.node.estopped()
+        elif self.stale:
             level, message = ERROR, "stale odometry: not commanding"
             if self._frozen_ns is not None:
                 message += (f" (its stamp is frozen at {self._frozen_ns * 1e-9:.3f} s: the "

@@ -20,6 +20,9 @@ from collections.abc import Callable
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
 from rclpy.parameter import Parameter
 
+from heol_usv_ros.nodes.estop import EStop
+from heol_usv_ros.nodes.runtime import result
+
 SUCCESS = TransitionCallbackReturn.SUCCESS
 
 
@@ -34,6 +37,8 @@ class ArmedLifecycle(LifecycleNode):
 
     lifecycle_state = "unconfigured"
     _on_armed_changed: Callable[[bool], None] | None = None
+    #: the latched emergency stop (`enable_estop`), None for a node without one
+    estop: EStop | None = None
 
     def __init__(self, *args, **kwargs) -> None:
         super().__init__(*args, **kwargs)
@@ -72,6 +77,26 @@ class ArmedLifecycle(LifecycleNode):
         if armed:
             self.trigger_activate()
 
+    def enable_estop(self, send_zero: Callable[[], None]) -> None:
+        """The node's emergency stop (`nodes/estop.py`): `send_zero` publishes its zero
+        command at once."""
+        self.estop = EStop(self, self._leave_active, send_zero)
+
+    def _leave_active(self) -> None:
+        if self.lifecycle_state == "active":
+            self.trigger_deactivate()
+
+    def estopped(self) -> str | None:
+        """The latched e-stop's ERROR line, or None."""
+        return self.estop.reason if self.estop is not None and self.estop.latched else None
+
+    def arming_refusal(self, params):
+        """A SetParametersResult refusing `armed: true` while the e-stop is latched, or
+        None."""
+        if self.estopped() and any(p.name == "armed" and p.value for p in params):
+            return result(False, self.estop.refusal())
+        return None
+
     def follow_armed(self, armed: bool) -> None:
         """The `armed` parameter changed (parameter update or ~/arm): request the
         transitions to `active` (configuring an unconfigured node first) or out of it. A
@@ -104,6 +129,9 @@ class ArmedLifecycle(LifecycleNode):
         return self._transition("inactive")
 
     def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        if self.estopped():
+            self.get_logger().error(self.estop.refusal())
+            return TransitionCallbackReturn.FAILURE
         super().on_activate(state)
         return self._transition("active")
 
