@@ -28,6 +28,13 @@ def _table(metrics: dict) -> str:
         ("disturbance mean, last 10 s [m/s²]",
          "({:.3f}, {:.3f})".format(*metrics["disturbance_mean_last10s"])),
     ]
+    for m in metrics.get("missions", []):
+        rows.append((f"mission {m['mission']} ({m['kind']}, {m['lines']} lines, from "
+                     f"{m['t_start_s']:.1f} s)",
+                     f"{100 * m['rms_cross_track_m']:.2f} cm RMS, "
+                     f"{100 * m['max_cross_track_m']:.2f} cm max off its lines "
+                     f"({m['along_line_samples']} samples along them); outside the area "
+                     f"{m['outside_area_s']:.1f} s, at most {m['max_outside_area_m']:.1f} m"))
     width = max(len(k) for k, _ in rows)
     return "\n".join(f"  {k:<{width}}  {v}" for k, v in rows)
 
@@ -136,6 +143,7 @@ def _run_context(bag: Path) -> tuple[str, str, float | None, Path | None]:
 def cmd_analyze(args: argparse.Namespace) -> int:
     from heol_usv_ros.tools.bags import read_run, vessel_namespaces
     from heol_usv_ros.tools.metrics import json_safe
+    from heol_usv_ros.tools.planned import mission_metrics, planned_missions
 
     bag = Path(args.bag)
     name, law, settle, _ = _run_context(bag)
@@ -162,6 +170,13 @@ def cmd_analyze(args: argparse.Namespace) -> int:
 
             m = tracking_metrics(log, settle or 0.0, name, law)
         m["namespace"] = ns or "/"
+        missions = planned_missions(bag, ns)
+        if missions:  # against the lines the user planned, per mission
+            m["missions"] = mission_metrics(log, missions)
+            if out is not None:
+                target = out / ns if ns else out
+                (target / "metrics.json").write_text(json.dumps(json_safe(m), indent=2)
+                                                     + "\n")
         results[ns or "/"] = m
         if limits:
             failures += [f"{ns or '/'}: {f}" for f in _check(m, limits)]
