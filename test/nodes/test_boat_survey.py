@@ -75,11 +75,13 @@ def _trigger(boat, executor, client) -> str:
 @pytest.mark.xdist_group("survey")
 @pytest.mark.skipif(
     os.environ.get("HEOL_BOAT_SURVEY") != "1",
-    reason="issue 35's wall-clock acceptance, not met yet (2026-12-25: 71.6 cm RMS off the "
-           "lines past their lead-ins, joins 104-125 N of 239.4, psi* beyond the heading "
-           "loop's reach in 6-100 % of each second from the first one, the resumed line "
-           "re-planned every 10 s; offline, bench/survey_follow.py --short --pause-at-x 42 "
-           "meets every bar); HEOL_BOAT_SURVEY=1 runs it (8 min)")
+    reason="issue 35's wall-clock acceptance, not met: about 280 s after launch every "
+           "reliable topic stops being delivered (the guidance's and the autopilot's "
+           "commands, the re-plans, /diagnostics) while best-effort odometry flows, so the "
+           "stand-in zeroes its thrust and drifts (2026-12-25: 52 cm RMS, the hold 60 m "
+           "off); before that the boat was within 1-10 cm of its reference through the "
+           "mission, the re-task, the pause and the resume. HEOL_BOAT_SURVEY=1 runs it "
+           "(8 min), HEOL_SURVEY_DUMP=F.npz keeps its series")
 def test_a_survey_re_tasked_paused_and_held_through_the_boat_recipe(ros_env, tmp_path):
     import rclpy
     from geometry_msgs.msg import WrenchStamped
@@ -113,6 +115,7 @@ def test_a_survey_re_tasked_paused_and_held_through_the_boat_recipe(ros_env, tmp
             WrenchStamped, "cmd/surge_force",
             lambda m: surge.append((time.monotonic(), m.wrench.force.x)), 10)
         track: list[tuple[float, float, complex]] = []  # (monotonic, wall, true position)
+        states: list[tuple] = []  # (monotonic, x, y, psi, u, v, r): HEOL_SURVEY_DUMP
         run = boat.run
 
         def run_and_track(executor, seconds):
@@ -120,6 +123,7 @@ def test_a_survey_re_tasked_paused_and_held_through_the_boat_recipe(ros_env, tmp
             while time.monotonic() < end:
                 run(executor, min(0.5, end - time.monotonic()))
                 track.append((time.monotonic(), time.time(), complex(*boat.sim.state[:2])))
+                states.append((time.monotonic(), *boat.sim.state[:6]))
 
         # The stand-in's own copy of the reference is not needed here, and parsing each
         # re-plan's in its publishing thread would stall its sensors: the references are
@@ -172,6 +176,13 @@ def test_a_survey_re_tasked_paused_and_held_through_the_boat_recipe(ros_env, tmp
             run_and_track(executor, 1.0)
         t_hold = time.monotonic()
         run_and_track(executor, HOLD_S)
+        if os.environ.get("HEOL_SURVEY_DUMP"):  # everything, for a look afterwards
+            np.savez(os.environ["HEOL_SURVEY_DUMP"], states=np.array(states),
+                     surge=np.array(surge), yaw=np.array(yaw),
+                     events=np.array([events[k] for k in ("mission", "re-task", "pause",
+                                                           "resume")]),
+                     wall_minus_monotonic=time.time() - time.monotonic(),
+                     refs=np.array(refs, dtype=object))
         # Off the planned lines over their middles (the lines of the survey in force), when
         # the reference is on one past its lead-in (not a join running beside a line).
         reference = _reference_in_force(refs)
