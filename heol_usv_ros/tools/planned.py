@@ -54,8 +54,9 @@ def planned_missions(bag: Path, namespace: str = "") -> list[PlannedMission]:
     try:
         wanted = {f"{prefix}/mission", f"{prefix}/gnss/datum"}
         conns = [c for c in reader.connections if c.topic in wanted]
+        # (no connection: none read; rosbags reads every topic for an empty list)
         msgs = [(t * 1e-9, c.topic, reader.deserialize(raw, c.msgtype))
-                for c, t, raw in reader.messages(connections=conns)]
+                for c, t, raw in reader.messages(connections=conns)] if conns else []
     finally:
         reader.close()
     datum: Datum | None = None

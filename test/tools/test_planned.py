@@ -104,3 +104,20 @@ def test_missions_are_read_back_from_a_bag_in_wgs84_and_odom(tmp_path):
     for (a, b), (a0, b0) in zip(got[0].lines, lines_of(LAWNMOWER)[0]):
         assert abs(a - a0) < 1e-6 and abs(b - b0) < 1e-6  # WGS-84 back to odom metres
     assert not got[1].survey and got[1].lines == ((0j, 30 + 0j), (30 + 0j, 30 + 30j))
+
+
+def test_a_bag_without_missions_has_none(tmp_path):
+    # rosbags reads every topic for an empty list of connections: analyze failed on any
+    # bag without a mission topic (AttributeError on a trajectory's `poses`).
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.typesys import Stores, get_typestore
+
+    ts = get_typestore(Stores.ROS2_JAZZY)
+    bag = tmp_path / "none"
+    with Writer(bag, version=Writer.VERSION_LATEST, storage_plugin=StoragePlugin.SQLITE3) as w:
+        c = w.add_connection("/reference/path", "nav_msgs/msg/Path", typestore=ts)
+        w.write(c, 10**9, ts.serialize_cdr(ts.types["nav_msgs/msg/Path"](
+            header=ts.types["std_msgs/msg/Header"](
+                stamp=ts.types["builtin_interfaces/msg/Time"](sec=1, nanosec=0),
+                frame_id="odom"), poses=[]), "nav_msgs/msg/Path"))
+    assert planned_missions(bag, "") == []
