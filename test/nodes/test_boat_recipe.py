@@ -211,6 +211,13 @@ class WallClockVrx:
         self._k = k
 
 
+def _finished(launch, log, log_path) -> str:
+    """The launch's output once it has ended (SIGINT sent before), its file closed."""
+    launch.wait(timeout=60)
+    log.close()
+    return log_path.read_text(errors="replace")
+
+
 @pytest.mark.long_realtime
 @pytest.mark.xdist_group("recipe")  # the longest: a worker of its own
 def test_the_readme_boat_recipe_with_gnss_and_a_mission_in_wgs84(ros_env, tmp_path):
@@ -222,11 +229,16 @@ def test_the_readme_boat_recipe_with_gnss_and_a_mission_in_wgs84(ros_env, tmp_pa
     env = {**child_env(), **ros_env}
     env["AMENT_PREFIX_PATH"] = os.pathsep.join([str(REPO / "install" / "heol_usv_ros"),
                                                 sys.prefix])
+    # The launch output to a file, never a pipe: a pipe nobody reads during the run fills
+    # (64 KB, about 280 s of this graph's log), launch blocks on it, stops reading its
+    # nodes, and the most talkative node (the guidance) blocks in a log call: the boat
+    # was no longer driven (the first 5 wall-clock surveys, read as a control failure).
+    log_path = tmp_path / "launch.log"
+    log = open(log_path, "w")  # noqa: SIM115 - closed after the launch ends
     launch = subprocess.Popen([sys.executable, str(RUNNER), "heol_usv_ros", "boat.launch.py",
                                f"params_file:={params}", f"namespace:={NS}",
                                "adapter:=gnss_odometry"], env=env, cwd=tmp_path,
-                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                              start_new_session=True)
+                              stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
     rclpy.init(args=[])
     out = ""
     try:
@@ -273,14 +285,15 @@ def test_the_readme_boat_recipe_with_gnss_and_a_mission_in_wgs84(ros_env, tmp_pa
         assert rms < 0.07, rms
     except AssertionError as failure:
         os.killpg(launch.pid, signal.SIGINT)
-        out = launch.communicate(timeout=60)[0]
+        out = _finished(launch, log, log_path)
         said = "\n".join(line for line in out.splitlines() if "WARN" in line or "ERROR" in line)
         raise AssertionError(f"{failure}\n{said[-3000:]}") from None
     finally:
         rclpy.try_shutdown()
         if launch.poll() is None:
             os.killpg(launch.pid, signal.SIGINT)
-            out = launch.communicate(timeout=60)[0]
+        if not out:
+            out = _finished(launch, log, log_path)
     assert launch.returncode == 0, out[-3000:]
     assert "Traceback" not in out, out[-3000:]
     # guidance, autopilot, trajectory, allocator, gnss_odometry
