@@ -15,6 +15,7 @@
     m_u: 85.5
     surge_force_max: 239.4
     surge_force_min: -133.4
+    astern_below_mps: 0.05
     velocity_feedforward: reference
     heading_reach_rad: 0.2
     heading_lead_s: 0.8888888888888888
@@ -75,6 +76,7 @@
     m_u: 85.5
     surge_force_max: 239.4
     surge_force_min: -133.4
+    astern_below_mps: 0.05
     velocity_feedforward: reference
     heading_reach_rad: 0.2
     heading_lead_s: 0.8888888888888888

@@ -41,15 +41,25 @@ def _surge_min(limits: ActuatorLimits) -> float:
     return max(-NO_LIMIT, min(limits.surge_force_min, NO_REVERSE_N))
 
 
+#: [m/s] below this reference speed a vessel that declares its reverse thrust may use it
+#: (holding station, the last of a stop); under way it turns toward an aft q instead of
+#: backing: a join from a drifting boat asked up to -47 N astern (S5's node loop, seeds
+#: 21-24: -10 to -29 N) and gets none, the hold keeps its reverse.
+ASTERN_BELOW_MPS = 0.05
+
+
 def guidance_defaults(vessel: VesselParams, limits: ActuatorLimits,
                       period_s: float) -> ControllerConfig:
-    """Every law's defaults, with the flatness map and limits of this vessel."""
+    """Every law's defaults, with the flatness map and limits of this vessel; astern only
+    near rest (ASTERN_BELOW_MPS) for a vessel that declares its reverse limit."""
     th = vessel.thrusters
+    astern = ASTERN_BELOW_MPS if math.isfinite(limits.surge_force_min) else math.inf
     guidance = GuidanceParams(beta=vessel.beta_u, period_s=period_s, m_u=vessel.m_u,
                               actuator_lag_s=th.time_constant_s if th else 0.0,
                               cg_x_m=vessel.cg_x_m,
                               surge_force_max=_surge_max(limits),
-                              surge_force_min=_surge_min(limits))
+                              surge_force_min=_surge_min(limits),
+                              astern_below_mps=astern)
     return ControllerConfig(guidance=guidance)
 
 

@@ -49,6 +49,11 @@ class GuidanceParams:
                                       "(1e7: none declared)", 1e-3, NO_LIMIT)
     surge_force_min: float = declared(-NO_LIMIT, "largest reverse tau_u* [N], negative: the "
                                       "vessel's (-1e7: none declared)", -NO_LIMIT, -1e-3)
+    astern_below_mps: float = declared(
+        math.inf, "the surge force goes astern only while the reference is slower than "
+        "this [m/s] (a hold, the last of a stop): under way, where q points aft of the "
+        "heading, the boat turns toward it with no thrust rather than backs (a join from a "
+        "drifting boat, a resume); inf: astern whenever q points aft (SPEC)", 0.0, math.inf)
     velocity_feedforward: str = declared(
         "reference", "velocity in q = w + beta v: reference (the paper's) or measured")
     heading_reach_rad: float = declared(
@@ -113,7 +118,7 @@ class GuidanceParams:
         require_numbers(self, ("beta", "period_s", "q_min", "m_u", "surge_force_max",
                                "surge_force_min", "actuator_lag_s", "odom_latency_s",
                                "velocity_std", "velocity_period_s", "position_std",
-                               "heading_reach_rad",
+                               "heading_reach_rad", "astern_below_mps",
                                "heading_lead_s", "cg_x_m", "hold_beyond_rad", "hull_fit_s"))
         if not self.hold_beyond_rad > 0.0:
             raise ConfigError(f"hold_beyond_rad: must be > 0 rad (inf: never), got "
@@ -121,6 +126,9 @@ class GuidanceParams:
         if not self.heading_reach_rad > 0.0:
             raise ConfigError(f"heading_reach_rad: must be > 0 rad (inf: no reach), got "
                               f"{self.heading_reach_rad}")
+        if not self.astern_below_mps >= 0.0:
+            raise ConfigError(f"astern_below_mps: must be >= 0 m/s (inf: always astern), got "
+                              f"{self.astern_below_mps}")
         for name in ("beta", "q_min", "actuator_lag_s", "odom_latency_s", "velocity_std",
                      "velocity_period_s", "position_std", "heading_lead_s", "hull_fit_s"):
             if getattr(self, name) < 0.0 or math.isinf(getattr(self, name)):
@@ -318,10 +326,11 @@ class FlatnessGuidance:
             follow = heading_follow(abs(q), law.q_noise, law.window_across_s, p.period_s)
         psi_ref = self._heading.update(q, psi, follow)
         F_u = surge_of(q, psi)
+        F_min = self._F_min if abs(ref_velocity) <= p.astern_below_mps else 0.0
         saturated = False
-        if F_u > self._F_max or F_u < self._F_min:
+        if F_u > self._F_max or F_u < F_min:
             # Scale w along q so that the estimator sees the input that was really applied.
-            limit = self._F_max if F_u > 0.0 else self._F_min
+            limit = self._F_max if F_u > 0.0 else F_min
             q *= limit / F_u
             F_u = limit
             w = q - p.beta * v_ff

@@ -290,9 +290,9 @@ def result(ok: bool, reason: str = "") -> SetParametersResult:
 #: node commands (any node on the domain can call set_parameters; SROS2 aside, this is
 #: the only gate).
 SAFETY_CRITICAL = frozenset({
-    "surge_force_max", "surge_force_min", "yaw_moment_max", "thrust_max_n", "thrust_min_n",
-    "arm_m", "odom_timeout_s", "cmd_timeout_s", "max_odom_age_s", "max_odom_lead_s",
-    "max_cmd_lead_s",
+    "surge_force_max", "surge_force_min", "astern_below_mps", "yaw_moment_max",
+    "thrust_max_n", "thrust_min_n", "arm_m", "odom_timeout_s", "cmd_timeout_s",
+    "max_odom_age_s", "max_odom_lead_s", "max_cmd_lead_s",
     "max_reference_distance_m", "max_reference_lead_s"})
 
 

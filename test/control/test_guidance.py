@@ -64,6 +64,33 @@ def test_saturation_scales_w_along_q():
     assert abs(q_applied.imag * unsat_q.real - q_applied.real * unsat_q.imag) < 1e-9
 
 
+
+@pytest.mark.parametrize("astern, v_ref, F_u", [
+    (math.inf, 1.0, -0.9),   # SPEC: q projected on the heading, astern as it comes
+    (0.05, 1.0, 0.0),        # under way: no thrust astern, the heading still turns to q
+    (0.05, 0.05, -0.995),    # at the threshold (a hold): astern allowed
+    (0.0, 0.0, -1.0),        # a reference at rest: astern allowed even at 0
+])
+def test_astern_only_while_the_reference_is_slower_than_astern_below_mps(astern, v_ref, F_u):
+    # PD, beta 0.1: the boat on its reference (e = e_dot = 0), psi = 0, the reference
+    # braking at 1 m/s^2: q = -1 + beta v_ref along x, aft of the heading.
+    g = make_guidance("pd", beta=0.1, surge_force_min=-100.0, astern_below_mps=astern)
+    x, y, psi, u, v = _state_from(0j, complex(v_ref), 0.0)
+    cmd = g.step(0.0, x, y, psi, u, v, 0j, complex(v_ref), -1 + 0j)
+    q = -1.0 + 0.1 * v_ref
+    assert cmd.F_u == pytest.approx(F_u, abs=1e-12)
+    assert cmd.saturated == (F_u == 0.0)
+    assert cmd.psi_ref == pytest.approx(heading_of(complex(q)))  # turns toward q either way
+    # The estimator is told the input applied: F_u e^{i psi} - beta v_ref.
+    assert cmd.w == pytest.approx(complex(cmd.F_u) - 0.1 * v_ref, abs=1e-12)
+
+
+def test_astern_below_mps_must_be_a_non_negative_speed():
+    with pytest.raises(ConfigError, match="astern_below_mps"):
+        GuidanceParams(astern_below_mps=-0.1).validated()
+    with pytest.raises(ConfigError, match="astern_below_mps"):
+        GuidanceParams(astern_below_mps=float("nan")).validated()
+
 def test_riachy_disturbance_matches_plain_ipd_in_steady_state():
     # With the window full, both laws report the same F̂ up to the small dynamics of ė.
     res = {}

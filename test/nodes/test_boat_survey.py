@@ -41,7 +41,8 @@ else:
     SURVEY_A = [(5, 0), (45, 0), (45, 10), (5, 10), (5, 20), (45, 20)]
     SURVEY_B = [(5, 5), (45, 5), (45, 15), (5, 15)]
     T_B, T_PAUSE, T_END = 90.0, 160.0, 420.0
-MISSION_AFTER_S, PAUSE_S, HOLD_S = 20.0, 15.0, 40.0
+# The hold is measured over 60 s, 10 s after the survey's end (the issue's bar).
+MISSION_AFTER_S, PAUSE_S, HOLD_S = 20.0, 15.0, 70.0
 
 
 def _lines(points):
@@ -212,13 +213,10 @@ def test_a_survey_re_tasked_paused_and_held_through_the_boat_recipe(ros_env, tmp
         assert len(off) > 60
         assert np.sqrt(np.mean(off ** 2)) <= 0.03 and off.max() <= 0.15
         for name, (most, least) in joins.items():
-            assert most <= 0.6 * limit, (name, most, least)
+            # At most 60 % of the surge limit, never astern (astern_below_mps: the boat
+            # turns toward an aft q instead of backing while its reference moves).
+            assert most <= 0.6 * limit and least >= 0.0, (name, most, least)
         assert hold.mean() <= 0.2 and np.mean(held) < 0.1
-        reverse = {k: round(v[1], 1) for k, v in joins.items() if v[1] < -1e-9}
-        if reverse:  # the one bar of the issue not met yet: stated, not hidden
-            pytest.xfail(f"issue 35: reverse thrust in the first seconds of a join {reverse} "
-                         "N (the mission's from a drifting boat, the resume's), every other "
-                         "bar met")
     except AssertionError as failure:
         os.killpg(launch.pid, signal.SIGINT)
         out = recipe._finished(launch, log, log_path)
