@@ -4,7 +4,10 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
+from dataclasses import fields
 from typing import Any
+
+from heol_usv_ros.declare import range_problem
 
 
 class ConfigError(ValueError):
@@ -118,3 +121,23 @@ def require_numbers(params: Any, names: tuple[str, ...]) -> None:
         value = getattr(params, name)
         if isinstance(value, bool) or not isinstance(value, (int, float)) or math.isnan(value):
             raise ConfigError(f"{name}: expected a number, got {value!r}")
+
+
+def require_declared(params: Any) -> None:
+    """ConfigError naming the first declared field of a parameter dataclass (`declared`)
+    that is not a number where its default is one, or is outside its declared range
+    [lo, hi]: the range declared once is the one the nodes' descriptors, the scenario
+    loader, the docs and the core all hold (each `validated()` adds only what a range
+    cannot say: a Hurwitz polynomial, a choice, a pair that goes together)."""
+    for f in fields(params):
+        meta = f.metadata
+        if "description" not in meta:
+            continue
+        value = getattr(params, f.name)
+        if isinstance(f.default, (int, float)) and not isinstance(f.default, bool) and (
+                isinstance(value, bool) or not isinstance(value, (int, float))
+                or math.isnan(value)):
+            raise ConfigError(f"{f.name}: expected a number, got {value!r}")
+        problem = range_problem(f.name, value, meta["lo"], meta["hi"])
+        if problem is not None:
+            raise ConfigError(problem)

@@ -15,7 +15,7 @@ from typing import Any
 from heol_usv_ros.control.flatness import wrap_angle
 from heol_usv_ros.control.prediction import HeadingPredictor
 from heol_usv_ros.declare import NO_LIMIT, declared
-from heol_usv_ros.validation import ConfigError, dataclass_from_dict, require_numbers
+from heol_usv_ros.validation import ConfigError, dataclass_from_dict, require_declared
 
 AUTOPILOTS = ("pd", "pid", "smc")
 
@@ -47,7 +47,7 @@ class AutopilotParams:
         math.inf, "bound on the heading error the law acts on [rad] (inf: none): a jump "
         "of psi* (noise where little thrust is needed, a far setpoint) then turns the "
         "vessel at about k_psi heading_error_max / k_r rad/s instead of a full-scale yaw "
-        "moment that takes the surge away", 0.0, math.inf)
+        "moment that takes the surge away", 1e-3, math.inf)
     odom_latency_s: float = declared(
         0.0, "known odometry latency [s]: heading and yaw rate are predicted to the time "
         "the yaw moment acts from the moments already sent (0: none)", 0.0, 5.0)
@@ -58,14 +58,7 @@ class AutopilotParams:
     def validated(self) -> AutopilotParams:
         if self.type not in AUTOPILOTS:
             raise ConfigError(f"type: {self.type!r} is not one of {', '.join(AUTOPILOTS)}")
-        names = ("k_psi", "k_r", "k_i", "lambda_s", "k_s", "phi_s", "gamma", "I_r",
-                 "yaw_moment_max", "integral_limit", "odom_latency_s", "actuator_lag_s",
-                 "heading_error_max")
-        require_numbers(self, names)
-        for name in names:
-            value = getattr(self, name)
-            if value < 0.0:
-                raise ConfigError(f"{name}: must be >= 0, got {value}")
+        require_declared(self)
         if not (self.k_psi > 0.0 and self.k_r > 0.0):
             raise ConfigError(f"k_psi, k_r: s² + k_r s + k_psi is Hurwitz only for both > 0 "
                               f"(got {self.k_psi}, {self.k_r})")
@@ -73,16 +66,6 @@ class AutopilotParams:
             raise ConfigError(f"k_i: s³ + k_r s² + k_psi s + k_i is not Hurwitz for k_i={self.k_i}")
         if self.type == "smc" and not (self.lambda_s > 0.0 and self.phi_s > 0.0):
             raise ConfigError("lambda_s, phi_s: must be > 0 for the sliding-mode autopilot")
-        for name in ("odom_latency_s", "actuator_lag_s"):
-            if math.isinf(getattr(self, name)):
-                raise ConfigError(f"{name}: must be finite, got {getattr(self, name)}")
-        if not self.I_r > 0.0:
-            raise ConfigError(f"I_r: must be > 0, got {self.I_r}")
-        if not self.yaw_moment_max > 0.0:
-            raise ConfigError(f"yaw_moment_max: must be > 0, got {self.yaw_moment_max}")
-        if not self.heading_error_max > 0.0:
-            raise ConfigError(f"heading_error_max: must be > 0 rad (inf: no bound), got "
-                              f"{self.heading_error_max}")
         return self
 
 

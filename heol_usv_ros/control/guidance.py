@@ -28,7 +28,7 @@ from heol_usv_ros.control.position_filter import PositionFilter
 from heol_usv_ros.control.prediction import Predictor
 from heol_usv_ros.control.safety import reference_problem, state_problem
 from heol_usv_ros.declare import NO_LIMIT, declared
-from heol_usv_ros.validation import ConfigError, require_numbers
+from heol_usv_ros.validation import ConfigError, require_declared
 
 FEEDFORWARDS = ("reference", "measured")
 
@@ -38,7 +38,7 @@ class GuidanceParams:
     """Tunables of the flatness map and the surge limits, shared by every law."""
 
     beta: float = declared(10.0, "damping beta of the hovercraft model [1/s] (beta_u of the "
-                           "vessel), > 0", 1e-4, 1e4)
+                           "vessel; 0: a double integrator)", 0.0, 1e4)
     period_s: float = declared(0.01, "control period T_s [s]: the odometry period",
                                1e-4, 10.0)
     q_min: float = declared(1e-3, "below this norm of q [m/s^2] the heading setpoint is held",
@@ -50,10 +50,11 @@ class GuidanceParams:
     surge_force_min: float = declared(-NO_LIMIT, "largest reverse tau_u* [N], negative: the "
                                       "vessel's (-1e7: none declared)", -NO_LIMIT, -1e-3)
     astern_below_mps: float = declared(
-        math.inf, "the surge force goes astern only while the reference is slower than "
-        "this [m/s] (a hold, the last of a stop): under way, where q points aft of the "
-        "heading, the boat turns toward it with no thrust rather than backs (a join from a "
-        "drifting boat, a resume); inf: astern whenever q points aft (SPEC)", 0.0, math.inf)
+        math.inf, "the surge force goes astern only while the reference holds: its speed "
+        "plus one second of its acceleration below this [m/s] (station keeping, a stop's "
+        "end). Under way, where q points aft of the heading, the boat turns toward it with "
+        "no thrust rather than backs (a join from a drifting boat, a resume); inf: astern "
+        "whenever q points aft (SPEC)", 0.0, math.inf)
     velocity_feedforward: str = declared(
         "reference", "velocity in q = w + beta v: reference (the paper's) or measured")
     heading_reach_rad: float = declared(
@@ -61,7 +62,7 @@ class GuidanceParams:
         "autopilot's heading_error_max. Where psi* is further from the heading than this, "
         "the estimator is told only what q gives along a heading at the edge of the reach "
         "(a turn still to come is not a disturbance; F_hat cannot run away chasing psi*); "
-        "inf: w as computed (SPEC)", 0.0, math.inf)
+        "inf: w as computed (SPEC)", 1e-3, math.inf)
     heading_lead_s: float = declared(
         0.0, "lead of psi* on the turn [s]: psi* is sent ahead by heading_lead_s times the "
         "rate at which q turns, the steady lag k_r / k_psi of a PD heading loop behind a "
@@ -72,7 +73,7 @@ class GuidanceParams:
         "from psi* [rad], and for one estimator window after: the surge force then cannot "
         "point along q (beyond pi/2 it pushes against it), so what the estimator would read "
         "is the turn and the thrust the turn takes, not the water (inf: never, SPEC)",
-        0.0, math.inf)
+        1e-3, math.inf)
     cg_x_m: float = declared(
         0.0, "distance of the centre of gravity ahead of base_link [m] (behind: < 0). The "
         "estimator reads the motion of that point, which a yaw moment does not push "
@@ -115,44 +116,19 @@ class GuidanceParams:
             raise ConfigError(
                 f"velocity_feedforward: {self.velocity_feedforward!r} is not reference or measured"
             )
-        require_numbers(self, ("beta", "period_s", "q_min", "m_u", "surge_force_max",
-                               "surge_force_min", "actuator_lag_s", "odom_latency_s",
-                               "velocity_std", "velocity_period_s", "position_std",
-                               "heading_reach_rad", "astern_below_mps",
-                               "heading_lead_s", "cg_x_m", "hold_beyond_rad", "hull_fit_s"))
-        if not self.hold_beyond_rad > 0.0:
-            raise ConfigError(f"hold_beyond_rad: must be > 0 rad (inf: never), got "
-                              f"{self.hold_beyond_rad}")
-        if not self.heading_reach_rad > 0.0:
-            raise ConfigError(f"heading_reach_rad: must be > 0 rad (inf: no reach), got "
-                              f"{self.heading_reach_rad}")
-        if not self.astern_below_mps >= 0.0:
-            raise ConfigError(f"astern_below_mps: must be >= 0 m/s (inf: always astern), got "
-                              f"{self.astern_below_mps}")
-        for name in ("beta", "q_min", "actuator_lag_s", "odom_latency_s", "velocity_std",
-                     "velocity_period_s", "position_std", "heading_lead_s", "hull_fit_s"):
-            if getattr(self, name) < 0.0 or math.isinf(getattr(self, name)):
-                raise ConfigError(f"{name}: must be finite and >= 0, got {getattr(self, name)}")
+        require_declared(self)
         if self.position_std > 0.0 and not self.velocity_std > 0.0:
             raise ConfigError("position_std: the position filter needs the velocity noise "
                               "too (velocity_std > 0)")
-        if not (self.period_s > 0.0 and math.isfinite(self.period_s)):
-            raise ConfigError(f"period_s: must be a positive number of seconds, got "
-                              f"{self.period_s}")
-        if not abs(self.cg_x_m) <= 10.0:
-            raise ConfigError(f"cg_x_m: must be within 10 m of base_link, got {self.cg_x_m}")
-        if not (self.m_u > 0.0 and math.isfinite(self.m_u)):
-            raise ConfigError(f"m_u: must be a positive mass in kg, got {self.m_u}")
-        if not self.surge_force_max > 0.0:
-            raise ConfigError(f"surge_force_max: must be > 0 N, got {self.surge_force_max}")
-        if not self.surge_force_min < 0.0:
-            raise ConfigError(f"surge_force_min: must be < 0 N, got {self.surge_force_min}")
         return self
 
 
 # F̂ drifts on the outer loop's time scale (K_d / K_p = 2 s at the shipped gains): its part
 # of q's rate is read through a first-order filter that slow, not from sample-to-sample noise.
 FHAT_DRIFT_S = 2.0
+# [s] how far ahead the reference's acceleration counts toward its speed when telling a hold
+# (astern allowed) from a reference under way.
+ASTERN_HORIZON_S = 1.0
 # A lead is a small angle: a q that turns fast (|q| near q_min) does not swing ψ* round.
 LEAD_MAX_RAD = math.pi / 4
 
@@ -326,7 +302,10 @@ class FlatnessGuidance:
             follow = heading_follow(abs(q), law.q_noise, law.window_across_s, p.period_s)
         psi_ref = self._heading.update(q, psi, follow)
         F_u = surge_of(q, psi)
-        F_min = self._F_min if abs(ref_velocity) <= p.astern_below_mps else 0.0
+        # A reference at rest but accelerating (a join's first instants, a drift being
+        # taken out through zero speed) is under way already.
+        holds = abs(ref_velocity) + ASTERN_HORIZON_S * abs(ref_acceleration)
+        F_min = self._F_min if holds <= p.astern_below_mps else 0.0
         saturated = False
         if F_u > self._F_max or F_u < F_min:
             # Scale w along q so that the estimator sees the input that was really applied.

@@ -26,7 +26,7 @@ from heol_usv_ros.control.velocity_estimator import (
     velocity_noise_of_window,
 )
 from heol_usv_ros.declare import declared
-from heol_usv_ros.validation import ConfigError, dataclass_from_dict, require_numbers
+from heol_usv_ros.validation import ConfigError, dataclass_from_dict, require_declared
 
 ESTIMATORS = ("position", "velocity")
 
@@ -47,7 +47,7 @@ class PdParams:
     Kd: float = declared(2.0, "iPD/PD gain K_d [1/s] (> 0)", 0.0, 1e6)
 
     def validated(self, period_s: float | None = None) -> PdParams:
-        require_numbers(self, ("Kp", "Kd"))
+        require_declared(self)
         _require_hurwitz2(self.Kp, self.Kd)
         return self
 
@@ -83,7 +83,7 @@ class IpdParams(PdParams):
     fhat_max: float = declared(
         math.inf, "bound on abs(F_hat) [m/s^2] (inf: none): the largest disturbance the "
         "vessel can meet; stops F_hat running away when the vessel cannot follow the "
-        "command (heading authority lost, slow or noisy odometry)", 0.0, math.inf)
+        "command (heading authority lost, slow or noisy odometry)", 1e-6, math.inf)
 
     def validated(self, period_s: float | None = None) -> IpdParams:
         super().validated(period_s)
@@ -93,25 +93,16 @@ class IpdParams(PdParams):
         if self.estimator not in ESTIMATORS:
             raise ConfigError(
                 f"estimator: {self.estimator!r} is not one of {', '.join(ESTIMATORS)}")
-        require_numbers(self, ("window_s", "fhat_std", "fhat_std_across", "fhat_max"))
-        if not self.fhat_std > 0.0:
-            raise ConfigError(f"fhat_std: must be > 0, got {self.fhat_std}")
-        if not 0.0 <= self.fhat_std_across < math.inf:
-            raise ConfigError(f"fhat_std_across: must be 0 (fhat_std) or > 0, got "
-                              f"{self.fhat_std_across}")
         if self.fhat_std_across > 0.0 and not (self.window_s == 0.0
                                                and self.estimator == "velocity"):
             raise ConfigError("fhat_std_across: needs the automatic window (window_s: 0) "
                               "of estimator: velocity")
-        if not self.fhat_max > 0.0:
-            raise ConfigError(f"fhat_max: must be > 0 m/s^2 (inf: no bound), got "
-                              f"{self.fhat_max}")
         if self.window_s == 0.0 and self.estimator != "velocity":
             raise ConfigError("window_s: 0 (automatic) needs estimator: velocity")
         if period_s is None or self.estimator == "velocity":
             # The velocity estimator takes any window > 0 (or 0: automatic).
-            if self.window_s < 0.0 or (self.estimator == "velocity" and period_s is not None
-                                       and 0.0 < self.window_s < 2.0 * period_s):
+            if self.estimator == "velocity" and period_s is not None and \
+                    0.0 < self.window_s < 2.0 * period_s:
                 raise ConfigError(f"window_s: must be 0 (automatic) or at least two "
                                   f"periods, got {self.window_s}")
             return self
@@ -165,7 +156,7 @@ class PidParams:
     Ki_pid: float = declared(1.0, "PID baseline integral gain [1/s^3]", 0.0, 1e6)
 
     def validated(self, period_s: float | None = None) -> PidParams:
-        require_numbers(self, ("Kp_pid", "Kd_pid", "Ki_pid"))
+        require_declared(self)
         kp, kd, ki = self.Kp_pid, self.Kd_pid, self.Ki_pid
         # Routh-Hurwitz for s³ + Kd s² + Kp s + Ki.
         if not (kp > 0.0 and kd > 0.0 and ki > 0.0 and kd * kp > ki

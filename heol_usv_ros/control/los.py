@@ -26,7 +26,7 @@ from heol_usv_ros.control.flatness import HeadingSetpoint
 from heol_usv_ros.control.interface import EstimateCounts
 from heol_usv_ros.control.safety import state_problem
 from heol_usv_ros.declare import NO_LIMIT, declared
-from heol_usv_ros.validation import ConfigError
+from heol_usv_ros.validation import ConfigError, require_declared
 
 
 @dataclass(frozen=True)
@@ -40,8 +40,8 @@ class LosParams:
                                   1e-3, 1e4)
     kp_u: float = declared(2.0, "surge-speed proportional gain [1/s]", 0.0, 1e4)
     ki_u: float = declared(1.0, "surge-speed integral gain [1/s^2]", 0.0, 1e4)
-    beta_u: float = declared(10.0, "surge damping beta_u [1/s] (speed feed-forward), > 0",
-                             1e-4, 1e4)
+    beta_u: float = declared(10.0, "surge damping beta_u [1/s] (speed feed-forward; 0: "
+                             "none)", 0.0, 1e4)
     m_u: float = declared(1.0, "surge mass m_u [kg] (1 for reduced-parameter vessels)",
                           1e-6, 1e9)
     surge_force_max: float = declared(NO_LIMIT, "largest forward tau_u [N]: the vessel's "
@@ -54,15 +54,9 @@ class LosParams:
                                      "searched [m]", 1e-3, 1e5)
 
     def validated(self) -> LosParams:
-        for name in ("lookahead_m", "kp_u", "m_u", "period_s", "path_step_s",
-                     "search_ahead_m"):
-            v = getattr(self, name)
-            if not (v > 0.0 and math.isfinite(v)):
-                raise ConfigError(f"{name}: must be a positive number, got {v}")
-        if not (self.ki_u >= 0.0 and self.beta_u >= 0.0):
-            raise ConfigError("ki_u and beta_u must be >= 0")
-        if not (self.surge_force_min < 0.0 < self.surge_force_max):
-            raise ConfigError("need surge_force_min < 0 < surge_force_max")
+        require_declared(self)
+        if not self.kp_u > 0.0:
+            raise ConfigError(f"kp_u: must be > 0 (a speed loop), got {self.kp_u}")
         return self
 
 

@@ -5,8 +5,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from heol_usv_ros.declare import declared, declared_range_problem
-from heol_usv_ros.validation import ConfigError
+from heol_usv_ros.declare import declared
+from heol_usv_ros.validation import require_declared
 
 #: [s] the default lead-in is this long at the cruise speed (the boat's settling time
 #: onto a line after a turn, with margin)
@@ -49,10 +49,7 @@ class MissionLimits:
         "allow); survey turns are always the tightest", 0.0, 1e4)
 
     def validated(self) -> MissionLimits:
-        for name in self.__dataclass_fields__:
-            problem = declared_range_problem(MissionLimits, name, getattr(self, name))
-            if problem:
-                raise ConfigError(problem)
+        require_declared(self)
         return self
 
     @property

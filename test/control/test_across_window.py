@@ -91,7 +91,7 @@ def test_each_component_has_the_noise_of_its_own_window():
 
 
 @pytest.mark.parametrize("bad, reason", [
-    (dict(fhat_std_across=-0.01), "fhat_std_across: must be 0"),
+    (dict(fhat_std_across=-0.01), r"fhat_std_across: -0.01 is outside its declared range"),
     (dict(fhat_std_across=float("nan")), "fhat_std_across"),
     (dict(fhat_std_across=0.04, window_s=0.3), "fhat_std_across: needs the automatic window"),
     (dict(fhat_std_across=0.04, estimator="position", window_s=0.1), "fhat_std_across"),

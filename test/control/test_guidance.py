@@ -65,20 +65,23 @@ def test_saturation_scales_w_along_q():
 
 
 
-@pytest.mark.parametrize("astern, v_ref, F_u", [
-    (math.inf, 1.0, -0.9),   # SPEC: q projected on the heading, astern as it comes
-    (0.05, 1.0, 0.0),        # under way: no thrust astern, the heading still turns to q
-    (0.05, 0.05, -0.995),    # at the threshold (a hold): astern allowed
-    (0.0, 0.0, -1.0),        # a reference at rest: astern allowed even at 0
+@pytest.mark.parametrize("astern, v_ref, a_ref, F_u", [
+    (math.inf, 1.0, 0.0, -0.9),   # SPEC: q projected on the heading, astern as it comes
+    (0.05, 1.0, 0.0, 0.0),        # under way: no thrust astern, the heading still turns to q
+    (0.05, 0.0, 0.1, 0.0),        # at rest but starting (0 + 1 s x 0.1 m/s^2): under way
+    (math.inf, 0.0, 0.1, -0.9),   # the same, SPEC
+    (0.05, 0.04, 0.01, -0.986),   # holding (0.04 + 0.01 <= 0.05): astern allowed
+    (0.0, 0.0, 0.0, -1.0),        # a reference at rest: astern allowed even at 0
 ])
-def test_astern_only_while_the_reference_is_slower_than_astern_below_mps(astern, v_ref, F_u):
-    # PD, beta 0.1: the boat on its reference (e = e_dot = 0), psi = 0, the reference
-    # braking at 1 m/s^2: q = -1 + beta v_ref along x, aft of the heading.
+def test_astern_only_while_the_reference_holds(astern, v_ref, a_ref, F_u):
+    # PD (Kp 1, Kd 2), beta 0.1, psi = 0: the boat 1 m ahead of its reference, at its
+    # velocity (e = -1, e_dot = 0): q = a_ref - 1 + beta v_ref along x, aft of the heading.
     g = make_guidance("pd", beta=0.1, surge_force_min=-100.0, astern_below_mps=astern)
-    x, y, psi, u, v = _state_from(0j, complex(v_ref), 0.0)
-    cmd = g.step(0.0, x, y, psi, u, v, 0j, complex(v_ref), -1 + 0j)
-    q = -1.0 + 0.1 * v_ref
+    x, y, psi, u, v = _state_from(1 + 0j, complex(v_ref), 0.0)
+    cmd = g.step(0.0, x, y, psi, u, v, 0j, complex(v_ref), complex(a_ref))
+    q = a_ref - 1.0 + 0.1 * v_ref
     assert cmd.F_u == pytest.approx(F_u, abs=1e-12)
+    assert cmd.F_u == pytest.approx(q if F_u != 0.0 else 0.0, abs=1e-12)
     assert cmd.saturated == (F_u == 0.0)
     assert cmd.psi_ref == pytest.approx(heading_of(complex(q)))  # turns toward q either way
     # The estimator is told the input applied: F_u e^{i psi} - beta v_ref.
