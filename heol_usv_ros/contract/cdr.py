@@ -317,3 +317,74 @@ def decoder(name: str, fallback: Callable[[bytes], Any]) -> Callable[[Any], Any]
         return fallback(data)
 
     return decode
+
+
+# -- a reference's samples, all at once --------------------------------------------------
+class TrajectoryArrays(NamedTuple):
+    """The first joint of a trajectory_msgs/MultiDOFJointTrajectory as arrays: header stamp
+    [s], frame id, point offsets [s] (time_from_start), position, velocity and acceleration
+    (complex x + iy: [m], [m/s], [m/s²]) per point."""
+
+    stamp_s: float
+    frame_id: str
+    offsets: Any
+    p: Any
+    v: Any
+    a: Any
+
+
+#: Bytes from one point's transform to the next, when each point carries exactly one
+#: transform, twist of velocity and twist of acceleration (what the trajectory node sends):
+#: translation and rotation (7 float64), count and padding, velocity (6), count and
+#: padding, acceleration (6), time_from_start (int32, uint32), the next count and padding.
+_POINT_STRIDE = 184
+
+
+def trajectory_arrays(data: bytes) -> TrajectoryArrays:
+    """A MultiDOFJointTrajectory's CDR read with numpy at once (about 1 ms for 4000 points,
+    where rclpy's message objects take 80–230 ms on the thread that runs the control
+    steps). ValueError when it is not classic little-endian CDR, has no point, or a point
+    does not carry exactly one transform, velocity and acceleration (the caller then reads
+    it the slow way)."""
+    import numpy as np
+
+    if data[:2] != CDR_LE[:2]:
+        raise ValueError("not little-endian CDR")
+    r = _Reader(data)
+    header = r.header()
+    (names,) = r.unpack(_U32, 4)
+    if names > len(data):
+        raise ValueError("bad CDR sequence length")
+    for _ in range(names):
+        r.string()
+    (n,) = r.unpack(_U32, 4)
+    if n == 0:
+        raise ValueError("reference/trajectory has no points")
+    r.align(4)
+    first_count = r.pos
+    base = first_count + 4 + (-(first_count + 4) % 8)  # the first point's translation
+    body = np.frombuffer(data, dtype=np.uint8, offset=4)
+    # The last point ends the message (CDR may pad it to 8 bytes): any other length is
+    # another layout.
+    if not 0 <= body.size - (base + (n - 1) * _POINT_STRIDE + 176) < 8:
+        raise ValueError("bad CDR length for the points it counts, each with exactly one "
+                         "transform, velocity and acceleration")
+
+    def column(offset: int, dtype: str, count: int = 1):
+        return np.ndarray((n, count), dtype=dtype, buffer=body, offset=base + offset,
+                          strides=(_POINT_STRIDE, np.dtype(dtype).itemsize))
+
+    counts = np.concatenate([
+        column(-8, "<u4")[1:, 0], column(56, "<u4")[:, 0], column(112, "<u4")[:, 0]])
+    (first,) = struct.unpack_from("<I", data, 4 + first_count)
+    if first != 1 or np.any(counts != 1):
+        raise ValueError("a point without exactly one transform, velocity, acceleration")
+    xyz = column(0, "<f8", 7)
+    vel = column(64, "<f8", 6)
+    acc = column(120, "<f8", 6)
+    # Correctly rounded from the nanoseconds, as control.reference.duration_s.
+    ns = column(168, "<i4")[:, 0].astype(np.int64) * 1_000_000_000 + column(172, "<u4")[:, 0]
+    offsets = ns.astype(float) / 1e9
+    stamp = (header.stamp.sec * 1_000_000_000 + header.stamp.nanosec) / 1e9
+    return TrajectoryArrays(stamp, header.frame_id, offsets, xyz[:, 0] + 1j * xyz[:, 1],
+                            vel[:, 0] + 1j * vel[:, 1], acc[:, 0] + 1j * acc[:, 1])

@@ -264,6 +264,16 @@ class SampledReference:
             raise ValueError("reference/trajectory has a non-finite value")
         return cls(duration_s(msg.header.stamp), offsets, p, v, a)
 
+    @classmethod
+    def from_arrays(cls, t0: float, offsets: np.ndarray, position: np.ndarray,
+                    velocity: np.ndarray, acceleration: np.ndarray) -> SampledReference:
+        """From arrays of offsets [s] and complex samples (`contract.cdr.trajectory_arrays`);
+        ValueError as `from_msg`."""
+        if not all(np.all(np.isfinite(x)) for x in (position, velocity, acceleration)):
+            raise ValueError("reference/trajectory has a non-finite value")
+        return cls(t0, np.asarray(offsets, dtype=float).tolist(), position.tolist(),
+                   velocity.tolist(), acceleration.tolist())
+
     @property
     def t_end(self) -> float:
         return self.times[-1]

@@ -13,6 +13,7 @@ Executables: `guidance` (law from its `law` parameter, HEOL by default),
 from __future__ import annotations
 
 import math
+import struct
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, fields, replace
@@ -22,6 +23,7 @@ from geometry_msgs.msg import QuaternionStamped, Vector3Stamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
+from rclpy.serialization import deserialize_message
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 from heol_usv_ros.contract import cdr, parameters, topics
@@ -41,7 +43,7 @@ from heol_usv_ros.control.reference import SampledReference
 from heol_usv_ros.declare import Param
 from heol_usv_ros.nodes.health import Health, SinceReport, StampStats, has_listener
 from heol_usv_ros.nodes.lifecycle import ArmedLifecycle
-from heol_usv_ros.nodes.log import throttled
+from heol_usv_ros.nodes.log import clock_text, throttled
 from heol_usv_ros.nodes.runtime import (
     NODE_OPTIONS,
     QOS_LATCHED,
@@ -102,6 +104,25 @@ class GuidanceSpec:
 KEEP_WINDOW_M = 0.5
 
 
+def _reference_of(msg: Any) -> tuple[str, SampledReference]:
+    """(frame id, reference) of a MultiDOFJointTrajectory: its CDR read with numpy at once
+    (a mission's 4000 points in under 1 ms, where rclpy's message objects held the control
+    steps for 80-230 ms at every mission and re-plan), or a message object (in-process
+    delivery, a layout the fast reader does not take). ValueError names what is wrong."""
+    if isinstance(msg, bytes):
+        try:
+            arrays = cdr.trajectory_arrays(msg)
+        except (ValueError, struct.error):
+            try:
+                msg = deserialize_message(msg, MultiDOFJointTrajectory)
+            except Exception as exc:  # rclpy raises its own types for bytes it cannot read
+                raise ValueError(f"reference/trajectory does not deserialize ({exc})") from None
+        else:
+            return arrays.frame_id, SampledReference.from_arrays(
+                arrays.stamp_s, arrays.offsets, arrays.p, arrays.v, arrays.a)
+    return msg.header.frame_id, SampledReference.from_msg(msg)
+
+
 class GuidanceNode(ArmedLifecycle):
     """Odometry and reference in, guidance commands out, with the core it is handed."""
 
@@ -119,7 +140,7 @@ class GuidanceNode(ArmedLifecycle):
                              values["odom_timeout_s"],
                              on_stale=self._publish_zero, on_disarm=self._publish_zero,
                              extra=self._diagnostic_values, checks=self._problems,
-                             errors=self._errors)
+                             errors=self._errors, waiting=self._waiting)
         self.health.max_age_s = values["max_odom_age_s"]
         self.health.max_lead_s = values["max_odom_lead_s"]
         self.timing = StampStats()
@@ -133,6 +154,8 @@ class GuidanceNode(ArmedLifecycle):
         #: (stamp ns, body frame, τ_u*, heading quaternion) last published (re-sent)
         self._last_setpoint: tuple[int, str, float, tuple[float, ...]] | None = None
         self._warned_end = False
+        self._said_idle = False  # "armed, no reference yet" logged once
+        self._beyond_pct = 0.0  # psi* beyond heading_reach_rad, share of the last report
         # A position that jumps from where the last one, carried by its velocity, puts the
         # boat (an odometry source's re-acquisition or reset) starts the window afresh:
         # the estimator would read the jump as a huge disturbance.
@@ -148,7 +171,7 @@ class GuidanceNode(ArmedLifecycle):
                                                QOS_PUB)
         self._reference_topic = self.resolve_topic_name(topics.TRAJECTORY.name)
         self.create_subscription(MultiDOFJointTrajectory, topics.TRAJECTORY.name,
-                                 self._on_reference, QOS_LATCHED)
+                                 self._on_reference, QOS_LATCHED, raw=True)
         stream_subscription(self, Odometry, topics.ODOM.name, self._on_odom, view=True)
         self._yaw_seen = Stopwatch(self, self.health.clock)  # since the last cmd/yaw_moment
         # Liveness only: best effort, and raw (no deserialization at 100 Hz).
@@ -188,6 +211,7 @@ class GuidanceNode(ArmedLifecycle):
                 "saturated": str(bool(c and c.saturated)),
                 "odom_period_s": "nan" if period is None else f"{period:.4f}",
                 "odom_age_s": "nan" if age is None else f"{age:.4f}",
+                "beyond_reach_pct": f"{self._beyond_pct:.0f}",
                 **self.core.guidance.diagnostics()}
 
     def _errors(self) -> list[str]:
@@ -223,11 +247,10 @@ class GuidanceNode(ArmedLifecycle):
             out.append(f"surge force at its limit (surge_force_max {g.surge_force_max:g} N, "
                        f"surge_force_min {g.surge_force_min:g} N) in {share:.0f} % of the "
                        "samples")
-        share = SinceReport.share_over(n, "beyond_reach")
-        if share is not None:
-            out.append(f"psi* beyond the heading loop's reach (heading_reach_rad "
-                       f"{self.core.guidance.params.heading_reach_rad:.3g} rad) in "
-                       f"{share:.0f} % of the samples: the yaw moment limit holds the turn")
+        # psi* beyond heading_reach_rad (0.2 rad by default) is the estimator's own
+        # boundary, passed in most turns while tracking to centimetres: a value, not a
+        # WARN (the yaw moment's limit is the autopilot's to report).
+        self._beyond_pct = 100.0 * n["beyond_reach"] / n["steps"] if n["steps"] else 0.0
         share = SinceReport.share_over(n, "fhat_held")
         if share is not None:
             out.append(f"F_hat held (the heading more than hold_beyond_rad "
@@ -257,8 +280,6 @@ class GuidanceNode(ArmedLifecycle):
         within odom_timeout_s. A vessel with its own autopilot never publishes there.
         """
         problems = self._blind()
-        if self.reference is None:
-            problems.append(f"no {topics.TRAJECTORY.name} yet: not commanding")
         if self._yaw_seen.marked and self.health.armed and not self.health.stale:
             age = self._yaw_seen.elapsed()
             if age > self.health.timeout_s:
@@ -270,6 +291,13 @@ class GuidanceNode(ArmedLifecycle):
             if not has_listener(self, pub.topic_name):
                 problems.append(f"nobody subscribes to {pub.topic_name}: {what}")
         return problems
+
+    def _waiting(self) -> str | None:
+        """What an armed guidance without a reference waits for (OK: no mission yet)."""
+        if self.reference is not None:
+            return None
+        return (f"no mission yet: waiting for {topics.TRAJECTORY.name} (zero surge force, "
+                "psi* = the heading)")
 
     def _on_yaw_moment(self, _msg: bytes) -> None:
         self._yaw_seen.mark()
@@ -299,8 +327,7 @@ class GuidanceNode(ArmedLifecycle):
         self.pub_surge.publish(cdr.wrench_stamped(ns, body_frame, (0.0, 0.0, 0.0),
                                                   (0.0, 0.0, 0.0)))
 
-    def _reference_refusal(self, msg: MultiDOFJointTrajectory) -> tuple[SampledReference |
-                                                                         None, str | None]:
+    def _reference_refusal(self, msg: Any) -> tuple[SampledReference | None, str | None]:
         """The reference of the message, or why it is refused where it enters: malformed,
         another frame, too far, too far ahead, or sent while the topic has several
         publishing nodes (a foreign reference: DDS delivers a message only from a writer it
@@ -311,17 +338,17 @@ class GuidanceNode(ArmedLifecycle):
             return None, (f"{self._reference_topic} from {len(names)} publishing nodes "
                           f"({', '.join(names)}): the reference held is kept")
         try:
-            ref = SampledReference.from_msg(msg)
+            frame_id, ref = _reference_of(msg)
         except ValueError as exc:
             return None, str(exc)
         problem = reference_problem(
-            msg.header.frame_id, len(msg.points), ref.times[0],
+            frame_id, len(ref.times), ref.times[0],
             max(abs(p) for p in ref.p), self.get_clock().now().nanoseconds * 1e-9,
             self.frame_id, self.get_parameter("max_reference_distance_m").value,
             self.get_parameter("max_reference_lead_s").value)
         return (None, problem) if problem is not None else (ref, None)
 
-    def _on_reference(self, msg: MultiDOFJointTrajectory) -> None:
+    def _on_reference(self, msg: Any) -> None:
         ref, problem = self._reference_refusal(msg)
         if problem is not None:
             self.health.refuse(problem)
@@ -339,8 +366,9 @@ class GuidanceNode(ArmedLifecycle):
                 ref.sample(last[0])[0] - last[1]) > KEEP_WINDOW_M:
             self.core.guidance.reset()
         self._warned_end = False
-        self.get_logger().info(f"reference: {len(ref.times)} points from t={ref.times[0]:.3f} "
-                               f"to {ref.t_end:.3f} s")
+        self.get_logger().info(f"reference: {len(ref.times)} points from "
+                               f"{clock_text(ref.times[0])} to {clock_text(ref.t_end)} "
+                               f"({ref.t_end - ref.times[0]:.1f} s)")
 
     def _on_odom(self, msg: Odometry) -> None:
         if self.health.odometry_refusal(msg, self.frame_id) is not None:
@@ -376,12 +404,18 @@ class GuidanceNode(ArmedLifecycle):
             return
         ref = self.reference
         if ref is None:
-            throttled(self.get_logger(), "warn",
-                      f"no {topics.TRAJECTORY.name} yet: not commanding", 2.0)
+            # Armed before any mission: live zero commands (the allocator and the vessel
+            # see a guidance that answers, not one gone quiet), psi* = the heading.
+            if not self._said_idle:
+                self.get_logger().info(f"armed, no {topics.TRAJECTORY.name} yet: zero surge "
+                                       "force, psi* = the heading, until a mission")
+                self._said_idle = True
+            self._publish_disarmed(msg)
             return
         t = ns / 1e9
         if t > ref.t_end and not self._warned_end:
-            self.get_logger().warn(f"reference ended at t={ref.t_end:.3f} s: holding its end")
+            self.get_logger().warn(f"reference ended at {clock_text(ref.t_end)}: holding its "
+                                   "end")
             self._warned_end = True
         self.timing.add(t, self.get_clock().now().nanoseconds * 1e-9)
         core = self.core.guidance

@@ -7,9 +7,11 @@
   clock froze goes stale as a silent one does.
 - Arming: parameter `armed` and service `~/arm` (std_srvs/SetBool); disarmed nodes command
   zero.
-- /diagnostics (diagnostic_msgs/DiagnosticArray, 1 Hz): OK, WARN (disarmed, waiting for
-  input, or a problem the node's `checks` report, such as nobody listening to its
-  commands) or ERROR (stale odometry), with loop rate, processing latency and counters.
+- /diagnostics (diagnostic_msgs/DiagnosticArray, 1 Hz): OK (commanding within its limits,
+  or armed and idle: `waiting` says for what, e.g. no mission yet), WARN (disarmed, with its
+  lifecycle state; waiting for odometry; a problem the node's `checks` report, such as
+  nobody listening to its commands or a limit held) or ERROR (stale odometry, refused
+  input, e-stop), with loop rate, processing latency and counters.
 """
 
 from __future__ import annotations
@@ -124,9 +126,11 @@ class Health:
                  on_stale: Callable[[], None], on_disarm: Callable[[], None],
                  extra: Callable[[], dict[str, str]] | None = None,
                  checks: Callable[[], list[str]] | None = None,
-                 errors: Callable[[], list[str]] | None = None):
+                 errors: Callable[[], list[str]] | None = None,
+                 waiting: Callable[[], str | None] | None = None):
         self.node = node
         self.checks = checks
+        self.waiting = waiting
         self.errors = errors
         self._is_armed = is_armed
         self.timeout_s = odom_timeout_s
@@ -266,7 +270,8 @@ class Health:
         elif not self._last_odom.marked:
             level, message = WARN, "waiting for odometry"
         elif not self.armed:
-            level, message = WARN, "disarmed: zero commands"
+            state = getattr(self.node, "lifecycle_state", "inactive")
+            level, message = WARN, f"disarmed ({state}): zero commands"
         elif errors:
             level, message = ERROR, "; ".join(errors + problems)
         elif problems:
@@ -275,6 +280,8 @@ class Health:
             level, message = WARN, (f"simulated time stopped at {self._clock_seen[0]:.2f} s "
                                     f"{halt:.1f} s ago (wall clock): a paused simulator, or "
                                     "the /clock source is gone")
+        elif (idle := self.waiting() if self.waiting is not None else None) is not None:
+            level, message = OK, f"armed, idle: {idle}"
         else:
             level, message = OK, "commanding"
         values = {"rate_hz": f"{rate:.1f}", "latency_ms": f"{latency_ms:.3f}",

@@ -37,3 +37,17 @@ def throttled(logger: Any, level: str, message: str, period_s: float) -> bool:
     else:
         raise ValueError(f"log level {level!r}: error, warn or info")
     return True
+
+
+#: [s] stamps above this are the wall clock (epoch seconds, after 2001-09-09); below, a
+#: simulation's time since its start.
+EPOCH_FROM_S = 1e9
+
+
+def clock_text(t_s: float) -> str:
+    """A node-clock time [s] as an operator reads it: "14:03:07.2 UTC" on the wall clock,
+    "t = 12.3 s" on simulated time."""
+    if t_s >= EPOCH_FROM_S:
+        whole = time.gmtime(t_s)
+        return time.strftime("%H:%M:%S", whole) + f".{int(10 * (t_s % 1.0))} UTC"
+    return f"t = {t_s:.1f} s"

@@ -49,7 +49,7 @@ from heol_usv_ros.mission.limits import MissionLimits, limits_from
 from heol_usv_ros.mission.plan import Boat, Plan
 from heol_usv_ros.mission.session import MissionSession, scripted_from_dict, start_boat
 from heol_usv_ros.nodes.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, Status
-from heol_usv_ros.nodes.log import throttled
+from heol_usv_ros.nodes.log import clock_text, throttled
 from heol_usv_ros.nodes.mission_action import MissionAction, interfaces
 from heol_usv_ros.nodes.reference_msgs import path_msg, trajectory_msg
 from heol_usv_ros.nodes.runtime import (
@@ -209,7 +209,8 @@ class TrajectoryNode(Node):
             return WARN, f"last mission refused: {self._mission_problem}", values
         now = self.get_clock().now().nanoseconds * 1e-9
         if now > s.t_end and not self.missions:
-            return WARN, f"reference ended at t={s.t_end:.1f} s (now {now:.1f} s)", values
+            return WARN, (f"reference ended at {clock_text(s.t_end)} ({now - s.t_end:.0f} s "
+                          "ago)"), values
         if self.missions:
             return OK, f"mission {self.missions} ({values.get('kind', '')}): " \
                        f"{values.get('state', '')}", values

@@ -24,6 +24,7 @@ from heol_usv_ros.contract.messages import (
     thrust_command,
     thrust_command_cdr,
 )
+from heol_usv_ros.control.reference import duration_s
 from heol_usv_ros.nodes.runtime import deserializer
 
 
@@ -185,3 +186,67 @@ def test_other_encapsulations_and_malformed_bytes_go_to_rclpy():
     be = b"\x00\x00" + bytes(serialize_message(msg))[2:]
     out = decode(be)
     assert out is None or isinstance(out, Odometry)
+
+
+def _trajectory(rng: random.Random, frame: str, joints: list[str], n: int,
+                per_point: tuple[int, int, int] = (1, 1, 1)):
+    from geometry_msgs.msg import Transform, Twist
+    from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
+
+    msg = MultiDOFJointTrajectory()
+    msg.header.stamp.sec, msg.header.stamp.nanosec = rng.randrange(2**31), rng.randrange(10**9)
+    msg.header.frame_id, msg.joint_names = frame, joints
+    for k in range(n):
+        pt = MultiDOFJointTrajectoryPoint()
+        for _ in range(per_point[0]):
+            tf = Transform()
+            tf.translation.x, tf.translation.y, tf.translation.z = _values(rng, 3)
+            tf.rotation.x, tf.rotation.y, tf.rotation.z, tf.rotation.w = _values(rng, 4)
+            pt.transforms.append(tf)
+        for seq, count in ((pt.velocities, per_point[1]), (pt.accelerations, per_point[2])):
+            for _ in range(count):
+                tw = Twist()
+                tw.linear.x, tw.linear.y, tw.linear.z = _values(rng, 3)
+                tw.angular.x, tw.angular.y, tw.angular.z = _values(rng, 3)
+                seq.append(tw)
+        pt.time_from_start.sec, pt.time_from_start.nanosec = k, rng.randrange(10**9)
+        msg.points.append(pt)
+    return msg
+
+
+@pytest.mark.parametrize("frame", FRAMES)
+@pytest.mark.parametrize("joints", [[], ["base_link"], ["a", "usv1/base_link"]])
+def test_a_trajectory_reads_as_rclpy_reads_it(frame, joints):
+    rng = random.Random(len(frame) * 7 + len(joints))
+    for n in (1, 2, 37):
+        msg = _trajectory(rng, frame, joints, n)
+        data = serialize_message(msg)
+        got = cdr.trajectory_arrays(data)
+        back = deserialize_message(data, type(msg))  # rclpy's reading of the same bytes
+        assert got.frame_id == back.header.frame_id
+        assert got.stamp_s == duration_s(back.header.stamp)
+        for i, pt in enumerate(back.points):
+            tr, v, a = pt.transforms[0].translation, pt.velocities[0].linear, \
+                pt.accelerations[0].linear
+            assert got.p[i] == complex(tr.x, tr.y) and got.v[i] == complex(v.x, v.y)
+            assert got.a[i] == complex(a.x, a.y)
+            assert got.offsets[i] == duration_s(pt.time_from_start)
+
+
+@pytest.mark.parametrize("per_point", [(2, 1, 1), (1, 0, 1), (1, 1, 0), (1, 2, 1)])
+def test_a_trajectory_of_another_shape_is_left_to_rclpy(per_point):
+    data = serialize_message(_trajectory(random.Random(1), "odom", ["base_link"], 5,
+                                         per_point))
+    with pytest.raises(ValueError, match="exactly one"):
+        cdr.trajectory_arrays(data)
+
+
+def test_an_empty_or_cut_trajectory_is_refused():
+    rng = random.Random(2)
+    with pytest.raises(ValueError, match="no points"):
+        cdr.trajectory_arrays(serialize_message(_trajectory(rng, "odom", [], 0)))
+    data = serialize_message(_trajectory(rng, "odom", ["base_link"], 10))
+    with pytest.raises(ValueError):
+        cdr.trajectory_arrays(data[:-40])
+    with pytest.raises(ValueError):
+        cdr.trajectory_arrays(b"\x01\x00" + data[2:])  # big-endian flag

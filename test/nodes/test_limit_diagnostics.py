@@ -1,6 +1,7 @@
 """/diagnostics names the limit that holds the controller (issue 19, item 4): the surge
-force at surge_force_max, psi* beyond the heading loop's reach, a propeller at its thrust
-limit. In-process: callbacks fed directly, publishers captured."""
+force at surge_force_max, a propeller at its thrust limit; psi* beyond the heading loop's
+reach is a share in the values, not a WARN (issue 38). In-process: callbacks fed
+directly, publishers captured."""
 
 from __future__ import annotations
 
@@ -39,9 +40,12 @@ def test_guidance_names_the_surge_limit_and_the_heading_reach(rclpy_args):  # no
         problems = node._blind()
         assert any("surge force at its limit (surge_force_max 5 N, surge_force_min -2 N)" in p
                    for p in problems), problems
-        assert any("beyond the heading loop's reach (heading_reach_rad 0.1 rad) in 100 %" in p
-                   for p in problems), problems
-        assert not any("limit" in p or "reach" in p for p in node._blind())  # counts restart
+        # psi* beyond heading_reach_rad is the estimator's boundary, not a limit held:
+        # reported as a share, not a problem (issue 38: diagnostics that do not cry wolf).
+        assert not any("reach" in p for p in problems), problems
+        assert node._diagnostic_values()["beyond_reach_pct"] == "100"
+        assert not any("limit" in p for p in node._blind())  # counts restart
+        assert node._diagnostic_values()["beyond_reach_pct"] == "0"
     finally:
         node.destroy_node()
 
