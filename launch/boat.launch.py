@@ -14,6 +14,23 @@ Otter. The nodes start disarmed (lifecycle `inactive`, zero commands; `unconfigu
 `ros2 service call /guidance/arm std_srvs/srv/SetBool "{data: true}"` (and the autopilot's),
 or activate them through the lifecycle (a manager sends `change_state` by id or label).
 Ctrl-C stops every process; the recorder closes its bag.
+
+The driver's topic names, where they are not the package's (each empty by default: the
+package's names, relative to `namespace`):
+
+    # a VRX WAM-V (thrusts on its own topics, GNSS + IMU through gnss_odometry)
+    ros2 launch heol_usv_ros boat.launch.py params_file:=wamv.params.yaml adapter:=gnss_odometry \
+        fix_topic:=/wamv/sensors/gps/gps/fix imu_topic:=/wamv/sensors/imu/imu/data \
+        velocity_topic:=/wamv/sensors/gps/gps/fix_velocity \
+        left_thrust_topic:=/wamv/thrusters/left/thrust \
+        right_thrust_topic:=/wamv/thrusters/right/thrust
+    # a MAVROS boat: its local_position/odom is ENU, in frame `map` by default (set the
+    # nodes' frame_id: map in the params file); your bridge applies cmd/surge_force and
+    # cmd/yaw_moment through the flight controller
+    ros2 launch heol_usv_ros boat.launch.py params_file:=boat.params.yaml \
+        odom_topic:=/mavros/local_position/odom
+    # a driver with NED odometry (ned_odometry turns it into the package's odom)
+    ros2 launch heol_usv_ros boat.launch.py adapter:=ned_odometry input_topic:=/driver/odom_ned
 """
 
 import os
@@ -28,6 +45,14 @@ from launch import LaunchDescription
 
 PACKAGE = "heol_usv_ros"
 ADAPTERS = ("none", "gnss_odometry", "ned_odometry")
+#: launch argument -> the topic it renames in every node (remapping; '' keeps it)
+REMAPS = {"odom_topic": "odom", "left_thrust_topic": "thrusters/left/thrust",
+          "right_thrust_topic": "thrusters/right/thrust"}
+#: launch argument -> (adapter, its parameter naming an input topic)
+ADAPTER_TOPICS = {"fix_topic": ("gnss_odometry", "fix_topic"),
+                  "imu_topic": ("gnss_odometry", "imu_topic"),
+                  "velocity_topic": ("gnss_odometry", "velocity_topic"),
+                  "input_topic": ("ned_odometry", "input_topic")}
 
 
 def _true(text: str) -> bool:
@@ -58,10 +83,21 @@ def _nodes(context):
     common = {"use_sim_time": _true(arg("use_sim_time"))}
     managed = {"autostart": _true(arg("autostart"))}  # the lifecycle nodes
     namespace = arg("namespace") or None
+    remappings = [(topic, arg(name)) for name, topic in REMAPS.items() if arg(name)]
+    if arg("odom_topic") and adapter != "none":
+        raise RuntimeError("odom_topic: the adapter publishes odom; name its inputs instead "
+                           "(fix_topic, imu_topic, velocity_topic; input_topic)")
+    inputs: dict[str, dict] = {}
+    for name, (owner, parameter) in ADAPTER_TOPICS.items():
+        if arg(name):
+            if owner != adapter:
+                raise RuntimeError(f"{name}: an input of {owner}, and adapter is {adapter}")
+            inputs.setdefault(owner, {})[parameter] = arg(name)
 
     def node(executable: str, name: str, extra: dict | None = None) -> Node:
         return Node(package=PACKAGE, executable=executable, name=name, namespace=namespace,
                     parameters=[params, {**common, **(extra or {})}],
+                    remappings=remappings,
                     ros_arguments=["--log-level", arg("log_level")], output="screen",
                     emulate_tty=True)
 
@@ -74,7 +110,7 @@ def _nodes(context):
     if with_allocator:
         nodes.append(node("allocator", "allocator", managed))
     if adapter != "none":
-        nodes.append(node(adapter, adapter))
+        nodes.append(node(adapter, adapter, inputs.get(adapter)))
     if _true(arg("record")):
         nodes.append(node("recorder", "recorder", {"output": arg("bag")}))
     if _true(arg("viewer")):
@@ -102,6 +138,12 @@ def generate_launch_description():
         DeclareLaunchArgument("adapter", default_value="none",
                               description="odometry adapter: none (the driver publishes "
                               "odom), gnss_odometry or ned_odometry"),
+        *(DeclareLaunchArgument(name, default_value="", description=f"the driver's name "
+                                f"for {topic} ('' = {topic})")
+          for name, topic in REMAPS.items()),
+        *(DeclareLaunchArgument(name, default_value="", description=f"{owner}'s "
+                                f"{parameter} ('' = the params file's)")
+          for name, (owner, parameter) in ADAPTER_TOPICS.items()),
         DeclareLaunchArgument("allocator", default_value="auto",
                               description="twin-propeller allocator: auto (when the params "
                               "file has its section), true or false"),

@@ -72,3 +72,33 @@ def test_boat_launch_starts_each_controller_as_the_simulated_graph_does(name):
 def test_an_unknown_controller_is_refused_naming_the_choices():
     with pytest.raises(RuntimeError, match="is not one of heol, flatness-pid, los-pid"):
         _boat_nodes(guidance="pid-los")
+
+
+def test_the_drivers_topic_names_reach_every_node_as_remappings():
+    # A VRX WAM-V's thrust topics and a MAVROS odometry: every node reads and writes them.
+    nodes = _boat_nodes(odom_topic="/mavros/local_position/odom",
+                        left_thrust_topic="/wamv/thrusters/left/thrust",
+                        right_thrust_topic="/wamv/thrusters/right/thrust")
+    want = [("odom", "/mavros/local_position/odom"),
+            ("thrusters/left/thrust", "/wamv/thrusters/left/thrust"),
+            ("thrusters/right/thrust", "/wamv/thrusters/right/thrust")]
+    assert "allocator" in nodes
+    for node in nodes.values():
+        assert node.kwargs["remappings"] == want, node.kwargs["name"]
+    assert all(n.kwargs["remappings"] == [] for n in _boat_nodes().values())  # by default
+
+
+def test_an_adapters_inputs_are_its_parameters_and_checked_against_the_adapter():
+    nodes = _boat_nodes(adapter="gnss_odometry", fix_topic="/wamv/sensors/gps/gps/fix",
+                        imu_topic="/wamv/sensors/imu/imu/data",
+                        velocity_topic="/wamv/sensors/gps/gps/fix_velocity")
+    assert {k: v for k, v in nodes["gnss_odometry"].overrides.items()
+            if k.endswith("_topic")} == {"fix_topic": "/wamv/sensors/gps/gps/fix",
+                                         "imu_topic": "/wamv/sensors/imu/imu/data",
+                                         "velocity_topic": "/wamv/sensors/gps/gps/fix_velocity"}
+    assert _boat_nodes(adapter="ned_odometry", input_topic="/d/ned")[
+        "ned_odometry"].overrides["input_topic"] == "/d/ned"
+    with pytest.raises(RuntimeError, match="fix_topic: an input of gnss_odometry"):
+        _boat_nodes(adapter="ned_odometry", fix_topic="/gps/fix")
+    with pytest.raises(RuntimeError, match="odom_topic: the adapter publishes odom"):
+        _boat_nodes(adapter="gnss_odometry", odom_topic="/driver/odom")
