@@ -155,6 +155,7 @@ class GuidanceNode(ArmedLifecycle):
         self._last_setpoint: tuple[int, str, float, tuple[float, ...]] | None = None
         self._warned_end = False
         self._said_idle = False  # "armed, no reference yet" logged once
+        self._simulated = bool(self.get_parameter("use_sim_time").value)
         self._beyond_pct = 0.0  # psi* beyond heading_reach_rad, share of the last report
         # A position that jumps from where the last one, carried by its velocity, puts the
         # boat (an odometry source's re-acquisition or reset) starts the window afresh:
@@ -296,8 +297,9 @@ class GuidanceNode(ArmedLifecycle):
         """What an armed guidance without a reference waits for (OK: no mission yet)."""
         if self.reference is not None:
             return None
-        return (f"no mission yet: waiting for {topics.TRAJECTORY.name} (zero surge force, "
-                "psi* = the heading)")
+        answer = ("not answering: the simulator waits" if self._simulated else
+                  "zero surge force, psi* = the heading")
+        return f"no mission yet: waiting for {topics.TRAJECTORY.name} ({answer})"
 
     def _on_yaw_moment(self, _msg: bytes) -> None:
         self._yaw_seen.mark()
@@ -404,13 +406,18 @@ class GuidanceNode(ArmedLifecycle):
             return
         ref = self.reference
         if ref is None:
-            # Armed before any mission: live zero commands (the allocator and the vessel
-            # see a guidance that answers, not one gone quiet), psi* = the heading.
+            # Armed before any mission, on the wall clock: live zero commands (the
+            # allocator and the vessel see a guidance that answers, not one gone quiet),
+            # psi* = the heading. On simulated time no answer: the lockstep simulator holds
+            # its clock until the guidance answers, so a run starts with its reference (an
+            # answer of zeros let S1's boat drift 3.8 cm off before the reference came).
             if not self._said_idle:
-                self.get_logger().info(f"armed, no {topics.TRAJECTORY.name} yet: zero surge "
-                                       "force, psi* = the heading, until a mission")
+                self.get_logger().info(f"armed, no {topics.TRAJECTORY.name} yet: "
+                                       + ("waiting" if self._simulated else "zero surge "
+                                          "force, psi* = the heading, until a mission"))
                 self._said_idle = True
-            self._publish_disarmed(msg)
+            if not self._simulated:
+                self._publish_disarmed(msg)
             return
         t = ns / 1e9
         if t > ref.t_end and not self._warned_end:
