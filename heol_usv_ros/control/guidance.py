@@ -38,7 +38,7 @@ class GuidanceParams:
     """Tunables of the flatness map and the surge limits, shared by every law."""
 
     beta: float = declared(10.0, "damping beta of the hovercraft model [1/s] (beta_u of the "
-                           "vessel; 0: a double integrator)", 0.0, 1e4)
+                           "vessel), > 0", 1e-4, 1e4)
     period_s: float = declared(0.01, "control period T_s [s]: the odometry period",
                                1e-4, 10.0)
     q_min: float = declared(1e-3, "below this norm of q [m/s^2] the heading setpoint is held",

@@ -40,8 +40,8 @@ class LosParams:
                                   1e-3, 1e4)
     kp_u: float = declared(2.0, "surge-speed proportional gain [1/s]", 0.0, 1e4)
     ki_u: float = declared(1.0, "surge-speed integral gain [1/s^2]", 0.0, 1e4)
-    beta_u: float = declared(10.0, "surge damping beta_u [1/s] (speed feed-forward; 0: "
-                             "none)", 0.0, 1e4)
+    beta_u: float = declared(10.0, "surge damping beta_u [1/s] (speed feed-forward), > 0",
+                             1e-4, 1e4)
     m_u: float = declared(1.0, "surge mass m_u [kg] (1 for reduced-parameter vessels)",
                           1e-6, 1e9)
     surge_force_max: float = declared(NO_LIMIT, "largest forward tau_u [N]: the vessel's "

@@ -151,8 +151,9 @@ def test_actuator_lag_feeds_the_estimator_what_a_lagged_actuator_delivers():
     tau, h, F = 0.1, 0.01, complex(0.3, -0.2)
     out = {}
     for lag in (0.0, tau):
-        # β = 0 is the core's limit case (the product's declared range asks β > 0).
-        g = FlatnessGuidance(GuidanceParams(beta=0.0, actuator_lag_s=lag),
+        # β at the bottom of its declared range (> 0, issue 20): the plant takes w itself,
+        # which β does not change (it enters q = w + β v only).
+        g = FlatnessGuidance(GuidanceParams(beta=1e-4, actuator_lag_s=lag),
                              make_law("heol", IpdParams(), 0.01))
         pos, vel, w_act = 0j, 0j, 0j
         errs = []
