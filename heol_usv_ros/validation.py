@@ -114,15 +114,6 @@ def choice(data: Mapping[str, Any], key: str, options: tuple[str, ...], prefix: 
     return value
 
 
-def require_numbers(params: Any, names: tuple[str, ...]) -> None:
-    """ConfigError naming the first of `names` whose attribute of `params` (a parameter
-    dataclass) is not a number (NaN and booleans included)."""
-    for name in names:
-        value = getattr(params, name)
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or math.isnan(value):
-            raise ConfigError(f"{name}: expected a number, got {value!r}")
-
-
 def require_declared(params: Any) -> None:
     """ConfigError naming the first declared field of a parameter dataclass (`declared`)
     that is not a number where its default is one, or is outside its declared range

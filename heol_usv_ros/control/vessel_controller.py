@@ -1,9 +1,10 @@
 """One vessel's controller: guidance → heading autopilot → allocation, one step per
 odometry sample.
 
-The offline simulator, the replay and the benchmarks run this object whole; in the ROS
-graph each node hosts one of its stages (`guide`, `steer`, `allocate`) and the topics
-carry what a stage hands the next, stamped with the odometry it came from.
+The offline simulator, the replay and the benchmarks run this object whole. In the ROS
+graph the nodes do not host it yet (issue 37): guidance, autopilot and allocator call the
+core pieces its stages (`guide`, `steer`, `allocate`) call, and the topics carry what a
+stage hands the next, stamped with the odometry it came from.
 """
 
 from __future__ import annotations
