@@ -13,7 +13,9 @@ Otter. The nodes start disarmed (lifecycle `inactive`, zero commands; `unconfigu
 `autostart:=false`, for a lifecycle manager to configure and activate): arm them with
 `ros2 service call /guidance/arm std_srvs/srv/SetBool "{data: true}"` (and the autopilot's),
 or activate them through the lifecycle (a manager sends `change_state` by id or label).
-Ctrl-C stops every process; the recorder closes its bag.
+Ctrl-C stops every process; the recorder closes its bag. A node that dies is reported in
+one ERROR line naming what stops; `respawn:=true` starts it again after 2 s, disarmed
+(never the trajectory publisher: doc/safety.md).
 
 The driver's topic names, where they are not the package's (each empty by default: the
 package's names, relative to `namespace`):
@@ -36,7 +38,8 @@ package's names, relative to `namespace`):
 import os
 
 from ament_index_python.packages import get_package_share_directory
-from launch.actions import DeclareLaunchArgument, OpaqueFunction
+from launch.actions import DeclareLaunchArgument, OpaqueFunction, RegisterEventHandler
+from launch.event_handlers import OnProcessExit
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
@@ -53,6 +56,44 @@ ADAPTER_TOPICS = {"fix_topic": ("gnss_odometry", "fix_topic"),
                   "imu_topic": ("gnss_odometry", "imu_topic"),
                   "velocity_topic": ("gnss_odometry", "velocity_topic"),
                   "input_topic": ("ned_odometry", "input_topic")}
+
+
+#: what stops when a node dies, for launch's one-line report (issue 35: a node that dies is
+#: seen); the guidance names the controller's node
+STOPS = {
+    "guidance": "the surge force and psi* stop: the autopilot holds the last psi* and goes "
+                "ERROR, the driver must zero the surge force it no longer gets",
+    "autopilot": "the yaw moment stops: the guidance goes ERROR, the driver must zero the "
+                 "yaw moment it no longer gets",
+    "trajectory": "missions and the reference stop: the guidance follows the last reference "
+                  "to its end, holds its last point and goes ERROR; never respawned (a new "
+                  "one starts its params file's reference, not the mission): restart it and "
+                  "send the mission again",
+    "allocator": "the propellers' thrusts stop: the driver must zero them",
+    "gnss_odometry": "odometry stops: every node goes stale and zeroes its commands",
+    "ned_odometry": "odometry stops: every node goes stale and zeroes its commands",
+    "recorder": "recording stops (what is written is kept)",
+    "viewer": "markers and /tf stop",
+}
+#: seconds before a respawn (respawn:=true): long enough for its DDS entities to leave
+RESPAWN_DELAY_S = 2.0
+
+
+def _died(event, context):
+    """A node that exits while launch is not shutting down: one ERROR line on what stops
+    (launch's own line gives its pid, code and command)."""
+    if context.is_shutdown:
+        return None
+    from launch.logging import get_logger
+
+    name = getattr(event.action, "node_name", event.action.name).rsplit("/", 1)[-1]
+    kind = "guidance" if name.endswith("guidance") else name
+    again = (f" (respawned in {RESPAWN_DELAY_S:g} s)"
+             if getattr(event.action, "_heol_respawn", False) else "")
+    get_logger("boat.launch").error(
+        f"{name} exited with code {event.returncode}{again}: "
+        f"{STOPS.get(kind, 'its topics stop')}")
+    return None
 
 
 def _true(text: str) -> bool:
@@ -94,28 +135,38 @@ def _nodes(context):
                 raise RuntimeError(f"{name}: an input of {owner}, and adapter is {adapter}")
             inputs.setdefault(owner, {})[parameter] = arg(name)
 
-    def node(executable: str, name: str, extra: dict | None = None) -> Node:
-        return Node(package=PACKAGE, executable=executable, name=name, namespace=namespace,
+    respawn = _true(arg("respawn"))
+
+    def node(executable: str, name: str, extra: dict | None = None,
+             respawned: bool = True) -> Node:
+        # Respawned nodes come back as they started: disarmed on the boat (its params
+        # file), to be armed again.
+        again = respawn and respawned
+        made = Node(package=PACKAGE, executable=executable, name=name, namespace=namespace,
                     parameters=[params, {**common, **(extra or {})}],
                     remappings=remappings,
                     ros_arguments=["--log-level", arg("log_level")], output="screen",
-                    emulate_tty=True)
+                    emulate_tty=True, respawn=again, respawn_delay=RESPAWN_DELAY_S)
+        made._heol_respawn = again
+        return made
 
     # The registry's heading loop for the controller (the LOS baseline's PID for los-pid,
     # which this file once forgot: the LOS guidance ran with HEOL's autopilot).
     nodes = [node(controller.executable, controller.node, managed),
              node("autopilot", "autopilot", {**managed, **controller.autopilot_overrides()})]
     if _true(arg("trajectory")):
-        nodes.append(node("trajectory", "trajectory"))
+        nodes.append(node("trajectory", "trajectory", respawned=False))
     if with_allocator:
         nodes.append(node("allocator", "allocator", managed))
     if adapter != "none":
         nodes.append(node(adapter, adapter, inputs.get(adapter)))
     if _true(arg("record")):
-        nodes.append(node("recorder", "recorder", {"output": arg("bag")}))
+        # A named bag is not overwritten: respawned, the recorder would only exit again.
+        nodes.append(node("recorder", "recorder", {"output": arg("bag")},
+                          respawned=not arg("bag")))
     if _true(arg("viewer")):
         nodes.append(node("viewer", "viewer"))
-    return nodes
+    return [*nodes, RegisterEventHandler(OnProcessExit(on_exit=_died))]
 
 
 def generate_launch_description():
@@ -150,6 +201,10 @@ def generate_launch_description():
         DeclareLaunchArgument("trajectory", default_value="true",
                               description="start the trajectory publisher of the params "
                               "file (false: another node sends reference/trajectory)"),
+        DeclareLaunchArgument("respawn", default_value="false",
+                              description="true: a node that dies is started again "
+                              f"after {RESPAWN_DELAY_S:g} s, disarmed as at start (not the "
+                              "trajectory publisher, nor the recorder of a named bag)"),
         DeclareLaunchArgument("record", default_value="false", description="record a bag"),
         DeclareLaunchArgument("bag", default_value="", description="bag directory "
                               "('' = heol_<date>_<time>)"),

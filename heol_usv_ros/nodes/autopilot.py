@@ -55,7 +55,8 @@ class AutopilotNode(ArmedLifecycle):
                              values["odom_timeout_s"],
                              on_stale=self._publish_zero, on_disarm=self._publish_zero,
                              extra=lambda: {"saturated": str(self.core.saturated)},
-                             checks=self._problems, errors=lambda: self.stamps.problems())
+                             checks=self._problems,
+                             errors=lambda: self._peers_down() + self.stamps.problems())
         self.frame_id = values["frame_id"]
         self.health.max_age_s = values["max_odom_age_s"]
         self.health.max_lead_s = values["max_odom_lead_s"]
@@ -116,16 +117,23 @@ class AutopilotNode(ArmedLifecycle):
                 problems.append(f"{what} in {share:.0f} % of the steps")
         return problems
 
+    def _peers_down(self) -> list[str]:
+        """The guidance gone quiet (issue 35: a node that dies is seen by its peers): its
+        heading setpoint older than the odometry by more than odom_timeout_s."""
+        if self._psi_ref_ns is None:
+            return []
+        last = next(reversed(self._odom), None)
+        age = 0.0 if last is None else (last - self._psi_ref_ns) * 1e-9
+        if age > self.health.timeout_s:
+            return [f"heading setpoint over {self.health.timeout_s} s older than the "
+                    "odometry: the guidance is down (holding the last psi*; its surge force "
+                    "commands stopped with it)"]
+        return []
+
     def _inputs_missing(self) -> list[str]:
         problems = []
         if self._psi_ref_ns is None:
             problems.append("waiting for a heading setpoint on cmd/heading")
-        else:
-            last = next(reversed(self._odom), None)
-            age = 0.0 if last is None else (last - self._psi_ref_ns) * 1e-9
-            if age > self.health.timeout_s:
-                problems.append(f"heading setpoint over {self.health.timeout_s} s older than "
-                                "the odometry: holding the last psi*")
         if not has_listener(self, self.pub.topic_name):
             problems.append(f"nobody subscribes to {self.pub.topic_name}: no vessel driver")
         return problems

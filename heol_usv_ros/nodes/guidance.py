@@ -171,6 +171,7 @@ class GuidanceNode(ArmedLifecycle):
         self.pub_error = self.create_publisher(Vector3Stamped, topics.TRACKING_ERROR.name,
                                                QOS_PUB)
         self._reference_topic = self.resolve_topic_name(topics.TRAJECTORY.name)
+        self._reference_writers = 0  # the most publishers of the reference seen on the graph
         self.create_subscription(MultiDOFJointTrajectory, topics.TRAJECTORY.name,
                                  self._on_reference, QOS_LATCHED, raw=True)
         stream_subscription(self, Odometry, topics.ODOM.name, self._on_odom, view=True)
@@ -216,13 +217,41 @@ class GuidanceNode(ArmedLifecycle):
                 **self.core.guidance.diagnostics()}
 
     def _errors(self) -> list[str]:
-        """The odometry period the stamps show is not the one the estimator assumes."""
+        """The odometry period the stamps show is not the one the estimator assumes; a peer
+        gone (the heading autopilot, the reference's publisher)."""
+        out = self._peers_down()
         period = self.timing.period_s
         declared = self.core.guidance.params.period_s
         if period is not None and abs(period - declared) > 0.25 * declared:
-            return [f"odometry stamps come every {period:.4f} s but period_s is {declared} s: "
-                    f"set period_s:={period:.4f} (the estimator's taps and window assume it)"]
-        return []
+            out.append(f"odometry stamps come every {period:.4f} s but period_s is "
+                       f"{declared} s: set period_s:={period:.4f} (the estimator's taps and "
+                       "window assume it)")
+        return out
+
+    def _peers_down(self) -> list[str]:
+        """The nodes this one needs, gone (issue 35: a node that dies is seen by its peers).
+
+        The graph shows a node that exited at once (a crash in a callback still destroys its
+        node on the way out), but one killed outright only after the DDS lease expires (Fast
+        DDS: 20 s); the silence on cmd/yaw_moment shows the autopilot within odom_timeout_s.
+        A vessel with its own autopilot never publishes there. The reference's publisher is
+        looked for only once one was seen (a reference from another process's one-shot
+        publisher that stays up counts; a test feeding the callback does not).
+        """
+        out = []
+        if self._yaw_seen.marked and self.health.armed and not self.health.stale:
+            age = self._yaw_seen.elapsed()
+            if age > self.health.timeout_s:
+                out.append(f"no {topics.YAW_MOMENT.name} for over {self.health.timeout_s} s: "
+                           "the heading autopilot is down (the vessel zeroes its yaw moment)")
+        writers = self.count_publishers(self._reference_topic)
+        self._reference_writers = max(self._reference_writers, writers)
+        if writers == 0 and self._reference_writers > 0:
+            end = ("following the last reference to its end, then holding its last point"
+                   if self.reference is not None else "no reference to follow")
+            out.append(f"nobody publishes {self._reference_topic} any more: the trajectory "
+                       f"node is down (missions are not heard; {end})")
+        return out
 
     def _blind(self) -> list[str]:
         """Problems of the last diagnostics period that leave the controller blind or
@@ -273,20 +302,9 @@ class GuidanceNode(ArmedLifecycle):
         return out
 
     def _problems(self) -> list[str]:
-        """No reference yet, commands nobody acts on (a recorder does not count), or an
-        autopilot gone quiet.
-
-        The graph shows a node that exited cleanly at once, but one that crashed only after
-        the DDS lease expires (Fast DDS: 20 s); the silence on cmd/yaw_moment shows it
-        within odom_timeout_s. A vessel with its own autopilot never publishes there.
-        """
+        """The controller blind or limited, or commands nobody acts on (a recorder does not
+        count)."""
         problems = self._blind()
-        if self._yaw_seen.marked and self.health.armed and not self.health.stale:
-            age = self._yaw_seen.elapsed()
-            if age > self.health.timeout_s:
-                problems.append(f"no {topics.YAW_MOMENT.name} for over {self.health.timeout_s} "
-                                "s: the heading autopilot is down (the vessel zeroes its yaw "
-                                "moment)")
         for pub, what in ((self.pub_heading, "no autopilot follows psi*"),
                           (self.pub_surge, "no vessel driver takes the surge force")):
             if not has_listener(self, pub.topic_name):

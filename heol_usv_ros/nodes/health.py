@@ -267,11 +267,12 @@ class Health:
                 message += f"; input refused: {self.refused_reason}"
         elif self.refused_reason is not None:
             level, message = ERROR, f"input refused: {self.refused_reason}"
-        elif not self._last_odom.marked:
-            level, message = WARN, "waiting for odometry"
-        elif not self.armed:
+        elif not self._last_odom.marked or not self.armed:
             state = getattr(self.node, "lifecycle_state", "inactive")
-            level, message = WARN, f"disarmed ({state}): zero commands"
+            level, message = WARN, ("waiting for odometry" if not self._last_odom.marked
+                                    else f"disarmed ({state}): zero commands")
+            if errors:  # a peer gone or a setting wrong matters before arming too
+                level, message = ERROR, "; ".join([message, *errors])
         elif errors:
             level, message = ERROR, "; ".join(errors + problems)
         elif problems:

@@ -143,11 +143,12 @@ def test_killed_autopilot_means_zero_yaw_moment_and_a_restart_recovers(ros_env, 
     assert "yaw moment command older than cmd_timeout_s" in sim_log
     assert "yaw moment commands are back" in sim_log
 
-    # Guidance said so on /diagnostics while the autopilot was down, and OK once it was back.
+    # Guidance said so on /diagnostics (ERROR, issue 35) while the autopilot was down, and
+    # OK once it was back.
     diag = _diagnostics(bag)
     guidance = [(t, lvl, msg) for t, name, lvl, msg in diag if name == "/guidance"]
     warned = [i for i, (_t, lvl, msg) in enumerate(guidance)
-              if lvl == 1 and "autopilot is down" in msg]
+              if lvl == 2 and "autopilot is down" in msg]
     assert warned, guidance
     assert any(lvl == 0 for _t, lvl, _m in guidance[warned[-1]:]), "no OK after the restart"
     # Every node of the graph publishes diagnostics.

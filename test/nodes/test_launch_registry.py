@@ -20,6 +20,7 @@ class RecordedNode:
 
     def __init__(self, **kwargs):
         self.kwargs = kwargs
+        self.name = kwargs["name"]
         self.overrides = {k: v for p in kwargs["parameters"] if isinstance(p, dict)
                           for k, v in p.items()}
 
@@ -52,7 +53,7 @@ def _boat_nodes(**args: str) -> dict[str, RecordedNode]:
     context.launch_configurations.update(args)
     context.launch_configurations["params_file"] = str(REPO / "config" /
                                                        "boat_otter.params.yaml")
-    return {n.kwargs["name"]: n for n in mod._nodes(context)}
+    return {n.kwargs["name"]: n for n in mod._nodes(context) if isinstance(n, RecordedNode)}
 
 
 @pytest.mark.parametrize("name", list(REGISTRY))
