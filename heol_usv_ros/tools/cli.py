@@ -28,13 +28,17 @@ def _table(metrics: dict) -> str:
         ("disturbance mean, last 10 s [m/s²]",
          "({:.3f}, {:.3f})".format(*metrics["disturbance_mean_last10s"])),
     ]
+    from heol_usv_ros.tools.planned import lines_text
+
     for m in metrics.get("missions", []):
-        rows.append((f"mission {m['mission']} ({m['kind']}, {m['lines']} lines, from "
+        rows.append((f"mission {m['mission']} ({m['kind']}, {lines_text(m['lines'])}, from "
                      f"{m['t_start_s']:.1f} s)",
                      f"{100 * m['rms_cross_track_m']:.2f} cm RMS, "
                      f"{100 * m['max_cross_track_m']:.2f} cm max off its lines "
                      f"({m['along_line_samples']} samples along them); outside the area "
-                     f"{m['outside_area_s']:.1f} s, at most {m['max_outside_area_m']:.1f} m"))
+                     f"{m['outside_area_s']:.1f} s, at most {m['max_outside_area_m']:.1f} m; "
+                     f"join {m['join_s']:.1f} s, surge force {m['join_min_tau_u']:.1f} to "
+                     f"{m['join_max_tau_u']:.1f} N"))
     width = max(len(k) for k, _ in rows)
     return "\n".join(f"  {k:<{width}}  {v}" for k, v in rows)
 
@@ -143,7 +147,7 @@ def _run_context(bag: Path) -> tuple[str, str, float | None, Path | None]:
 def cmd_analyze(args: argparse.Namespace) -> int:
     from heol_usv_ros.tools.bags import read_run, vessel_namespaces
     from heol_usv_ros.tools.metrics import json_safe
-    from heol_usv_ros.tools.planned import mission_metrics, planned_missions
+    from heol_usv_ros.tools.planned import mission_figures, mission_metrics, planned_missions
 
     bag = Path(args.bag)
     name, law, settle, _ = _run_context(bag)
@@ -175,6 +179,8 @@ def cmd_analyze(args: argparse.Namespace) -> int:
             m["missions"] = mission_metrics(log, missions)
             if out is not None:
                 target = out / ns if ns else out
+                if not args.no_figures:
+                    mission_figures(log, missions, m["missions"], target)
                 (target / "metrics.json").write_text(json.dumps(json_safe(m), indent=2)
                                                      + "\n")
         results[ns or "/"] = m

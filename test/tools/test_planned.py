@@ -14,6 +14,7 @@ from heol_usv_ros.contract.geodesy import Datum, fix_of_enu
 from heol_usv_ros.tools.metrics import RunLog
 from heol_usv_ros.tools.planned import (
     PlannedMission,
+    course_over_ground,
     cross_track_along,
     lines_of,
     mission_metrics,
@@ -36,15 +37,30 @@ def test_only_running_along_a_lines_middle_counts():
     assert survey and lines == ((0j, 60 + 0j), (60 + 10j, 10j))
     x = np.linspace(0.0, 60.0, 601)
     t = np.arange(x.size) * 0.1
-    along = cross_track_along(t, x + 0.03j, np.zeros_like(x), lines)  # on line 1, 3 cm off
+    along = cross_track_along(t, x + 0.03j, lines)  # on line 1, 3 cm off
     middle = (x >= 6.0) & (x <= 54.0)
     assert np.allclose(along[middle], 0.03) and np.isnan(along[~middle]).all()
-    back = cross_track_along(t, x + 0.5j, np.full_like(x, math.pi), lines)
+    back = cross_track_along(t, x[::-1] + 0.5j, lines)
     assert np.isnan(back).all()  # a join back along line 1: not on it
-    off = cross_track_along(t, x + 3j, np.zeros_like(x), lines)
+    off = cross_track_along(t, x + 3j, lines)
     assert np.isnan(off).all()  # 3 m off (further than NEAR_M): not on it
-    line2 = cross_track_along(t, (60 - x) + 10.05j, np.full_like(x, math.pi), lines)
+    line2 = cross_track_along(t, (60 - x) + 10.05j, lines)
     assert np.allclose(line2[middle[::-1]], 0.05)
+    held = cross_track_along(t, np.full_like(x, 30.0) + 0.01j, lines)
+    assert np.isnan(held).all()  # at rest on the line: no course, not running along it
+
+
+def test_a_boat_crabbing_along_its_line_is_on_it():
+    # 30 degrees of crab into a cross current: the heading is not the course.
+    x = np.linspace(0.0, 60.0, 601)
+    t = np.arange(x.size) * 0.1
+    lines = lines_of(LAWNMOWER)[0]
+    along = cross_track_along(t, x + 0.02j, lines)
+    assert np.isfinite(along[(x >= 6.0) & (x <= 54.0)]).all()
+    # the course over ground of a straight run at 1 m/s, 45 degrees: exact
+    z = (1 + 1j) / math.sqrt(2) * t
+    assert np.allclose(course_over_ground(t, z), math.pi / 4)
+    assert np.isnan(course_over_ground(t, np.zeros_like(z))).all()
 
 
 def test_mission_metrics_per_mission_and_outside_the_area():
@@ -121,3 +137,70 @@ def test_a_bag_without_missions_has_none(tmp_path):
                 stamp=ts.types["builtin_interfaces/msg/Time"](sec=1, nanosec=0),
                 frame_id="odom"), poses=[]), "nav_msgs/msg/Path"))
     assert planned_missions(bag, "") == []
+
+
+def test_each_missions_join_runs_to_its_first_sample_on_a_line(tmp_path):
+    # The boat comes in from 5 m off line 1 (a straight approach, x = 7 m .. 10 m), on the
+    # line from t = 10 s; its surge force a known profile: the join's extremes are those of
+    # the profile before 10 s, whatever comes after.
+    t = np.arange(0.0, 40.0, 0.1)
+    approach = t < 10.0
+    x = np.where(approach, 7.0 + 0.3 * t, 10.0 + 1.5 * (t - 10.0))
+    y = np.where(approach, 5.0 * (1.0 - t / 10.0), 0.01)
+    psi = np.where(approach, math.atan2(-0.5, 0.3), 0.0)
+    tau_u = np.where(approach, 40.0 + 60.0 * np.sin(t), 200.0)  # 100 N peak, -20 N least
+    log = _log(t, x + 1j * y, psi)
+    log.tau_u = tau_u
+    log.reference = x + 0j
+    missions = [PlannedMission(0.0, lines_of(LAWNMOWER)[0], True)]
+    (m,) = mission_metrics(log, missions)
+    first = t[~approach][0]
+    assert m["join_s"] == pytest.approx(first)
+    assert m["join_max_tau_u"] == pytest.approx(tau_u[approach].max())
+    assert m["join_min_tau_u"] == pytest.approx(tau_u[approach].min())
+    assert m["join_max_tau_u"] < 200.0  # the line's 200 N not counted
+    # never on a line: the whole mission is its join
+    (never,) = mission_metrics(_log(t, x + 30j, psi), missions)
+    assert never["join_s"] == pytest.approx(t[-1])
+    from heol_usv_ros.tools.planned import mission_figures
+
+    (path,) = mission_figures(log, missions, [m], tmp_path)
+    assert path.name == "mission_1.png" and path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_analyze_writes_a_figure_per_mission_and_reports_its_join(tmp_path):
+    import json
+    import subprocess
+    import sys
+
+    from foreign_bag import write_foreign_bag
+
+    from heol_usv_ros.tools.scenario import load_scenario
+    from heol_usv_ros.tools.simulate import run_offline
+
+    s = load_scenario("s1_hovercraft_line")  # the line y = 0 from x = 0 to 80; 10 m off
+    log = run_offline(s)
+    bag = tmp_path / "bag"
+    write_foreign_bag(bag, s, log, missions=[(0.0, "odom", [(0.0, 0.0), (80.0, 0.0)])])
+    out = tmp_path / "analysis"
+    proc = subprocess.run([sys.executable, "-m", "heol_usv_ros.tools.cli", "analyze",
+                           str(bag), "--out", str(out)], capture_output=True, text=True,
+                          timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert "join" in proc.stdout and "mission 1 (route, 1 line," in proc.stdout
+    assert (out / "mission_1.png").read_bytes()[:4] == b"\x89PNG"
+    (m,) = json.loads((out / "metrics.json").read_text())["missions"]
+    # The join by its definition, from the log: the first sample within 2.5 m of the line,
+    # over its middle (8..72 m), its course over ground (positions 0.5 s either side, the
+    # log's 100 Hz) within 20 degrees of the line's.
+    p = log.position
+    course = np.full(p.shape, np.nan)
+    course[50:-50] = np.angle(p[100:] - p[:-100])
+    with np.errstate(invalid="ignore"):
+        on = ((np.abs(p.imag) < 2.5) & (p.real >= 8.0) & (p.real <= 72.0)
+              & (np.abs(course) < math.radians(20.0)))
+    first = int(np.argmax(on))
+    assert on.any() and first > 0
+    assert m["join_s"] == pytest.approx(log.t[first] - log.t[0], abs=1e-6)
+    assert m["join_max_tau_u"] == pytest.approx(float(log.tau_u[:first].max()), rel=1e-9)
+    assert m["join_min_tau_u"] == pytest.approx(float(log.tau_u[:first].min()), rel=1e-9)
