@@ -43,8 +43,8 @@ def _surge_min(limits: ActuatorLimits) -> float:
 
 #: [m/s] below this reference speed a vessel that declares its reverse thrust may use it
 #: (holding station, the last of a stop); under way it turns toward an aft q instead of
-#: backing: a join from a drifting boat asked up to -47 N astern (S5's node loop, seeds
-#: 21-24: -10 to -29 N) and gets none, the hold keeps its reverse.
+#: backing, so a join from a drifting boat gets no thrust astern and the hold keeps its
+#: reverse (the measurements: doc/missions.md).
 ASTERN_BELOW_MPS = 0.05
 
 
@@ -85,19 +85,16 @@ def heading_bound(autopilot: AutopilotParams) -> float:
 
 # The heading error [rad] the estimator leaves to F̂ (the loop's tracking noise and the
 # lag the lead does not remove): one angle for every vessel, not a share of the yaw bound,
-# which grows when I_r is told too small and lets F̂ chase the slowed loop (issue 19:
-# chosen on seeds 4 and 5 over the 50 levels of config/campaigns/s3_boat_and_site.yaml,
-# median 1.55 / 1.47 / 1.46 / 1.45 cm at 0.15 / 0.175 / 0.2 / 0.25, 0.25 losing the tails;
-# reported on seeds 1 to 3).
+# which grows when I_r is told too small and lets F̂ chase the slowed loop (the choice
+# among 0.15-0.25: doc/history.md).
 HEADING_REACH_RAD = 0.2
 # Beyond this heading error [rad] the surge force cannot point along q at all (it pushes
 # against it) and the yaw-first allocation takes the surge: F̂ is held
-# (`GuidanceParams.hold_beyond_rad`). Geometry, not a tuned number
-# (issue 19: chosen against 0.6 rad on seeds 4 and 5 of S3 + RTK, reported on 1 to 3).
+# (`GuidanceParams.hold_beyond_rad`). Geometry, not a tuned number.
 HOLD_BEYOND_RAD = 0.5 * math.pi
 # [s] The time over which F̂'s hull-fixed part is fitted (`GuidanceParams.hull_fit_s`):
 # long beside a turn (S3 turns through π in about 20 s), short beside a change of site. Not
-# tuned: the one value tried (issue 19, seeds 4 and 5).
+# tuned.
 HULL_FIT_S = 60.0
 # The share of the yaw moment the heading integral may hold (the rest stays for the PD).
 INTEGRAL_SHARE = 0.25
