@@ -17,6 +17,9 @@ which reads what it can and refuses the rest). ROS-free, as the contract is. A d
 returns a read-only view with the message's field names (`msg.header.stamp.sec`,
 `msg.pose.pose.orientation.z`, ...), so that the nodes read a view and an rclpy message
 alike; covariances are not read at the control rate and are not in the views.
+
+Bags read the same layouts with numpy, many messages at once (`block_layout`,
+`block_floats`): one module knows where every field sits.
 """
 
 from __future__ import annotations
@@ -25,6 +28,8 @@ import struct
 from collections.abc import Callable, Mapping
 from functools import lru_cache
 from typing import Any, NamedTuple
+
+import numpy as np
 
 #: Classic CDR, little endian, no options.
 CDR_LE = b"\x00\x01\x00\x00"
@@ -346,8 +351,6 @@ def trajectory_arrays(data: bytes) -> TrajectoryArrays:
     steps). ValueError when it is not classic little-endian CDR, has no point, or a point
     does not carry exactly one transform, velocity and acceleration (the caller then reads
     it the slow way)."""
-    import numpy as np
-
     if data[:2] != CDR_LE[:2]:
         raise ValueError("not little-endian CDR")
     r = _Reader(data)
@@ -388,3 +391,52 @@ def trajectory_arrays(data: bytes) -> TrajectoryArrays:
     stamp = (header.stamp.sec * 1_000_000_000 + header.stamp.nanosec) / 1e9
     return TrajectoryArrays(stamp, header.frame_id, offsets, xyz[:, 0] + 1j * xyz[:, 1],
                             vel[:, 0] + 1j * vel[:, 1], acc[:, 0] + 1j * acc[:, 1])
+
+
+# -- many messages of one layout at once (bags) ------------------------------------------
+#: The float64 fields a bag reads, as byte offsets from the first 8-aligned offset after
+#: the header's strings, from the structs above: Odometry x, y, orientation (x, y, z, w),
+#: then past the pose covariance u, v and r; a Vector3Stamped's x, y; a QuaternionStamped's
+#: x, y, z, w; a WrenchStamped's force.x and torque.z.
+_TWIST_AT = _ODOM_POSE.size + len(_ZERO_COVARIANCE)
+BLOCK_FIELDS: dict[str, tuple[int, ...]] = {
+    "nav_msgs/msg/Odometry": (0, 8, 24, 32, 40, 48, _TWIST_AT, _TWIST_AT + 8,
+                              _TWIST_AT + 40),
+    "geometry_msgs/msg/Vector3Stamped": (0, 8),
+    "geometry_msgs/msg/QuaternionStamped": (0, 8, 16, 24),
+    "geometry_msgs/msg/WrenchStamped": (0, 40),
+}
+
+
+def _u32_at(raw, off: int) -> int:
+    return int.from_bytes(raw[off:off + 4], "little")
+
+
+def block_layout(msgtype: str, raw) -> tuple[int, ...] | None:
+    """(the offsets of its string lengths..., the offset of its float64 block) of one
+    message of a BLOCK_FIELDS type: messages with the same tuple and length share a byte
+    layout. None when it is too short or not little-endian CDR."""
+    if len(raw) < 16 or raw[1] != 1:
+        return None
+    off = 16 + _u32_at(raw, 12)
+    probes = [12]
+    if msgtype == "nav_msgs/msg/Odometry":  # the child frame id
+        off += -(off - 4) % 4
+        probes.append(off)
+        off += 4 + _u32_at(raw, off)
+    off += -(off - 4) % 8
+    return (*probes, off)
+
+
+def block_floats(msgtype: str, raws: list, arr: np.ndarray | None = None
+                 ) -> tuple[np.ndarray, list[np.ndarray]]:
+    """Header stamps [ns] and the BLOCK_FIELDS columns of messages that share one byte
+    layout, all at once (`arr`: their bytes as an (n, length) uint8 array, when the caller
+    has it already)."""
+    base = block_layout(msgtype, raws[0])[-1]
+    if arr is None:
+        arr = np.frombuffer(b"".join(raws), dtype=np.uint8).reshape(len(raws), len(raws[0]))
+    stamps = (arr[:, 4:8].copy().view("<i4").ravel().astype(np.int64) * 1_000_000_000
+              + arr[:, 8:12].copy().view("<u4").ravel())
+    return stamps, [arr[:, base + o:base + o + 8].copy().view("<f8").ravel()
+                    for o in BLOCK_FIELDS[msgtype]]

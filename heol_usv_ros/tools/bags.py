@@ -23,6 +23,7 @@ from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
 
 from heol_usv_ros.contract import topics
+from heol_usv_ros.contract.cdr import block_floats, block_layout
 from heol_usv_ros.contract.fleet import topic_in
 from heol_usv_ros.contract.messages import odometry_state, stamp_to_ns, yaw_of_quaternion
 from heol_usv_ros.control.reference import SampledReference
@@ -82,47 +83,11 @@ class BagSamples:
     messages: int = 0
 
 
-# -- CDR (little endian) field extraction ------------------------------------------------
-# Offsets count from the start of the serialized bytes; CDR aligns relative to the end of
-# the 4-byte encapsulation header. A Header is stamp (int32 sec, uint32 nanosec) at 4 and
-# frame_id (uint32 length with the NUL, then the characters) at 12.
-_FIELDS = {  # float64 fields read, relative to the first 8-aligned offset after the strings
-    "nav_msgs/msg/Odometry": (0, 8, 24, 32, 40, 48, 344, 352, 384),  # x y q(4) u v r
-    "geometry_msgs/msg/Vector3Stamped": (0, 8),
-    "geometry_msgs/msg/QuaternionStamped": (0, 8, 16, 24),
-    "geometry_msgs/msg/WrenchStamped": (0, 40),  # force.x, torque.z
-}
-
-
-def _u32(raw, off: int) -> int:
-    return int.from_bytes(raw[off:off + 4], "little")
-
-
-def _layout(msgtype: str, raw) -> tuple[int, ...] | None:
-    """(string-length probes..., base offset of the float64 block) of one message."""
-    if len(raw) < 16 or raw[1] != 1:  # too short, or not CDR_LE
-        return None
-    off = 16 + _u32(raw, 12)
-    probes = [12]
-    if msgtype == "nav_msgs/msg/Odometry":
-        off += -(off - 4) % 4
-        probes.append(off)
-        off += 4 + _u32(raw, off)
-    off += -(off - 4) % 8
-    return (*probes, off)
-
-
 def _decode_block(msgtype: str, raws: list, arr: np.ndarray | None = None
                   ) -> tuple[np.ndarray, np.ndarray]:
-    """Stamps and fields of messages that share one byte layout, all at once (`arr`: their
-    bytes as an (n, length) array, when the caller has it already)."""
-    layout = _layout(msgtype, raws[0])
-    if arr is None:
-        arr = np.frombuffer(b"".join(raws), dtype=np.uint8).reshape(len(raws), len(raws[0]))
-    stamps = (arr[:, 4:8].copy().view("<i4").ravel().astype(np.int64) * 1_000_000_000
-              + arr[:, 8:12].copy().view("<u4").ravel())
-    base = layout[-1]
-    cols = [arr[:, base + o:base + o + 8].copy().view("<f8").ravel() for o in _FIELDS[msgtype]]
+    """Stamps and fields of messages that share one byte layout (`cdr.block_floats`), the
+    orientations as yaw."""
+    stamps, cols = block_floats(msgtype, raws, arr)
     if msgtype == "nav_msgs/msg/Odometry":
         x, y, qx, qy, qz, qw, u, v, r = cols
         cols = [x, y, yaw_of_quaternion(qx, qy, qz, qw), u, v, r]
@@ -141,7 +106,7 @@ def decode(msgtype: str, raws: list) -> Series:
     if not raws:
         return Series()
     lengths = np.fromiter(map(len, raws), dtype=np.int64, count=len(raws))
-    first = _layout(msgtype, raws[0])
+    first = block_layout(msgtype, raws[0])
     if first is not None and np.all(lengths == lengths[0]):
         arr = np.frombuffer(b"".join(raws), dtype=np.uint8).reshape(len(raws), -1)
         same = all(np.all(arr[:, p:p + 4] == arr[0, p:p + 4]) for p in first[:-1])
@@ -149,7 +114,7 @@ def decode(msgtype: str, raws: list) -> Series:
             return Series(*_decode_block(msgtype, raws, arr))
     groups: dict[tuple, list[int]] = {}
     for i, raw in enumerate(raws):
-        key = _layout(msgtype, raw)
+        key = block_layout(msgtype, raw)
         if key is None:
             raise ValueError(f"a {msgtype} message is not little-endian CDR")
         groups.setdefault((len(raw), *key), []).append(i)
