@@ -193,6 +193,11 @@ GNSS_ODOMETRY = (
     *params_of(GateParams),
     Param("frame_id", "odom", "world frame of the odometry (ENU at the datum)", read_only=True),
     Param("child_frame_id", "base_link", "body frame of the odometry twist", read_only=True),
+    Param("frame_prefix", "", "prefix of the frames in /tf_static ('' = the node's "
+          "namespace: usv1/base_link in /usv1), as the viewer's", read_only=True),
+    Param("antenna_frame_id", "gnss", "the antenna's frame (before the prefix): /tf_static "
+          "<prefix>child_frame_id -> <prefix>antenna_frame_id at antenna_offset_m "
+          "('' = none)", read_only=True),
 )
 VIEWER = (
     Param("frame_prefix", "", "prefix of the body frame in /tf and the markers ('' = the "

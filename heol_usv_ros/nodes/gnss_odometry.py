@@ -69,6 +69,7 @@ from heol_usv_ros.nodes.runtime import (
     run_node,
     stream_subscription,
 )
+from heol_usv_ros.nodes.tf import frame_prefix, static_transform
 from heol_usv_ros.validation import ConfigError
 
 PARAMS = parameters.GNSS_ODOMETRY
@@ -158,6 +159,12 @@ class GnssOdometryNode(Node):
         if v["velocity_topic"]:
             stream_subscription(self, VELOCITY_TYPES[v["velocity_type"]][0],
                                 v["velocity_topic"], self._on_velocity)
+        # The antenna's lever arm as a static transform (REP-105): what a viewer or an
+        # EKF needs to put the fixes where the antenna is.
+        prefix = frame_prefix(self.get_namespace(), v["frame_prefix"])
+        self.pub_static = (static_transform(
+            self, prefix + v["child_frame_id"], prefix + v["antenna_frame_id"],
+            (*map(float, v["antenna_offset_m"]), 0.0)) if v["antenna_frame_id"] else None)
         self.diagnostics = DiagnosticsPublisher(self, self._status)
         where = "the first fix" if self.datum is None else str(tuple(self.datum))
         self.get_logger().info(

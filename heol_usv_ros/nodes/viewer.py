@@ -38,22 +38,10 @@ from heol_usv_ros.nodes.runtime import (
     run_node,
     stream_subscription,
 )
-
-try:  # not in the PyPI wheels; on a full Jazzy install with ros-jazzy-tf2-msgs
-    from tf2_msgs.msg import TFMessage
-except ImportError:  # pragma: no cover - depends on the install
-    TFMessage = None
+from heol_usv_ros.nodes.tf import TFMessage, frame_prefix
 
 PARAMS = parameters.VIEWER
 TRACK, MARKERS, FIX = "viewer/track", "viewer/markers", "viewer/fix"
-
-
-def frame_prefix(namespace: str, given: str) -> str:
-    """The body frame prefix: `given`, or the namespace ('/usv1' -> 'usv1/', '/' -> '')."""
-    if given:
-        return given if given.endswith("/") else given + "/"
-    ns = namespace.strip("/")
-    return f"{ns}/" if ns else ""
 
 
 class ViewerNode(Node):

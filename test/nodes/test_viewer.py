@@ -34,6 +34,12 @@ def test_viewer_publishes_track_and_markers_with_the_vessel_prefix(ros_env, inst
                              durability=DurabilityPolicy.TRANSIENT_LOCAL)
         node.create_subscription(Path, "viewer/track", tracks.append, latched)
         node.create_subscription(MarkerArray, "viewer/markers", markers.append, 10)
+        tfs = []
+        if importlib.util.find_spec("tf2_msgs") is not None:
+            from tf2_msgs.msg import TFMessage
+
+            node.create_subscription(TFMessage, "/tf", lambda m: tfs.extend(m.transforms),
+                                     100)
         deadline = time.monotonic() + 30
         while node.count_subscribers("/usv1/odom") < 1 and time.monotonic() < deadline:
             ex.spin_once(timeout_sec=0.05)
@@ -73,6 +79,13 @@ def test_viewer_publishes_track_and_markers_with_the_vessel_prefix(ros_env, inst
         assert "tf2_msgs is not installed" in out
     else:
         assert "/tf (usv1/base_link)" in out
+        # odom -> usv1/base_link at the odometry rate (a sample or two may be lost before
+        # discovery), the last one where the last odometry put the vessel.
+        assert len(tfs) >= 190, len(tfs)
+        assert {(t.header.frame_id, t.child_frame_id) for t in tfs} == {("odom",
+                                                                        "usv1/base_link")}
+        assert math.isclose(tfs[-1].transform.translation.x, 1.99, abs_tol=1e-9)
+        assert tfs[-1].transform.rotation.w == 1.0
 
 
 def test_viewer_puts_the_vessel_on_the_map_from_the_one_datum(ros_env):

@@ -1,0 +1,49 @@
+"""/tf and /tf_static as REP-105 has them, from the nodes that know a frame: the viewer's
+odom → <prefix>base_link at every odometry sample, gnss_odometry's static base_link →
+antenna from its declared lever arm. tf2_msgs is not in the PyPI wheels (`.ci/setup`
+builds it from interfaces/tf2_msgs; a full install has ros-jazzy-tf2-msgs): without it
+`TFMessage` is None and the nodes say so once. tf2_ros (its broadcasters) is not in the
+wheels either: the messages are published directly, with tf2_ros' QoS."""
+
+from __future__ import annotations
+
+from geometry_msgs.msg import TransformStamped
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+try:  # not in the PyPI wheels; on a full Jazzy install with ros-jazzy-tf2-msgs
+    from tf2_msgs.msg import TFMessage
+except ImportError:  # pragma: no cover - depends on the install
+    TFMessage = None
+
+#: tf2_ros' StaticTransformBroadcaster: reliable, transient local, the one message kept
+QOS_STATIC = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST,
+                        reliability=ReliabilityPolicy.RELIABLE,
+                        durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+def frame_prefix(namespace: str, given: str) -> str:
+    """The body frame prefix: `given`, or the namespace ('/usv1' -> 'usv1/', '/' -> '')."""
+    if given:
+        return given if given.endswith("/") else given + "/"
+    ns = namespace.strip("/")
+    return f"{ns}/" if ns else ""
+
+
+def static_transform(node: Node, parent: str, child: str,
+                     translation: tuple[float, float, float]):
+    """Publish parent → child (translation [m] in parent, no rotation) on /tf_static,
+    latched; the publisher (None without tf2_msgs), to keep alive with the node."""
+    if TFMessage is None:
+        node.get_logger().warn(f"tf2_msgs is not installed: no /tf_static {parent} -> "
+                               f"{child} (install ros-jazzy-tf2-msgs)")
+        return None
+    tf = TransformStamped()
+    tf.header.stamp = node.get_clock().now().to_msg()
+    tf.header.frame_id, tf.child_frame_id = parent, child
+    tf.transform.translation.x, tf.transform.translation.y, tf.transform.translation.z = \
+        translation
+    tf.transform.rotation.w = 1.0
+    pub = node.create_publisher(TFMessage, "/tf_static", QOS_STATIC)
+    pub.publish(TFMessage(transforms=[tf]))
+    return pub

@@ -1,0 +1,60 @@
+"""TF as REP-105 has it (issue 38): gnss_odometry's static base_link → antenna from its
+declared lever arm on /tf_static, under the namespace's frame prefix, read back over DDS by
+a listener with tf2_ros' static QoS. tf2_msgs comes from .ci/setup (interfaces/tf2_msgs)
+or a full install's ros-jazzy-tf2-msgs."""
+
+from __future__ import annotations
+
+import time
+
+import pytest
+
+pytest.importorskip("tf2_msgs.msg", reason="tf2_msgs not built (.ci/setup builds it)")
+
+
+def _static_transforms(namespace: str, *params: str, wait_s: float = 10.0) -> list:
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from tf2_msgs.msg import TFMessage
+
+    from heol_usv_ros.nodes.tf import QOS_STATIC
+
+    args = ["--ros-args", "-r", f"__ns:={namespace}"]
+    for p in params:
+        args += ["-p", p]
+    rclpy.init(args=args)
+    try:
+        from heol_usv_ros.nodes.gnss_odometry import GnssOdometryNode
+
+        node = GnssOdometryNode()
+        listener = rclpy.create_node("tf_listener")
+        got: list = []
+        # A late listener: the transform is latched, as tf2_ros' static broadcaster has it.
+        listener.create_subscription(TFMessage, "/tf_static",
+                                     lambda m: got.extend(m.transforms), QOS_STATIC)
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        executor.add_node(listener)
+        deadline = time.monotonic() + wait_s
+        while not got and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.05)
+        node.destroy_node()
+        listener.destroy_node()
+        return got
+    finally:
+        rclpy.try_shutdown()
+
+
+def test_the_antenna_lever_arm_is_a_static_transform_under_the_vessels_prefix(ros_env):
+    (tf,) = _static_transforms("/usv1", "antenna_offset_m:=[0.3, 0.1]")
+    assert tf.header.frame_id == "usv1/base_link" and tf.child_frame_id == "usv1/gnss"
+    t, q = tf.transform.translation, tf.transform.rotation
+    assert (t.x, t.y, t.z) == (0.3, 0.1, 0.0) and (q.x, q.y, q.z, q.w) == (0, 0, 0, 1)
+
+
+def test_a_declared_prefix_and_frame_names_are_used_as_given(ros_env):
+    (tf,) = _static_transforms("/", "frame_prefix:=wamv", "antenna_frame_id:=gps_wamv_link",
+                               "child_frame_id:=base_link")
+    assert (tf.header.frame_id, tf.child_frame_id) == ("wamv/base_link",
+                                                       "wamv/gps_wamv_link")
+    assert _static_transforms("/usv1", "antenna_frame_id:=''", wait_s=2.0) == []  # '' = none
