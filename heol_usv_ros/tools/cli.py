@@ -266,6 +266,16 @@ def cmd_replay(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_viz(args: argparse.Namespace) -> int:
+    from heol_usv_ros.config_files import config_dir
+    from heol_usv_ros.tools.viz import write_viz
+
+    out = writable_output(Path(args.out or f"viz-{args.namespace.strip('/') or 'root'}"))
+    for path in write_viz(config_dir() / "viz", args.namespace, out):
+        print(path)
+    return 0
+
+
 def cmd_params(args: argparse.Namespace) -> int:
     from heol_usv_ros.tools.params_files import dump_params, scenario_params
 
@@ -400,6 +410,13 @@ def build_parser() -> argparse.ArgumentParser:
                      help="run on an existing Dask cluster (tcp://host:8786) instead")
     swp.add_argument("--no-progress", action="store_true")
     swp.set_defaults(func=cmd_sweep)
+
+    viz = sub.add_parser("viz", help="the RViz config and Foxglove layout for a vessel in "
+                                     "a namespace (the shipped ones are the root's)")
+    viz.add_argument("--namespace", required=True, help="the vessel's namespace (usv1)")
+    viz.add_argument("--out", help="folder to write heol_usv.rviz and heol_usv.foxglove.json "
+                                   "to (default viz-NAMESPACE)")
+    viz.set_defaults(func=cmd_viz)
 
     par = sub.add_parser("params", help="print the ROS 2 params file of a scenario (all nodes, "
                                         "any namespace)")
