@@ -200,6 +200,9 @@ GNSS_ODOMETRY = (
           "('' = none)", read_only=True),
 )
 VIEWER = (
+    Param("publish_tf", True, "publish /tf odom -> <prefix>base_link from the odometry "
+          "(false where another node owns it: robot_localization's ekf_node, a driver)",
+          read_only=True),
     Param("frame_prefix", "", "prefix of the body frame in /tf and the markers ('' = the "
           "node's namespace: usv1/base_link in /usv1)", read_only=True),
     Param("child_frame_id", "base_link", "body frame (before the prefix)", read_only=True),

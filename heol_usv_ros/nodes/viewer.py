@@ -58,8 +58,8 @@ class ViewerNode(Node):
         self._error = self._fhat = None
         self.count = 0
         self.pub_tf = (self.create_publisher(TFMessage, "/tf", QOS_PUB)
-                       if TFMessage is not None else None)
-        if self.pub_tf is None:
+                       if TFMessage is not None and v["publish_tf"] else None)
+        if self.pub_tf is None and v["publish_tf"]:
             self.get_logger().warn("tf2_msgs is not installed: no /tf (install "
                                    "ros-jazzy-tf2-msgs); the track and markers are published")
         self.pub_track = self.create_publisher(Path, TRACK, QOS_LATCHED)

@@ -41,7 +41,9 @@ def test_viewer_publishes_track_and_markers_with_the_vessel_prefix(ros_env, inst
             node.create_subscription(TFMessage, "/tf", lambda m: tfs.extend(m.transforms),
                                      100)
         deadline = time.monotonic() + 30
-        while node.count_subscribers("/usv1/odom") < 1 and time.monotonic() < deadline:
+        while ((node.count_subscribers("/usv1/odom") < 1
+                or (tfs is not None and node.count_publishers("/tf") < 1))
+               and time.monotonic() < deadline):
             ex.spin_once(timeout_sec=0.05)
         for k in range(200):  # 2 s of a vessel moving east at 1 m/s, heading east
             t = 0.01 * k
@@ -79,9 +81,14 @@ def test_viewer_publishes_track_and_markers_with_the_vessel_prefix(ros_env, inst
         assert "tf2_msgs is not installed" in out
     else:
         assert "/tf (usv1/base_link)" in out
-        # odom -> usv1/base_link at the odometry rate (a sample or two may be lost before
-        # discovery), the last one where the last odometry put the vessel.
-        assert len(tfs) >= 190, len(tfs)
+        # odom -> usv1/base_link at the odometry rate, the last one where the last odometry
+        # put the vessel.
+        # One per odometry sample, each at its sample's position, in order (the first few
+        # may go before the endpoints match, and odometry is best effort: a loaded machine
+        # drops a few), over 90 % of the samples.
+        ks = [t.transform.translation.x / 0.01 for t in tfs]
+        assert all(abs(k - round(k)) < 1e-9 for k in ks) and ks == sorted(set(ks))
+        assert len(ks) >= 180, len(ks)
         assert {(t.header.frame_id, t.child_frame_id) for t in tfs} == {("odom",
                                                                         "usv1/base_link")}
         assert math.isclose(tfs[-1].transform.translation.x, 1.99, abs_tol=1e-9)
