@@ -149,6 +149,13 @@ ALLOCATOR = (
           "command stamped longer ago than this on the node's clock is refused",
           0.01, 60.0),
     CMD_LEAD,
+    Param("manual_timeout_s", 0.5, "manual override's dead-man: no operator command "
+          "(manual/wrench, joy with its dead-man button held) for this long [s, wall clock] "
+          "gives zero thrust, never the guidance back", 0.05, 10.0),
+    Param("joy_surge_axis", 1, "joy axis for the surge force (1: full ahead, -1: full "
+          "astern)", 0, 63),
+    Param("joy_yaw_axis", 3, "joy axis for the yaw moment (1: full to port)", 0, 63),
+    Param("joy_deadman_button", 4, "joy button to hold for the joystick to drive", 0, 63),
 )
 GNSS_ODOMETRY = (
     Param("fix_topic", "gps/fix", "sensor_msgs/NavSatFix input (WGS-84)", read_only=True),

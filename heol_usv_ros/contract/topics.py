@@ -75,6 +75,12 @@ ESTOP = Topic("estop", "std_msgs/msg/Bool", False,
               "operator -> guidance, autopilot, allocator: true stops (zero commands, "
               "latched, activation refused), false clears (then arm again); heard from "
               "reliable and best-effort publishers")
+MANUAL_WRENCH = Topic("manual/wrench", "geometry_msgs/msg/WrenchStamped", False,
+                      "operator -> allocator: manual override, force.x [N] and torque.z "
+                      "[N m]; takes the propellers over the guidance until ~/manual false")
+JOY = Topic("joy", "sensor_msgs/msg/Joy", False,
+            "joystick -> allocator: manual override while the dead-man button is held "
+            "(joy_* parameters)")
 #: The mission interface (heol_usv_interfaces, built by interfaces/build-into-venv): not in
 #: ALL, since a bag's reader would need the package's definitions.
 MISSION_STATUS = Topic("mission/status", "heol_usv_interfaces/msg/MissionStatus", True,
@@ -85,8 +91,8 @@ MISSION_ACTION = "follow_mission"
 
 CONTRACT = (ODOM, SURGE_FORCE, HEADING, YAW_MOMENT, TRAJECTORY, PATH, THRUST_LEFT,
             THRUST_RIGHT, THRUST_COMMAND)
-EXTRAS = (MISSION, ESTOP, DATUM, F_HAT, TRACKING_ERROR, GROUND_TRUTH, TRUE_DISTURBANCE,
-          APPLIED_WRENCH, CLOCK, RECORDED, DIAGNOSTICS)
+EXTRAS = (MISSION, ESTOP, MANUAL_WRENCH, JOY, DATUM, F_HAT, TRACKING_ERROR, GROUND_TRUTH,
+          TRUE_DISTURBANCE, APPLIED_WRENCH, CLOCK, RECORDED, DIAGNOSTICS)
 ALL = CONTRACT + EXTRAS
 BY_NAME = {t.name: t for t in ALL}
 

@@ -11,17 +11,28 @@ whose stamp is more than `cmd_timeout_s` behind the other counts as zero (its no
 down), and with no command of a new stamp for `cmd_timeout_s` (wall clock: nothing
 arrives, or only the same stamps again) the allocator publishes zero thrust once
 (`thrusters/command` stamped after every command seen) and reports why on /diagnostics.
+
+Manual override (`control/manual.py`): a command on `manual/wrench` (force.x, torque.z) or
+`joy` (sensor_msgs/Joy, the dead-man button held) takes the propellers at once, the
+guidance's commands then ignored, and they stay manual until `~/manual` (std_srvs/SetBool)
+false; `~/manual` true takes them with zero thrust until a command comes. With no operator
+command for `manual_timeout_s` the thrust is zero (ERROR), never the guidance's. The
+manual thrust goes out with each operator command and every 50 ms. The e-stop wins.
 """
 
 from __future__ import annotations
 
+import time
+
 from geometry_msgs.msg import WrenchStamped
 from rclpy.clock import Clock, ClockType
-from sensor_msgs.msg import JointState
+from sensor_msgs.msg import JointState, Joy
 from std_msgs.msg import Float64
+from std_srvs.srv import SetBool
 
 from heol_usv_ros.contract import cdr, parameters, topics
 from heol_usv_ros.contract.messages import stamp_to_ns, thrust_command_cdr
+from heol_usv_ros.control.manual import MANUAL, JoyMapping, ManualOverride, joy_wrench
 from heol_usv_ros.model.thrusters import TwinThrusters, allocate
 from heol_usv_ros.nodes.authority import CommandAuthority
 from heol_usv_ros.nodes.command_pair import CommandPair
@@ -29,6 +40,7 @@ from heol_usv_ros.nodes.command_stamps import CommandStampGate
 from heol_usv_ros.nodes.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, Status
 from heol_usv_ros.nodes.health import SinceReport
 from heol_usv_ros.nodes.lifecycle import ArmedLifecycle
+from heol_usv_ros.nodes.log import throttled
 from heol_usv_ros.nodes.runtime import (
     NODE_OPTIONS,
     QOS_PUB,
@@ -94,6 +106,13 @@ class AllocatorNode(ArmedLifecycle):
             stream_subscription(self, WrenchStamped, topics.YAW_MOMENT.name,
                                 lambda m: self._on_command("yaw", m, m.wrench.torque.z),
                                 view=True)
+        self.manual = ManualOverride(v["manual_timeout_s"])
+        self.joy = JoyMapping(v["joy_surge_axis"], v["joy_yaw_axis"], v["joy_deadman_button"])
+        self._manual_zeroed = False  # the dead-man's zero sent (and said) once
+        stream_subscription(self, WrenchStamped, topics.MANUAL_WRENCH.name,
+                            lambda m: self._on_manual(m.wrench.force.x, m.wrench.torque.z))
+        stream_subscription(self, Joy, topics.JOY.name, self._on_joy)
+        self.create_service(SetBool, "~/manual", self._on_manual_service)
         self.authority = CommandAuthority(self, [topics.SURGE_FORCE.name,
                                                  topics.YAW_MOMENT.name])
         self._resolved = dict(zip(("surge", "yaw"), self.authority.topics))
@@ -130,7 +149,59 @@ class AllocatorNode(ArmedLifecycle):
                 self.pair.timeout_s = self.stamps.timeout_s = p.value
             elif p.name == "max_cmd_lead_s":
                 self.stamps.max_lead_s = p.value
+            elif p.name == "manual_timeout_s":
+                self.manual.timeout_s = p.value
         return result(True)
+
+    # -- manual override ----------------------------------------------------------------
+    def _on_manual(self, tau_u: float, tau_r: float) -> None:
+        if self.estopped():
+            throttled(self.get_logger(), "error", f"manual command refused: "
+                      f"{self.estopped()}", 2.0)
+            return
+        if not (abs(tau_u) < float("inf") and abs(tau_r) < float("inf")):  # NaN, inf
+            throttled(self.get_logger(), "error", "manual command refused: not finite", 2.0)
+            return
+        if self.manual.state != MANUAL:
+            self.get_logger().warn("MANUAL: the operator drives the propellers (the "
+                                   "guidance's commands ignored until ~/manual false)")
+        self.manual.take(time.monotonic(), tau_u, tau_r)
+        self._manual_zeroed = False
+        self._publish_manual()
+
+    def _on_joy(self, msg: Joy) -> None:
+        th = self.thrusters
+        asked = joy_wrench(list(msg.axes), list(msg.buttons), self.joy, th.surge_force_max,
+                           th.surge_force_min, th.yaw_moment_max)
+        if asked is not None:
+            self._on_manual(*asked)
+
+    def _on_manual_service(self, request: SetBool.Request, response: SetBool.Response):
+        if request.data:
+            if self.estopped():
+                response.success, response.message = False, f"refused: {self.estopped()}"
+                return response
+            self.manual.hold()
+            self._publish_manual()
+            response.message = "manual: zero thrust until an operator command comes"
+        else:
+            self.manual.release()
+            response.message = "automatic: the guidance's commands apply"
+        self.get_logger().warn(response.message.upper() if not request.data else
+                               "MANUAL (service): " + response.message)
+        response.success = True
+        return response
+
+    def _publish_manual(self) -> None:
+        """The operator's thrust now (zero when the dead-man has run out or inactive)."""
+        tau_u, tau_r = self.manual.command(time.monotonic())
+        left, right = allocate(tau_u, tau_r, self.thrusters)
+        if self.lifecycle_state != "active" or self.estopped():
+            left = right = 0.0
+        self.pub_left.publish(cdr.float64(left))
+        self.pub_right.publish(cdr.float64(right))
+        self.pub_command.publish(thrust_command_cdr(self.get_clock().now().nanoseconds,
+                                                    left, right))
 
     def _on_command(self, which: str, msg: WrenchStamped, value: float,
                     info: dict | None = None) -> None:
@@ -166,6 +237,8 @@ class AllocatorNode(ArmedLifecycle):
             self.pub_command.publish(self._command)
 
     def _publish(self, ns: int, tau_u: float, tau_r: float) -> None:
+        if self.manual.state == MANUAL:
+            return  # the operator drives
         left, right = allocate(tau_u, tau_r, self.thrusters)
         if self.lifecycle_state != "active":
             left = right = 0.0  # inactive: zero thrust, whatever the commands
@@ -183,6 +256,15 @@ class AllocatorNode(ArmedLifecycle):
         self.zeroed = False
 
     def _watch(self) -> None:
+        if self.manual.state == MANUAL:
+            if self.manual.dead(time.monotonic()):
+                if not self._manual_zeroed:
+                    self._manual_zeroed = True
+                    self.get_logger().error(self._dead_man())
+                    self._publish_manual()
+            else:
+                self._publish_manual()  # drivers with a command timeout of their own
+            return
         expired = self.pair.pending_expired()
         if expired is not None:
             which, done = expired
@@ -209,6 +291,10 @@ class AllocatorNode(ArmedLifecycle):
                     f"{self._newest_ns * 1e-9:.3f} s for over {self.pair.timeout_s} s")
         return f"no command for {self.pair.timeout_s} s"
 
+    def _dead_man(self) -> str:
+        return (f"manual: no operator command for {self.manual.timeout_s} s (dead-man): "
+                "zero thrust; ~/manual false returns to automatic")
+
     def _status(self) -> Status:
         values = {"allocations": str(self.count), "at_a_thrust_limit": str(self.limited),
                   "stamped_commands_resent": str(self.resent),
@@ -218,6 +304,13 @@ class AllocatorNode(ArmedLifecycle):
         errors = ([self.estopped()] if self.estopped() else []) + self.authority.problems() + (
             [f"{self._why_zero()}: zero thrust"] if self.zeroed and active else []
         ) + self.stamps.problems()
+        values["mode"] = self.manual.state
+        if self.manual.state == MANUAL and not self.estopped():
+            if self.manual.dead(time.monotonic()):
+                errors.append(self._dead_man())
+            elif not errors:
+                return WARN, ("manual: the operator drives the propellers (the guidance's "
+                              "commands ignored until ~/manual false)"), values
         if errors:
             return ERROR, "; ".join(errors), values
         if not active:
