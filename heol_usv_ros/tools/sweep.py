@@ -33,6 +33,14 @@ import numpy as np
 
 from heol_usv_ros.config_files import read_yaml, resolve_scenario_path
 from heol_usv_ros.control.names import CONTROLLERS, controller_name
+from heol_usv_ros.tools.design import (
+    CROSSED,
+    axis_values,
+    crossed_figure,
+    crossed_summary,
+    dimensions,
+    sample,
+)
 from heol_usv_ros.validation import ConfigError, section
 
 METRICS = ("rms_error_m", "max_error_m", "rms_cross_track_m", "effort_tau_u", "effort_tau_r",
@@ -43,12 +51,12 @@ LIMIT_SHARES = ("limit_share", "actuator_limit_share", "yaw_limit_share")
 #: A case at a limit (one the diagnostics report) for more of the metrics window than this
 #: is marked in the summary ("beyond what the boat can do"), not hidden in a median.
 LIMIT_SHARE_MARK = 0.10
-DESIGNS = ("product", "one_at_a_time")
+DESIGNS = ("product", "one_at_a_time", *CROSSED)
 #: The stochastic parts of a scenario a case's seed sets.
 SEED_KEYS = ("disturbances.noise.seed", "disturbances.odometry.seed",
              "disturbances.dropout.seed")
 _KEYS = {"name", "scenarios", "controllers", "axes", "seeds", "set", "metrics", "thresholds",
-         "timeout_s", "design"}
+         "timeout_s", "design", "points", "design_seed"}
 
 
 @dataclass(frozen=True)
@@ -108,6 +116,12 @@ class Campaign:
     #: label -> (scenario name or file, {dotted key: value}): a scenario with changes, e.g.
     #: S3 on Fossen's full Otter, listed in `scenarios` by its label.
     variants: Mapping[str, tuple[str, Mapping[str, Any]]] = field(default_factory=dict)
+    #: a crossed design's number of points (each axis's values: one per point)
+    points: int = 0
+
+    @property
+    def crossed(self) -> bool:
+        return self.design in CROSSED
 
     def base_data(self, label: str) -> dict:
         """The scenario mapping of a `scenarios` entry, its variant's changes and the
@@ -203,11 +217,35 @@ def campaign_from_dict(data: Mapping[str, Any], default_name: str = "campaign") 
     design = data.get("design", "product")
     if design not in DESIGNS:
         raise ConfigError(f"design: {design!r} is not one of {', '.join(DESIGNS)}")
+    if (design in CROSSED) != ("points" in data):
+        raise ConfigError("points: a crossed design (sobol, latin_hypercube) needs points, "
+                          "and only it")
     name = data.get("name", default_name)
-    return Campaign(str(name), tuple(scenarios), tuple(controllers),
-                    tuple(_axis(k, v) for k, v in axes.items()), tuple(seeds),
+    points = data.get("points", 0)
+    if design in CROSSED:
+        built = _crossed_axes(axes, design, points, data.get("design_seed", 0))
+    else:
+        built = tuple(_axis(k, v) for k, v in axes.items())
+    return Campaign(str(name), tuple(scenarios), tuple(controllers), built, tuple(seeds),
                     dict(section(data.get("set"), "set")), tuple(metrics), dict(thresholds),
-                    float(timeout), design, variants)
+                    float(timeout), design, variants, points)
+
+
+def _crossed_axes(axes: Mapping[str, Any], design: str, points: int, seed: Any
+                  ) -> tuple[Axis, ...]:
+    """Every axis's value at each point of a space-filling sample over all of them."""
+    if not axes:
+        raise ConfigError("axes: a crossed design needs at least one axis")
+    if isinstance(seed, bool) or not isinstance(seed, int):
+        raise ConfigError(f"design_seed: expected an integer, got {seed!r}")
+    dims = [dimensions(k, v) for k, v in axes.items()]
+    u = sample(design, points, sum(dims), seed)
+    out, col = [], 0
+    for (key, spec), d in zip(axes.items(), dims):
+        values, scale, labels = axis_values(key, spec, u[:, col:col + d])
+        out.append(Axis(key, values, scale=scale, labels=labels))
+        col += d
+    return tuple(out)
 
 
 def load_campaign(path: str | Path) -> Campaign:
@@ -248,6 +286,9 @@ def _level_sets(campaign: Campaign) -> list[tuple[tuple[str, Any], ...]]:
     if campaign.design == "product":
         return [tuple(zip((a.key for a in campaign.axes), values))
                 for values in itertools.product(*(a.values for a in campaign.axes))]
+    if campaign.crossed:  # one level set per point
+        return [tuple((a.key, a.values[i]) for a in campaign.axes)
+                for i in range(campaign.points)]
     return [()] + [((a.key, v),) for a in campaign.axes for v in a.values]
 
 
@@ -559,7 +600,10 @@ def summary(campaign: Campaign, rows: list[dict]) -> str:
     if campaign.design == "one_at_a_time":
         lines += ["Each axis moves alone; the others keep the base scenario's values.", ""]
     several = len(campaign.scenarios) > 1
-    for name in campaign.scenarios:
+    if campaign.crossed:
+        lines += crossed_summary(campaign, rows, LIMIT_SHARE_MARK)
+        several = False
+    for name in campaign.scenarios if not campaign.crossed else ():
         if several:
             lines += [f"# Scenario {name}", ""]
         lines += _scenario_summary(campaign, [r for r in rows if r.get("scenario") == name]
@@ -663,6 +707,9 @@ def figures(campaign: Campaign, rows: list[dict], out: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    if campaign.crossed:
+        crossed_figure(campaign, rows, out)
+        return
     several = len(campaign.scenarios) > 1
     for name, axis in itertools.product(campaign.scenarios if several else [""],
                                         campaign.axes):
