@@ -44,6 +44,7 @@ from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
 from heol_usv_ros.contract.controllers import REGISTRY
+from heol_usv_ros.contract.enclaves import enclave, security_env
 from launch import LaunchDescription
 
 PACKAGE = "heol_usv_ros"
@@ -136,17 +137,24 @@ def _nodes(context):
             inputs.setdefault(owner, {})[parameter] = arg(name)
 
     respawn = _true(arg("respawn"))
+    keystore = os.path.expanduser(arg("keystore"))
+    if keystore and not os.path.isdir(keystore):
+        raise RuntimeError(f"keystore: {keystore} is not a folder (ros2 security "
+                           "generate_artifacts -k KEYSTORE -p policy.xml makes one)")
 
     def node(executable: str, name: str, extra: dict | None = None,
              respawned: bool = True) -> Node:
         # Respawned nodes come back as they started: disarmed on the boat (its params
         # file), to be armed again.
         again = respawn and respawned
+        # SROS2: each node in its own enclave of the keystore, security enforced.
+        secure = ["--enclave", enclave(name)] if keystore else []
         made = Node(package=PACKAGE, executable=executable, name=name, namespace=namespace,
                     parameters=[params, {**common, **(extra or {})}],
                     remappings=remappings,
-                    ros_arguments=["--log-level", arg("log_level")], output="screen",
-                    emulate_tty=True, respawn=again, respawn_delay=RESPAWN_DELAY_S)
+                    ros_arguments=["--log-level", arg("log_level"), *secure], output="screen",
+                    emulate_tty=True, respawn=again, respawn_delay=RESPAWN_DELAY_S,
+                    additional_env=security_env(keystore) if keystore else None)
         made._heol_respawn = again
         return made
 
@@ -205,6 +213,11 @@ def generate_launch_description():
                               description="true: a node that dies is started again "
                               f"after {RESPAWN_DELAY_S:g} s, disarmed as at start (not the "
                               "trajectory publisher, nor the recorder of a named bag)"),
+        DeclareLaunchArgument("keystore", default_value="",
+                              description="SROS2 keystore ('' = no security): each node in "
+                              "its enclave /heol_usv/<node>, security enforced; make it with "
+                              "heol-usv sros2-policy and ros2 security generate_artifacts "
+                              "(doc/safety.md)"),
         DeclareLaunchArgument("record", default_value="false", description="record a bag"),
         DeclareLaunchArgument("bag", default_value="", description="bag directory "
                               "('' = heol_<date>_<time>)"),
