@@ -40,6 +40,7 @@ setup(
             "ned_odometry = heol_usv_ros.nodes.ned_odometry:main",
             "normalised_wrench = heol_usv_ros.nodes.normalised_wrench:main",
             "controllers = heol_usv_ros.nodes.composed:main",
+            "sros2_policy = heol_usv_ros.nodes.sros2_policy:main",
         ],
     },
 )

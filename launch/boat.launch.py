@@ -216,8 +216,8 @@ def generate_launch_description():
         DeclareLaunchArgument("keystore", default_value="",
                               description="SROS2 keystore ('' = no security): each node in "
                               "its enclave /heol_usv/<node>, security enforced; make it with "
-                              "heol-usv sros2-policy and ros2 security generate_artifacts "
-                              "(doc/safety.md)"),
+                              "ros2 run heol_usv_ros sros2_policy and ros2 security "
+                              "generate_artifacts (doc/safety.md)"),
         DeclareLaunchArgument("record", default_value="false", description="record a bag"),
         DeclareLaunchArgument("bag", default_value="", description="bag directory "
                               "('' = heol_<date>_<time>)"),

@@ -1,5 +1,5 @@
 """SROS2 enclaves of the graph's nodes: one per node, `/heol_usv/<node name>`, what
-boat.launch.py passes as `--enclave` and what `heol-usv sros2-policy` writes a policy for."""
+boat.launch.py passes as `--enclave` and what `sros2_policy` writes a policy for."""
 
 #: the root of the package's enclaves in a keystore
 ENCLAVE_ROOT = "/heol_usv"

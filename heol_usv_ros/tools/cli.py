@@ -266,28 +266,6 @@ def cmd_replay(args: argparse.Namespace) -> int:
     return 0
 
 
-def cmd_sros2_policy(args: argparse.Namespace) -> int:
-    from heol_usv_ros.config_files import config_dir
-    from heol_usv_ros.contract.controllers import REGISTRY
-    from heol_usv_ros.tools.sros2 import BOAT_NODES, graph_endpoints, policy_xml
-
-    params = Path(args.params_file) if args.params_file else \
-        config_dir() / "boat_otter.params.yaml"
-    if not params.is_file():
-        raise ConfigError(f"--params-file: {params} does not exist")
-    if args.guidance not in REGISTRY:
-        raise ConfigError(f"--guidance: {args.guidance!r} is not one of {', '.join(REGISTRY)}")
-    nodes = tuple(n for n in BOAT_NODES if n not in (args.without or []))
-    text = policy_xml(graph_endpoints(args.namespace, params, args.guidance, nodes),
-                      args.namespace)
-    if args.out:
-        writable_file(Path(args.out)).write_text(text)
-        print(f"wrote {args.out}: {len(nodes)} enclaves")
-    else:
-        sys.stdout.write(text)
-    return 0
-
-
 def cmd_viz(args: argparse.Namespace) -> int:
     from heol_usv_ros.config_files import config_dir
     from heol_usv_ros.tools.viz import write_viz
@@ -432,18 +410,6 @@ def build_parser() -> argparse.ArgumentParser:
                      help="run on an existing Dask cluster (tcp://host:8786) instead")
     swp.add_argument("--no-progress", action="store_true")
     swp.set_defaults(func=cmd_sweep)
-
-    pol = sub.add_parser("sros2-policy", help="the SROS2 access-control policy of a boat's "
-                         "graph: one enclave per node, what each one uses (doc/safety.md)")
-    pol.add_argument("--namespace", default="", help="the vessel's namespace (usv1)")
-    pol.add_argument("--params-file", help="the boat's params file (default the installed "
-                                           "config/boat_otter.params.yaml)")
-    pol.add_argument("--guidance", default="heol", help="the controller boat.launch.py runs")
-    pol.add_argument("--without", nargs="*", choices=("allocator", "gnss_odometry",
-                                                      "ned_odometry", "recorder", "viewer"),
-                     help="nodes the launch does not start")
-    pol.add_argument("--out", help="write to this file instead of standard output")
-    pol.set_defaults(func=cmd_sros2_policy)
 
     viz = sub.add_parser("viz", help="the RViz config and Foxglove layout for a vessel in "
                                      "a namespace (the shipped ones are the root's)")

@@ -1,5 +1,5 @@
-"""SROS2 for the boat's graph (issue 36): `heol-usv sros2-policy` writes one enclave per
-node allowing exactly what the node creates (read off the ROS graph, not a table kept by
+"""SROS2 for the boat's graph (issue 36): `ros2 run heol_usv_ros sros2_policy` writes one
+enclave per node allowing exactly what the node creates (read off the ROS graph, not a table kept by
 hand), in sros2's policy format 0.2.0; boat.launch.py keystore:=DIR puts each node in its
 enclave with security enforced. Security is compiled out of the wheels' Fast DDS: the
 policy and the launch are checked here, a secured graph only on a full install."""
@@ -16,7 +16,7 @@ from heol_usv_ros.contract.enclaves import enclave
 
 
 def _policy(ros_env, *args: str) -> ET.Element:
-    out = subprocess.run([sys.executable, "-m", "heol_usv_ros.tools.cli", "sros2-policy",
+    out = subprocess.run([sys.executable, "-m", "heol_usv_ros.nodes.sros2_policy",
                           *args], capture_output=True, text=True, timeout=120, env=ros_env)
     assert out.returncode == 0, out.stderr
     return ET.fromstring(out.stdout.split("\n", 1)[1])

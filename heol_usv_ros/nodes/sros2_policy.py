@@ -1,5 +1,5 @@
-"""The SROS2 access-control policy of a boat's graph (issue 36): `heol-usv sros2-policy
---namespace usv1 --out policy.xml` builds the boat's nodes in this process (as
+"""The SROS2 access-control policy of a boat's graph (issue 36): `ros2 run heol_usv_ros
+sros2_policy --namespace usv1 --out policy.xml` builds the boat's nodes in this process (as
 boat.launch.py starts them, from a params file), reads every topic, service and action
 each one publishes, subscribes, serves or calls off the ROS graph, and writes one enclave
 per node (`/heol_usv/<node>`) allowing exactly those, in sros2's policy format 0.2.0.
@@ -131,3 +131,49 @@ def policy_xml(endpoints: dict[str, dict[str, set[str]]], namespace: str) -> str
                         ET.SubElement(block, item).text = n
     ET.indent(root)
     return '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, "unicode") + "\n"
+
+
+def main(args: list[str] | None = None) -> int:
+    """`sros2_policy`: the policy on standard output or in --out; one line and exit 2 on a
+    bad argument."""
+    import argparse
+    import sys
+
+    from heol_usv_ros.config_files import config_dir, writable_file
+    from heol_usv_ros.contract.controllers import REGISTRY
+    from heol_usv_ros.validation import ConfigError
+
+    parser = argparse.ArgumentParser(
+        prog="sros2_policy", description="the SROS2 access-control policy of a boat's "
+        "graph: one enclave per node, what each one uses (doc/safety.md)")
+    parser.add_argument("--namespace", default="", help="the vessel's namespace (usv1)")
+    parser.add_argument("--params-file", help="the boat's params file (default the "
+                        "installed config/boat_otter.params.yaml)")
+    parser.add_argument("--guidance", default="heol", choices=list(REGISTRY),
+                        help="the controller boat.launch.py runs")
+    parser.add_argument("--without", nargs="*", default=[],
+                        choices=("allocator", "gnss_odometry", "ned_odometry", "recorder",
+                                 "viewer"), help="nodes the launch does not start")
+    parser.add_argument("--out", help="write to this file instead of standard output")
+    a = parser.parse_args(args)
+    try:
+        params = Path(a.params_file) if a.params_file else \
+            config_dir() / "boat_otter.params.yaml"
+        if not params.is_file():
+            raise ConfigError(f"--params-file: {params} does not exist")
+        nodes = tuple(n for n in BOAT_NODES if n not in a.without)
+        text = policy_xml(graph_endpoints(a.namespace, params, a.guidance, nodes),
+                          a.namespace)
+        if a.out:
+            writable_file(Path(a.out)).write_text(text)
+            print(f"wrote {a.out}: {len(nodes)} enclaves")
+        else:
+            sys.stdout.write(text)
+    except ConfigError as exc:
+        print(f"sros2_policy: error: {exc}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
