@@ -555,7 +555,7 @@ class SimNode(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    return run_node(SimNode, args)
+    return run_node(SimNode, args, loop=SimNode.main_loop)
 
 
 if __name__ == "__main__":

@@ -67,7 +67,6 @@ class AllocatorNode(ArmedLifecycle):
 
     def __init__(self, namespace: str | None = None, message_info: bool = True) -> None:
         super().__init__("allocator", namespace=namespace, **NODE_OPTIONS)
-        self.MESSAGE_INFO = message_info
         v = declare_all(self, PARAMS)
         try:
             self.thrusters = self._thrusters(v)
@@ -327,7 +326,7 @@ class AllocatorNode(ArmedLifecycle):
 
 
 def main(args: list[str] | None = None) -> int:
-    return run_node(AllocatorNode, args)
+    return run_node(AllocatorNode, args, message_info=True)
 
 
 if __name__ == "__main__":

@@ -28,6 +28,7 @@ from std_srvs.srv import SetBool
 from heol_usv_ros.contract.messages import odometry_problem, stamp_problem, stamp_to_s
 from heol_usv_ros.nodes.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, Status
 from heol_usv_ros.nodes.in_process import local_readers
+from heol_usv_ros.nodes.lifecycle import ArmedLifecycle
 from heol_usv_ros.nodes.log import throttled
 from heol_usv_ros.nodes.runtime import ClockProbe, Stopwatch
 
@@ -122,7 +123,8 @@ class Health:
     max_age_s = 1.0
     max_lead_s = 0.5
 
-    def __init__(self, node: Node, is_armed: Callable[[], bool], odom_timeout_s: float,
+    def __init__(self, node: ArmedLifecycle, is_armed: Callable[[], bool],
+                 odom_timeout_s: float,
                  on_stale: Callable[[], None], on_disarm: Callable[[], None],
                  extra: Callable[[], dict[str, str]] | None = None,
                  checks: Callable[[], list[str]] | None = None,
@@ -268,7 +270,7 @@ class Health:
         elif self.refused_reason is not None:
             level, message = ERROR, f"input refused: {self.refused_reason}"
         elif not self._last_odom.marked or not self.armed:
-            state = getattr(self.node, "lifecycle_state", "inactive")
+            state = self.node.lifecycle_state
             level, message = WARN, ("waiting for odometry" if not self._last_odom.marked
                                     else f"disarmed ({state}): zero commands")
             if errors:  # a peer gone or a setting wrong matters before arming too

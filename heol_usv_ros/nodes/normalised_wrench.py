@@ -47,7 +47,6 @@ def normalised_wrench(tau_u: float, tau_r: float, surge_max: float, yaw_max: flo
 
 class NormalisedWrenchNode(Node):
     #: its command callbacks read the MessageInfo (authority.CommandAuthority.in_sequence)
-    MESSAGE_INFO = True
 
     def __init__(self) -> None:
         super().__init__("normalised_wrench", **NODE_OPTIONS)
@@ -117,7 +116,7 @@ class NormalisedWrenchNode(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    return run_node(NormalisedWrenchNode, args)
+    return run_node(NormalisedWrenchNode, args, message_info=True)
 
 
 if __name__ == "__main__":

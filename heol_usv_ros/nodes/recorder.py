@@ -306,7 +306,7 @@ class RecorderNode(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    return run_node(RecorderNode, args)
+    return run_node(RecorderNode, args, loop=RecorderNode.main_loop, close=RecorderNode.close)
 
 
 if __name__ == "__main__":

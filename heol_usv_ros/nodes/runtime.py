@@ -412,16 +412,27 @@ def flush_publishers(node: Node, timeout_s: float = 2.0) -> None:
             pass
 
 
-def run_node(make_node: Callable[[], Node], args: list[str] | None = None) -> int:
+def run_node(make_node: Callable[[], Node], args: list[str] | None = None, *,
+             message_info: bool = False,
+             loop: Callable[[Node, Any], int | None] | None = None,
+             close: Callable[[Node], None] | None = None) -> int:
     """Init rclpy, build the node, spin until Ctrl-C or SIGTERM, shut down cleanly.
 
-    A bad params file, an unknown or out-of-range parameter gives one line on stderr and
-    exit code 2.
+    `message_info`: its callbacks read rclpy's MessageInfo (the SingleThreadedExecutor,
+    the EventsExecutor cannot hand it over); `loop(node, executor)`: its own main loop
+    instead of spinning (its exit code); `close(node)`: before its publishers are flushed
+    and it is destroyed. A bad params file, an unknown or out-of-range parameter gives one
+    line on stderr and exit code 2.
     """
-    return run_nodes(lambda: [make_node()], args)
+    return run_nodes(lambda: [make_node()], args, message_info=message_info,
+                     loop=(lambda nodes, ex: loop(nodes[0], ex)) if loop else None,
+                     close=close)
 
 
-def run_nodes(make_nodes: Callable[[], list[Node]], args: list[str] | None = None) -> int:
+def run_nodes(make_nodes: Callable[[], list[Node]], args: list[str] | None = None, *,
+              message_info: bool = False,
+              loop: Callable[[list[Node], Any], int | None] | None = None,
+              close: Callable[[Node], None] | None = None) -> int:
     """`run_node` for several nodes in one process, on one executor."""
     from rclpy.exceptions import (
         InvalidParameterTypeException,
@@ -461,13 +472,11 @@ def run_nodes(make_nodes: Callable[[], list[Node]], args: list[str] | None = Non
         # rclpy 7.1's EventsExecutor (4-7x faster) cannot hand a callback its MessageInfo
         # ("SystemError: null argument to internal routine"): the nodes that read it, to
         # tell a second writer on a command topic (authority.py), take the other one.
-        executor = (SingleThreadedExecutor() if any(getattr(n, "MESSAGE_INFO", False)
-                                                     for n in nodes) else EventsExecutor())
+        executor = SingleThreadedExecutor() if message_info else EventsExecutor()
         for node in nodes:
             executor.add_node(node)
-        loop = getattr(nodes[0], "main_loop", None) if len(nodes) == 1 else None
         if loop is not None:
-            code = loop(executor) or 0
+            code = loop(nodes, executor) or 0
         else:
             while running():
                 executor.spin_once(timeout_sec=0.1)
@@ -479,9 +488,8 @@ def run_nodes(make_nodes: Callable[[], list[Node]], args: list[str] | None = Non
         code = 2
     finally:
         for node in nodes:
-            close = getattr(node, "close", None)
             if close is not None:
-                close()
+                close(node)
             flush_publishers(node)
         if executor is not None:
             # Off the executor before they are destroyed: the events executor keeps
