@@ -102,10 +102,11 @@ def graph_endpoints(namespace: str, params_file: Path, controller: str = "heol",
             time.sleep(0.3)
         return seen
     finally:
+        from heol_usv_ros.nodes.recorder import RecorderNode
+
         for n in built:
-            close = getattr(n, "close", None)
-            if close is not None:
-                close()
+            if isinstance(n, RecorderNode):
+                n.close()  # its scratch bag
             n.destroy_node()
         rclpy.try_shutdown()
         shutil.rmtree(scratch, ignore_errors=True)
