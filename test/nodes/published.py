@@ -5,6 +5,7 @@ back with rclpy's reader (an independent check of those bytes too)."""
 from __future__ import annotations
 
 from collections.abc import Callable
+from contextlib import contextmanager
 from typing import Any
 
 from rclpy.serialization import deserialize_message
@@ -18,3 +19,26 @@ def decoded(publisher: Any, sink: Callable[[Any], Any]) -> Callable[[Any], None]
         sink(deserialize_message(msg, msg_type) if isinstance(msg, bytes) else msg)
 
     return publish
+
+
+@contextmanager
+def captured_guidance(surge: Callable[[Any], Any] | None = None, listened: bool = True):
+    """A HEOL guidance node of this process (rclpy initialised by the caller), its command
+    publishers captured (the surge force messages to `surge`), subscribers on its command
+    topics (so that 'nobody subscribes' is not the story) when `listened`; destroyed after."""
+    from geometry_msgs.msg import QuaternionStamped, WrenchStamped
+
+    from heol_usv_ros.nodes.guidance import HEOL, GuidanceNode
+
+    node = GuidanceNode(HEOL)
+    try:
+        node.pub_surge.publish = decoded(node.pub_surge, surge or (lambda m: None))
+        node.pub_heading.publish = decoded(node.pub_heading, lambda m: None)
+        if listened:
+            node.create_subscription(WrenchStamped, node.pub_surge.topic_name,
+                                     lambda m: None, 10)
+            node.create_subscription(QuaternionStamped, node.pub_heading.topic_name,
+                                     lambda m: None, 10)
+        yield node
+    finally:
+        node.destroy_node()

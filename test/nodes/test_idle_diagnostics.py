@@ -7,32 +7,17 @@ from __future__ import annotations
 
 from datetime import UTC, datetime
 
-from published import decoded
+from published import captured_guidance, decoded
 from test_frozen_stamps import _odom, _reference, rclpy_args  # noqa: F401 - the fixture
 
 from heol_usv_ros.nodes.diagnostics import OK, WARN
 from heol_usv_ros.nodes.log import clock_text
 
 
-def _listened(node) -> None:
-    """Subscriptions on the command topics, so that 'nobody subscribes' is not the story."""
-    from geometry_msgs.msg import QuaternionStamped, WrenchStamped
-
-    node.create_subscription(WrenchStamped, node.pub_surge.topic_name, lambda m: None, 10)
-    node.create_subscription(QuaternionStamped, node.pub_heading.topic_name,
-                             lambda m: None, 10)
-
-
 def test_an_armed_guidance_without_a_mission_is_ok_and_answers_with_zero(rclpy_args):  # noqa: F811
-    from heol_usv_ros.nodes.guidance import HEOL, GuidanceNode
-
     rclpy_args("use_sim_time:=false")
-    node = GuidanceNode(HEOL)
-    try:
-        surge = []
-        node.pub_surge.publish = decoded(node.pub_surge, surge.append)
-        node.pub_heading.publish = decoded(node.pub_heading, lambda m: None)
-        _listened(node)
+    surge = []
+    with captured_guidance(surge.append) as node:
         assert node.health.armed
         t0 = node.get_clock().now().nanoseconds
         for k in range(30):
@@ -47,8 +32,6 @@ def test_an_armed_guidance_without_a_mission_is_ok_and_answers_with_zero(rclpy_a
         level, message, _ = node.health._status()
         assert "idle" not in message, message
         assert any(m.wrench.force.x != 0.0 for m in surge[30:])  # commanding now
-    finally:
-        node.destroy_node()
 
 
 def test_a_disarmed_node_names_its_lifecycle_state(rclpy_args):  # noqa: F811

@@ -8,9 +8,8 @@ from __future__ import annotations
 
 import time
 
-from published import decoded
+from published import captured_guidance, decoded
 from test_frozen_stamps import _odom, _reference, rclpy_args  # noqa: F401 - the fixture
-from test_idle_diagnostics import _listened
 
 from heol_usv_ros.nodes.diagnostics import ERROR
 
@@ -40,16 +39,12 @@ def test_guidance_is_error_once_the_reference_publisher_is_gone(rclpy_args):  # 
     from trajectory_msgs.msg import MultiDOFJointTrajectory
 
     from heol_usv_ros.contract import topics
-    from heol_usv_ros.nodes.guidance import HEOL, GuidanceNode
     from heol_usv_ros.nodes.runtime import QOS_LATCHED
 
     rclpy_args("use_sim_time:=false")
-    node = GuidanceNode(HEOL)
-    trajectory = rclpy.create_node("trajectory")
-    try:
-        node.pub_surge.publish = decoded(node.pub_surge, lambda m: None)
-        node.pub_heading.publish = decoded(node.pub_heading, lambda m: None)
-        _listened(node)
+    surge = []
+    with captured_guidance(surge.append) as node:
+        trajectory = rclpy.create_node("trajectory")
         trajectory.create_publisher(MultiDOFJointTrajectory, topics.TRAJECTORY.name,
                                     QOS_LATCHED)
         node._on_reference(_reference())
@@ -69,32 +64,21 @@ def test_guidance_is_error_once_the_reference_publisher_is_gone(rclpy_args):  # 
                 "then holding its last point)") in message, message
         # Still commanding: the last reference is followed (a peer gone is reported, the
         # vessel is not dropped).
-        surge = []
-        node.pub_surge.publish = decoded(node.pub_surge, surge.append)
+        surge.clear()
         _feed(node, 1, 60)
         assert len(surge) == 1 and surge[0].wrench.force.x != 0.0
-    finally:
-        node.destroy_node()
 
 
 def test_a_reference_fed_without_a_publisher_is_no_error(rclpy_args):  # noqa: F811
     """Never a publisher seen (a test, a composed graph talking in-process): no ERROR."""
-    from heol_usv_ros.nodes.guidance import HEOL, GuidanceNode
-
     rclpy_args("use_sim_time:=false")
-    node = GuidanceNode(HEOL)
-    try:
-        node.pub_surge.publish = decoded(node.pub_surge, lambda m: None)
-        node.pub_heading.publish = decoded(node.pub_heading, lambda m: None)
-        _listened(node)
+    with captured_guidance() as node:
         node._on_reference(_reference())
         _feed(node, 30)  # the estimator's window filled, then a report period of its own
         node.health._status()
         _feed(node, 30, 30)
         level, message, _ = node.health._status()
         assert level != ERROR and node._peers_down() == [], message
-    finally:
-        node.destroy_node()
 
 
 def test_autopilot_is_error_once_the_heading_setpoints_stop(rclpy_args):  # noqa: F811

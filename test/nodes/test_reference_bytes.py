@@ -5,7 +5,7 @@ one line, the reference held is kept. In-process: callbacks fed directly."""
 
 from __future__ import annotations
 
-from published import decoded
+from published import captured_guidance
 from rclpy.serialization import serialize_message
 from test_frozen_stamps import _reference, rclpy_args  # noqa: F401 - the fixture
 
@@ -13,13 +13,8 @@ from heol_usv_ros.control.reference import SampledReference
 
 
 def test_the_reference_from_its_bytes_is_the_one_from_the_message(rclpy_args):  # noqa: F811
-    from heol_usv_ros.nodes.guidance import HEOL, GuidanceNode
-
     rclpy_args("use_sim_time:=false")
-    node = GuidanceNode(HEOL)
-    try:
-        node.pub_surge.publish = decoded(node.pub_surge, lambda m: None)
-        node.pub_heading.publish = decoded(node.pub_heading, lambda m: None)
+    with captured_guidance(listened=False) as node:
         msg = _reference()
         node._on_reference(serialize_message(msg))
         want = SampledReference.from_msg(msg)
@@ -31,5 +26,3 @@ def test_the_reference_from_its_bytes_is_the_one_from_the_message(rclpy_args):  
         node._on_reference(b"\x00\x01\x00\x00" + b"\x07" * 40)  # not a trajectory
         assert node.reference is got  # the reference held is kept
         assert "does not deserialize" in node.health.refused_reason
-    finally:
-        node.destroy_node()
