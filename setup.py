@@ -41,6 +41,7 @@ setup(
             "normalised_wrench = heol_usv_ros.nodes.normalised_wrench:main",
             "controllers = heol_usv_ros.nodes.composed:main",
             "sros2_policy = heol_usv_ros.nodes.sros2_policy:main",
+            "vessel_status = heol_usv_ros.nodes.vessel_status:main",
         ],
     },
 )

@@ -75,6 +75,7 @@ STOPS = {
     "ned_odometry": "odometry stops: every node goes stale and zeroes its commands",
     "recorder": "recording stops (what is written is kept)",
     "viewer": "markers and /tf stop",
+    "vessel_status": "the vessel's summary status stops (each node's stays)",
 }
 #: seconds before a respawn (respawn:=true): long enough for its DDS entities to leave
 RESPAWN_DELAY_S = 2.0
@@ -174,6 +175,8 @@ def _nodes(context):
                           respawned=not arg("bag")))
     if _true(arg("viewer")):
         nodes.append(node("viewer", "viewer"))
+    if _true(arg("status")):
+        nodes.append(node("vessel_status", "vessel_status"))
     return [*nodes, RegisterEventHandler(OnProcessExit(on_exit=_died))]
 
 
@@ -221,6 +224,9 @@ def generate_launch_description():
         DeclareLaunchArgument("record", default_value="false", description="record a bag"),
         DeclareLaunchArgument("bag", default_value="", description="bag directory "
                               "('' = heol_<date>_<time>)"),
+        DeclareLaunchArgument("status", default_value="true",
+                              description="start vessel_status: one /diagnostics status "
+                              "for the vessel, <namespace>/vessel_status"),
         DeclareLaunchArgument("viewer", default_value="false",
                               description="start the viewer (markers, /tf, Foxglove)"),
         OpaqueFunction(function=_nodes),

@@ -222,6 +222,10 @@ VIEWER = (
     Param("fhat_scale", 2.0, "length of the F_hat arrow per m/s^2 of estimate [m]",
           0.0, 1e4),
 )
+VESSEL_STATUS = (
+    Param("stale_s", 3.0, "a node of the vessel with no /diagnostics report for this long "
+          "counts as ERROR [s]", 1.5, 60.0),
+)
 NED_ODOMETRY = (
     Param("input_topic", "ned/odom", "nav_msgs/Odometry in NED (world) / FRD (body)",
           read_only=True),

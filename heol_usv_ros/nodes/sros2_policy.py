@@ -25,7 +25,7 @@ from heol_usv_ros.contract.enclaves import enclave
 
 #: what boat.launch.py can start, the controller by its registry name
 BOAT_NODES = ("controller", "autopilot", "trajectory", "allocator", "gnss_odometry",
-              "ned_odometry", "recorder", "viewer")
+              "ned_odometry", "recorder", "viewer", "vessel_status")
 
 
 def _make(kind: str, controller: str):
@@ -52,6 +52,9 @@ def _make(kind: str, controller: str):
     if kind == "recorder":
         from heol_usv_ros.nodes.recorder import RecorderNode
         return RecorderNode()  # its bag in the scratch folder (graph_endpoints)
+    if kind == "vessel_status":
+        from heol_usv_ros.nodes.vessel_status import VesselStatusNode
+        return VesselStatusNode()
     from heol_usv_ros.nodes.viewer import ViewerNode
     return ViewerNode()
 
@@ -154,7 +157,8 @@ def main(args: list[str] | None = None) -> int:
                         help="the controller boat.launch.py runs")
     parser.add_argument("--without", nargs="*", default=[],
                         choices=("allocator", "gnss_odometry", "ned_odometry", "recorder",
-                                 "viewer"), help="nodes the launch does not start")
+                                 "viewer", "vessel_status"),
+                        help="nodes the launch does not start")
     parser.add_argument("--out", help="write to this file instead of standard output")
     a = parser.parse_args(args)
     try:

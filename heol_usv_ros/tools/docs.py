@@ -21,6 +21,7 @@ NODES = (("sim", SIM), ("guidance", parameters.GUIDANCE),
          ("gnss_odometry", parameters.GNSS_ODOMETRY), ("viewer", parameters.VIEWER),
          ("ned_odometry", parameters.NED_ODOMETRY),
          ("normalised_wrench", parameters.NORMALISED_WRENCH),
+         ("vessel_status", parameters.VESSEL_STATUS),
          ("guidance_los", parameters.LOS_GUIDANCE), ("controllers", parameters.CONTROLLERS))
 
 

@@ -185,5 +185,5 @@ def test_boat_bringup_starts_disarmed_arms_tracks_and_stops_cleanly(ros_env, tmp
             out = launch.communicate(timeout=60)[0]
     assert launch.returncode == 0, out[-3000:]
     assert "Traceback" not in out, out[-3000:]
-    assert out.count("process has finished cleanly") == 3, out[-3000:]  # guidance,
-    # autopilot, trajectory
+    assert out.count("process has finished cleanly") == 4, out[-3000:]  # guidance,
+    # autopilot, trajectory, vessel_status

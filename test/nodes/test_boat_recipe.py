@@ -297,4 +297,4 @@ def test_the_readme_boat_recipe_with_gnss_and_a_mission_in_wgs84(ros_env, tmp_pa
     assert launch.returncode == 0, out[-3000:]
     assert "Traceback" not in out, out[-3000:]
     # guidance, autopilot, trajectory, allocator, gnss_odometry
-    assert out.count("process has finished cleanly") == 5, out[-3000:]
+    assert out.count("process has finished cleanly") == 6, out[-3000:]  # and vessel_status

@@ -55,7 +55,7 @@ def test_each_node_is_allowed_what_it_uses_and_no_more(ros_env):
                                          "call"} and len(block.attrib) == 1
             assert all(x.tag == item and x.text.startswith("/") for x in block)
     assert names == {"guidance", "autopilot", "trajectory", "allocator", "gnss_odometry",
-                     "ned_odometry", "recorder", "viewer"}
+                     "ned_odometry", "recorder", "viewer", "vessel_status"}
     g = _allowed(root, "guidance")
     assert {"/usv1/cmd/surge_force", "/usv1/cmd/heading", "/rosout"} <= g["publish"]
     assert {"/usv1/odom", "/usv1/reference/trajectory", "/usv1/estop"} <= g["subscribe"]
@@ -70,7 +70,7 @@ def test_each_node_is_allowed_what_it_uses_and_no_more(ros_env):
 
 def test_a_controller_and_the_nodes_left_out_as_the_launch_starts_them(ros_env):
     root = _policy(ros_env, "--guidance", "los-pid", "--without", "recorder", "viewer",
-                   "ned_odometry", "gnss_odometry", "allocator")
+                   "ned_odometry", "gnss_odometry", "allocator", "vessel_status")
     nodes = {p.get("node") for p in root.iter("profile")}
     assert nodes == {"los_guidance", "autopilot", "trajectory"}
     assert {p.get("ns") for p in root.iter("profile")} == {"/"}
