@@ -92,11 +92,15 @@ class _Vessel:
             # Both thrusts of a step in one stamped message (the allocator's
             # thrusters/command): a reply is matched by its stamp, as the wrench is.
             self.cmd_topics = (prefix + topics.THRUST_COMMAND.name,)
-        # The simulator runs on the EventsExecutor (a lockstep step 2.7x faster), which
-        # cannot hand over MessageInfo: per message it reads the graph instead (a message
-        # while a topic has two publishing nodes is dropped), and a second publishing node
-        # stops the axis at once (grace 0), as a driver without MessageInfo should.
+        # Per message the graph is read (a message while a topic has two publishing nodes
+        # is dropped), and a second publishing node stops the axis at once (grace 0), as a
+        # driver without MessageInfo should. On the wall clock the simulator also reads
+        # MessageInfo (the SingleThreadedExecutor): a second writer's sequence numbers drop
+        # its messages even before the graph shows it (a loaded machine let 3 of 5 runs of
+        # test_authority's intruders through on the graph alone). Lockstep keeps the
+        # EventsExecutor (a step 2.7x faster), which cannot hand MessageInfo over.
         self.authority = CommandAuthority(node, list(self.cmd_topics), grace_s=0.0)
+        info = node.values["mode"] == "realtime"
         # On the simulator's own clock (the /clock it publishes), as a driver would check
         # a command against its clock.
         self.stamps = CommandStampGate(node, node.values["cmd_timeout_s"],
@@ -104,15 +108,31 @@ class _Vessel:
                                        now_ns=lambda: max(node._clock_ns, 0))
         if thrusters:
             self._resolved = {"thrusts": self.authority.topics[0]}
-            stream_subscription(node, JointState, self.cmd_topics[0], self._on_thrusts, view=True)
+            stream_subscription(node, JointState, self.cmd_topics[0],
+                                (lambda m, i: self._on_thrusts(m, i)) if info else
+                                self._on_thrusts, view=True)
             return
         self._resolved = dict(zip(("surge", "yaw"), self.authority.topics))
+        if info:
+            stream_subscription(node, WrenchStamped, self.cmd_topics[0],
+                                lambda m, i: self._on_command("surge", m, m.wrench.force.x, i),
+                                view=True)
+            stream_subscription(node, WrenchStamped, self.cmd_topics[1],
+                                lambda m, i: self._on_command("yaw", m, m.wrench.torque.z, i),
+                                view=True)
+            return
         stream_subscription(node, WrenchStamped, self.cmd_topics[0],
                             lambda m: self._on_command("surge", m, m.wrench.force.x), view=True)
         stream_subscription(node, WrenchStamped, self.cmd_topics[1],
                             lambda m: self._on_command("yaw", m, m.wrench.torque.z), view=True)
 
-    def _on_thrusts(self, msg: JointState) -> None:
+    def _one_writer(self, topic: str, info) -> bool:
+        """The message is the commanding writer's: one publishing node on the graph and,
+        with MessageInfo, in that writer's sequence."""
+        return self.authority.single_writer(topic) and (
+            info is None or self.authority.in_sequence(topic, info))
+
+    def _on_thrusts(self, msg: JointState, info=None) -> None:
         got = thrust_command(msg)
         if isinstance(got, str):
             self.rejected += 1
@@ -123,7 +143,7 @@ class _Vessel:
         if self.stamps.refusal(topic, ns) is not None:
             self.rejected += 1
             return  # too far ahead or too old: what was applied stands
-        if not self.authority.single_writer(topic):
+        if not self._one_writer(topic, info):
             return  # a second node's writer: what was applied stands, then zero
         if not self.authority.allowed(topic):
             left = right = 0.0  # a second commanding node: nobody drives the propellers
@@ -131,7 +151,7 @@ class _Vessel:
             return  # the same step again (a re-sent reply): the first stands
         self.surge, self.yaw = (ns, left), (ns, right)
 
-    def _on_command(self, which: str, msg: WrenchStamped, value: float) -> None:
+    def _on_command(self, which: str, msg: WrenchStamped, value: float, info=None) -> None:
         if not math.isfinite(value):
             self.rejected += 1
             return
@@ -139,7 +159,7 @@ class _Vessel:
         if self.stamps.refusal(self._resolved[which], ns) is not None:
             self.rejected += 1
             return  # too far ahead or too old: what was applied stands
-        if not self.authority.single_writer(self._resolved[which]):
+        if not self._one_writer(self._resolved[which], info):
             return  # a second node's writer: what was applied stands, then zero
         if not self.authority.allowed(self._resolved[which]):
             value = 0.0  # a second commanding node: nobody drives this axis
@@ -555,7 +575,8 @@ class SimNode(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    return run_node(SimNode, args, loop=SimNode.main_loop)
+    return run_node(SimNode, args, loop=SimNode.main_loop,
+                    message_info=lambda sim: sim.values["mode"] == "realtime")
 
 
 if __name__ == "__main__":

@@ -413,24 +413,27 @@ def flush_publishers(node: Node, timeout_s: float = 2.0) -> None:
 
 
 def run_node(make_node: Callable[[], Node], args: list[str] | None = None, *,
-             message_info: bool = False,
+             message_info: bool | Callable[[Node], bool] = False,
              loop: Callable[[Node, Any], int | None] | None = None,
              close: Callable[[Node], None] | None = None) -> int:
     """Init rclpy, build the node, spin until Ctrl-C or SIGTERM, shut down cleanly.
 
     `message_info`: its callbacks read rclpy's MessageInfo (the SingleThreadedExecutor,
-    the EventsExecutor cannot hand it over); `loop(node, executor)`: its own main loop
+    the EventsExecutor cannot hand it over), or a function of the node built saying so;
+    `loop(node, executor)`: its own main loop
     instead of spinning (its exit code); `close(node)`: before its publishers are flushed
     and it is destroyed. A bad params file, an unknown or out-of-range parameter gives one
     line on stderr and exit code 2.
     """
-    return run_nodes(lambda: [make_node()], args, message_info=message_info,
+    info = message_info if isinstance(message_info, bool) else \
+        (lambda nodes: message_info(nodes[0]))
+    return run_nodes(lambda: [make_node()], args, message_info=info,
                      loop=(lambda nodes, ex: loop(nodes[0], ex)) if loop else None,
                      close=close)
 
 
 def run_nodes(make_nodes: Callable[[], list[Node]], args: list[str] | None = None, *,
-              message_info: bool = False,
+              message_info: bool | Callable[[list[Node]], bool] = False,
               loop: Callable[[list[Node], Any], int | None] | None = None,
               close: Callable[[Node], None] | None = None) -> int:
     """`run_node` for several nodes in one process, on one executor."""
@@ -472,7 +475,8 @@ def run_nodes(make_nodes: Callable[[], list[Node]], args: list[str] | None = Non
         # rclpy 7.1's EventsExecutor (4-7x faster) cannot hand a callback its MessageInfo
         # ("SystemError: null argument to internal routine"): the nodes that read it, to
         # tell a second writer on a command topic (authority.py), take the other one.
-        executor = SingleThreadedExecutor() if message_info else EventsExecutor()
+        wants = message_info if isinstance(message_info, bool) else message_info(nodes)
+        executor = SingleThreadedExecutor() if wants else EventsExecutor()
         for node in nodes:
             executor.add_node(node)
         if loop is not None:
