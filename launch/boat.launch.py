@@ -81,17 +81,17 @@ STOPS = {
 RESPAWN_DELAY_S = 2.0
 
 
-def _died(event, context):
+def _died(event, context, respawned: set[str]):
     """A node that exits while launch is not shutting down: one ERROR line on what stops
-    (launch's own line gives its pid, code and command)."""
+    (launch's own line gives its pid, code and command); `respawned`: the node names
+    launch starts again."""
     if context.is_shutdown:
         return None
     from launch.logging import get_logger
 
     name = getattr(event.action, "node_name", event.action.name).rsplit("/", 1)[-1]
     kind = "guidance" if name.endswith("guidance") else name
-    again = (f" (respawned in {RESPAWN_DELAY_S:g} s)"
-             if getattr(event.action, "_heol_respawn", False) else "")
+    again = f" (respawned in {RESPAWN_DELAY_S:g} s)" if name in respawned else ""
     get_logger("boat.launch").error(
         f"{name} exited with code {event.returncode}{again}: "
         f"{STOPS.get(kind, 'its topics stop')}")
@@ -138,6 +138,7 @@ def _nodes(context):
             inputs.setdefault(owner, {})[parameter] = arg(name)
 
     respawn = _true(arg("respawn"))
+    restarted: set[str] = set()  # the names launch starts again (_died says so)
     keystore = os.path.expanduser(arg("keystore"))
     if keystore and not os.path.isdir(keystore):
         raise RuntimeError(f"keystore: {keystore} is not a folder (ros2 security "
@@ -150,14 +151,14 @@ def _nodes(context):
         again = respawn and respawned
         # SROS2: each node in its own enclave of the keystore, security enforced.
         secure = ["--enclave", enclave(name)] if keystore else []
-        made = Node(package=PACKAGE, executable=executable, name=name, namespace=namespace,
+        if again:
+            restarted.add(name)
+        return Node(package=PACKAGE, executable=executable, name=name, namespace=namespace,
                     parameters=[params, {**common, **(extra or {})}],
                     remappings=remappings,
                     ros_arguments=["--log-level", arg("log_level"), *secure], output="screen",
                     emulate_tty=True, respawn=again, respawn_delay=RESPAWN_DELAY_S,
                     additional_env=security_env(keystore) if keystore else None)
-        made._heol_respawn = again
-        return made
 
     # The registry's heading loop for the controller (the LOS baseline's PID for los-pid,
     # which this file once forgot: the LOS guidance ran with HEOL's autopilot).
@@ -177,7 +178,8 @@ def _nodes(context):
         nodes.append(node("viewer", "viewer"))
     if _true(arg("status")):
         nodes.append(node("vessel_status", "vessel_status"))
-    return [*nodes, RegisterEventHandler(OnProcessExit(on_exit=_died))]
+    return [*nodes, RegisterEventHandler(OnProcessExit(
+        on_exit=lambda event, context: _died(event, context, restarted)))]
 
 
 def generate_launch_description():

@@ -22,6 +22,7 @@ manual thrust goes out with each operator command and every 50 ms. The e-stop wi
 
 from __future__ import annotations
 
+import math
 import time
 
 from geometry_msgs.msg import WrenchStamped
@@ -158,7 +159,7 @@ class AllocatorNode(ArmedLifecycle):
             throttled(self.get_logger(), "error", f"manual command refused: "
                       f"{self.estopped()}", 2.0)
             return
-        if not (abs(tau_u) < float("inf") and abs(tau_r) < float("inf")):  # NaN, inf
+        if not (math.isfinite(tau_u) and math.isfinite(tau_r)):
             throttled(self.get_logger(), "error", "manual command refused: not finite", 2.0)
             return
         if self.manual.state != MANUAL:
@@ -176,18 +177,17 @@ class AllocatorNode(ArmedLifecycle):
             self._on_manual(*asked)
 
     def _on_manual_service(self, request: SetBool.Request, response: SetBool.Response):
+        if request.data and self.estopped():
+            response.success, response.message = False, f"refused: {self.estopped()}"
+            return response
         if request.data:
-            if self.estopped():
-                response.success, response.message = False, f"refused: {self.estopped()}"
-                return response
             self.manual.hold()
             self._publish_manual()
             response.message = "manual: zero thrust until an operator command comes"
         else:
             self.manual.release()
             response.message = "automatic: the guidance's commands apply"
-        self.get_logger().warn(response.message.upper() if not request.data else
-                               "MANUAL (service): " + response.message)
+        self.get_logger().warn(response.message)
         response.success = True
         return response
 

@@ -136,10 +136,12 @@ def cross_track_along(t: np.ndarray, position: np.ndarray, lines) -> np.ndarray:
 def _join(t: np.ndarray, tau_u: np.ndarray, on: np.ndarray) -> dict:
     """The join: from the mission's start to the first sample along one of its lines (the
     whole mission when the boat never got on one): its length [s] and surge force [N]."""
+    if not t.size:
+        return {"join_s": 0.0, "join_max_tau_u": math.nan, "join_min_tau_u": math.nan}
     first = int(np.argmax(on)) if on.any() else t.size
+    end = t[first] if first < t.size else t[-1]
     tau = tau_u[:first][np.isfinite(tau_u[:first])]
-    return {"join_s": float(t[first] - t[0]) if 0 < first < t.size else
-            (float(t[-1] - t[0]) if t.size else 0.0),
+    return {"join_s": float(end - t[0]),
             "join_max_tau_u": float(tau.max()) if tau.size else math.nan,
             "join_min_tau_u": float(tau.min()) if tau.size else math.nan}
 
