@@ -34,7 +34,8 @@ from std_srvs.srv import SetBool
 from heol_usv_ros.contract import cdr, parameters, topics
 from heol_usv_ros.contract.messages import stamp_to_ns, thrust_command_cdr
 from heol_usv_ros.control.manual import MANUAL, JoyMapping, ManualOverride, joy_wrench
-from heol_usv_ros.model.thrusters import TwinThrusters, allocate
+from heol_usv_ros.control.vessel_controller import Allocate
+from heol_usv_ros.model.thrusters import TwinThrusters
 from heol_usv_ros.nodes.authority import CommandAuthority
 from heol_usv_ros.nodes.command_pair import CommandPair
 from heol_usv_ros.nodes.command_stamps import CommandStampGate
@@ -70,7 +71,8 @@ class AllocatorNode(ArmedLifecycle):
         super().__init__("allocator", namespace=namespace, **NODE_OPTIONS)
         v = declare_all(self, PARAMS)
         try:
-            self.thrusters = self._thrusters(v)
+            #: the controller's allocation stage, hosted
+            self.allocate = Allocate(self._thrusters(v))
         except ValueError as exc:
             raise ConfigError(f"{self.get_fully_qualified_name()}: {exc}") from None
         self.pair = CommandPair(v["cmd_timeout_s"])
@@ -127,6 +129,10 @@ class AllocatorNode(ArmedLifecycle):
         # No `armed`: active from the start, unless a manager is to drive it.
         self.start_lifecycle(True, None, v["autostart"])
 
+    @property
+    def thrusters(self) -> TwinThrusters:
+        return self.allocate.thrusters
+
     @staticmethod
     def _thrusters(v: dict) -> TwinThrusters:
         return TwinThrusters(arm_m=v["arm_m"], thrust_max_n=v["thrust_max_n"],
@@ -143,7 +149,7 @@ class AllocatorNode(ArmedLifecycle):
             thrusters = self._thrusters(values)
         except ValueError as exc:
             return result(False, str(exc))
-        self.thrusters = thrusters
+        self.allocate = Allocate(thrusters)
         for p in params:
             if p.name == "cmd_timeout_s":
                 self.pair.timeout_s = self.stamps.timeout_s = p.value
@@ -194,7 +200,7 @@ class AllocatorNode(ArmedLifecycle):
     def _publish_manual(self) -> None:
         """The operator's thrust now (zero when the dead-man has run out or inactive)."""
         tau_u, tau_r = self.manual.command(time.monotonic())
-        left, right = allocate(tau_u, tau_r, self.thrusters)
+        left, right = self.allocate(tau_u, tau_r)
         if self.lifecycle_state != "active" or self.estopped():
             left = right = 0.0
         self.pub_left.publish(cdr.float64(left))
@@ -238,7 +244,7 @@ class AllocatorNode(ArmedLifecycle):
     def _publish(self, ns: int, tau_u: float, tau_r: float) -> None:
         if self.manual.state == MANUAL:
             return  # the operator drives
-        left, right = allocate(tau_u, tau_r, self.thrusters)
+        left, right = self.allocate(tau_u, tau_r)
         if self.lifecycle_state != "active":
             left = right = 0.0  # inactive: zero thrust, whatever the commands
         th = self.thrusters

@@ -20,6 +20,7 @@ from nav_msgs.msg import Odometry
 from heol_usv_ros.contract import cdr, parameters, topics
 from heol_usv_ros.contract.messages import stamp_to_ns, yaw_of_quaternion
 from heol_usv_ros.control.autopilot import AutopilotParams, HeadingAutopilot
+from heol_usv_ros.control.vessel_controller import Steer
 from heol_usv_ros.nodes.command_stamps import CommandStampGate
 from heol_usv_ros.nodes.health import Health, SinceReport, has_listener
 from heol_usv_ros.nodes.lifecycle import ArmedLifecycle
@@ -48,6 +49,8 @@ class AutopilotNode(ArmedLifecycle):
             self.core = HeadingAutopilot(AutopilotParams(**{k: values[k] for k in _CORE}))
         except ConfigError as exc:
             raise ConfigError(f"{self.get_fully_qualified_name()}: {exc}") from None
+        #: the controller's heading stage, hosted
+        self.steer = Steer(self.core)
         self.sync = bool(values["sync_heading"])
         warn_undeclared_limits(self, values)
         self.add_on_set_parameters_callback(self._on_set_parameters)
@@ -199,7 +202,7 @@ class AutopilotNode(ArmedLifecycle):
         t0 = time.perf_counter()
         psi, r, body_frame = self._odom[ns]
         t = ns / 1e9
-        tau_r = self.core.step(t, psi, r, self._psi_ref)
+        tau_r = self.steer(t, psi, r, self._psi_ref)
         self._since.add(saturated=self.core.saturated, clipped=self.core.clipped,
                         integral_held=self.core.integral_held)
         self.pub.publish(_yaw_moment(ns, body_frame, tau_r))

@@ -40,6 +40,8 @@ from heol_usv_ros.control.interface import Guidance
 from heol_usv_ros.control.laws import LAWS
 from heol_usv_ros.control.los import LosGuidance, LosParams
 from heol_usv_ros.control.reference import SampledReference
+from heol_usv_ros.control.samples import OdometrySample
+from heol_usv_ros.control.vessel_controller import Guide
 from heol_usv_ros.declare import Param
 from heol_usv_ros.nodes.health import Health, SinceReport, StampStats, has_listener
 from heol_usv_ros.nodes.lifecycle import ArmedLifecycle
@@ -134,6 +136,8 @@ class GuidanceNode(ArmedLifecycle):
             self.core = spec.make_core(values)
         except ConfigError as exc:
             raise ConfigError(f"{self.get_fully_qualified_name()}: {exc}") from None
+        #: the controller's guidance stage, hosted (its parameters update it in place)
+        self.guide = Guide(self.core.guidance)
         warn_undeclared_limits(self, values)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.health = Health(self, lambda: self.lifecycle_state == "active",
@@ -444,7 +448,7 @@ class GuidanceNode(ArmedLifecycle):
             self._warned_end = True
         self.timing.add(t, self.get_clock().now().nanoseconds * 1e-9)
         core = self.core.guidance
-        cmd = core.step(t, x, y, psi, u, v, *ref.sample(core.reference_time(t)), r)
+        cmd = self.guide(OdometrySample(t, x, y, psi, u, v, r), ref.sample)
         if cmd.refused:
             throttled(self.get_logger(), "error", f"{cmd.refused}: zero surge force", 1.0)
         elif cmd.event:
