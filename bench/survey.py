@@ -38,24 +38,6 @@ SCENARIO = "s5_otter_survey_mission"
 CONTROLLERS = ("heol", "los-pid", "flatness-pid")
 
 
-def line_at(mission, t: float):
-    """(a, unit d) of the survey line whose middle (10 % cut at each end) the reference is
-    on at t [s], or None."""
-    return line_on(mission.plan_at(t), t)
-
-
-def line_on(plan, t: float):
-    """`line_at` for one plan."""
-    if not plan.spans or t >= plan.t0 + plan.duration_s:
-        return None
-    s = plan.arc_length(t)
-    for sp in plan.spans:
-        cut = 0.1 * (sp.s_end - sp.s_start)
-        if sp.s_start + cut <= s <= sp.s_end - cut:
-            return sp.a, (sp.b - sp.a) / abs(sp.b - sp.a)
-    return None
-
-
 def s5_run(seed: int, vessel: str):
     """S5 with the noise of `seed`, on the 3-DOF or the full Otter (`vessel` full)."""
     s = load_scenario(SCENARIO)
@@ -74,10 +56,9 @@ def run(args):
     t0 = time.perf_counter()
     log = run_offline(s, guidance=guidance)
     # Cross-track over the legs' middles, against the planned lines.
-    lines = [line_at(mission, t) for t in log.t]
-    on = np.array([ln is not None for ln in lines])
-    cross = np.array([abs(((z - ln[0]) * ln[1].conjugate()).imag)
-                      for z, ln in zip(log.position[on], [ln for ln in lines if ln])])
+    along = mission.line_cross_track(log.t, log.position)
+    on = np.isfinite(along)
+    cross = along[on]
     t_pause = next(p.t0 for p in mission.plans if p.kind == "hold")
     before = log.t[on] < t_pause
     # Joins: surge force from each plan's start to where its first lead-in starts.

@@ -15,13 +15,13 @@ from __future__ import annotations
 import argparse
 
 import numpy as np
-from survey import line_on, s5_run  # bench/survey.py, beside this script
+from survey import s5_run  # bench/survey.py, beside this script
 
 from heol_usv_ros.control.autopilot import HeadingAutopilot
 from heol_usv_ros.control.samples import OdometrySample
 from heol_usv_ros.control.vessel_controller import VesselController
 from heol_usv_ros.mission.plan import Boat
-from heol_usv_ros.mission.session import MissionSession, start_boat
+from heol_usv_ros.mission.session import MissionSession, line_middle, start_boat
 from heol_usv_ros.tools.compare import controller_setup
 from sim_node.otter_full import make_simulator
 from sim_node.timeline import SAMPLE, events
@@ -124,7 +124,7 @@ def run(seed: int, vessel: str, controller: str, trace: bool = False,
         commands = out.thrust if out.thrust is not None else (out.guidance.tau_u, out.tau_r)
         x, y = sim.state[:2]
         reach_err = abs(np.angle(np.exp(1j * (out.guidance.psi_ref - state[2]))))
-        log.append((stamp, complex(x, y), out.guidance.tau_u, out.tau_r, line_on(plan, stamp),
+        log.append((stamp, complex(x, y), out.guidance.tau_u, out.tau_r, line_middle(plan, stamp),
                     reach_err))
     return _metrics(s, session, log, joins, plan)
 

@@ -260,6 +260,34 @@ class ScriptedMission:
     def sample(self, t: float) -> tuple[complex, complex, complex]:
         return self.plan_at(t).sample(t)
 
+    def line_at(self, t: float) -> tuple[complex, complex] | None:
+        """(a, unit direction d) of the survey line whose middle (10 % of it cut at each
+        end) the plan in force at t [s] is on, else None (a join, a turn, the hold)."""
+        return line_middle(self.plan_at(t), t)
+
+    def line_cross_track(self, t: np.ndarray, position: np.ndarray) -> np.ndarray:
+        """|cross-track| [m] of the boat at `position` (complex, odom) off the planned line
+        whose middle the mission is on at each t [s]; NaN where it is on none."""
+        out = np.full(len(t), np.nan)
+        for i, (ti, z) in enumerate(zip(t, position)):
+            line = self.line_at(float(ti))
+            if line is not None:
+                out[i] = abs(((z - line[0]) * line[1].conjugate()).imag)
+        return out
+
+
+def line_middle(plan: Plan, t: float) -> tuple[complex, complex] | None:
+    """(a, unit direction d) of the survey line whose middle (10 % of it cut at each end)
+    `plan` is on at t [s], else None (a join, a turn, the hold)."""
+    if not plan.spans or t >= plan.t0 + plan.duration_s:
+        return None
+    s = plan.arc_length(t)
+    for sp in plan.spans:
+        cut = 0.1 * (sp.s_end - sp.s_start)
+        if sp.s_start + cut <= s <= sp.s_end - cut:
+            return sp.a, (sp.b - sp.a) / abs(sp.b - sp.a)
+    return None
+
 
 #: The keys of a scripted mission's mapping (a scenario's `reference: {type: mission}`)
 SCRIPT_KEYS = {"type", "points", "events", "shape", *MissionLimits.__dataclass_fields__}

@@ -13,6 +13,7 @@ all after `settle_after_s`, with the wall time and real-time factor of the run.
 from __future__ import annotations
 
 import json
+import math
 import time
 from dataclasses import replace
 from pathlib import Path
@@ -23,6 +24,7 @@ from heol_usv_ros.contract.controllers import REGISTRY
 from heol_usv_ros.control.defaults import los_autopilot, los_defaults
 from heol_usv_ros.control.los import LosGuidance
 from heol_usv_ros.control.names import controller_name, law_of
+from heol_usv_ros.mission.session import ScriptedMission
 from heol_usv_ros.tools.metrics import (
     RunLog,
     cross_track_errors,
@@ -69,7 +71,22 @@ def run_metrics(scenario: Scenario, controller: str, log: RunLog) -> dict:
                          heading_error_max=scenario.autopilot.heading_error_max)
     return {"scenario": scenario.name, "controller": controller,
             "rms_error_m": track["rms_error_m"], "max_error_m": track["max_error_m"],
-            "rms_cross_track_m": float(np.sqrt(np.mean(xte**2))), **eff}
+            "rms_cross_track_m": float(np.sqrt(np.mean(xte**2))), **eff,
+            **line_metrics(scenario, log)}
+
+
+def line_metrics(scenario: Scenario, log: RunLog) -> dict[str, float]:
+    """Off the lines the user planned (a mission scenario, S5): RMS and max cross-track [m]
+    over the survey legs' middles, the whole run (joins, turns and the hold are not on a
+    line's middle); NaN for a scenario without planned lines."""
+    if not isinstance(scenario.reference, ScriptedMission):
+        return {"rms_line_cross_track_m": math.nan, "max_line_cross_track_m": math.nan}
+    along = scenario.reference.line_cross_track(log.t, log.position)
+    along = along[np.isfinite(along)]
+    if not along.size:
+        return {"rms_line_cross_track_m": math.nan, "max_line_cross_track_m": math.nan}
+    return {"rms_line_cross_track_m": float(np.sqrt(np.mean(along**2))),
+            "max_line_cross_track_m": float(along.max())}
 
 
 def compare(scenarios: list[str | Scenario], controllers: list[str]) -> list[dict]:

@@ -44,7 +44,8 @@ from heol_usv_ros.tools.design import (
 from heol_usv_ros.validation import ConfigError, section
 
 METRICS = ("rms_error_m", "max_error_m", "rms_cross_track_m", "effort_tau_u", "effort_tau_r",
-           "time_at_limit_s", "limit_share")
+           "time_at_limit_s", "limit_share", "rms_line_cross_track_m",
+           "max_line_cross_track_m")
 #: The limit shares every row records (`metrics.effort_metrics`): any limit the nodes'
 #: diagnostics report, the actuator outputs alone, the yaw authority.
 LIMIT_SHARES = ("limit_share", "actuator_limit_share", "yaw_limit_share")

@@ -159,3 +159,24 @@ def test_a_line_paused_in_its_middle_is_resumed_from_there_less_the_overlap():
                  if plan.arc_length(t) >= first.s_end - 0.2)
     assert near.remaining(t_end).lines[0] == (plan.spans[1].a, plan.spans[1].b)
     assert near.remaining(t_end).first_index == plan.spans[1].index
+
+
+def test_the_cross_track_off_the_planned_lines_is_the_distance_to_the_user_s_line():
+    m = ScriptedMission(A, [Event(100.0, points=tuple(B))], Boat(-3 - 4j, 0j, 0.7),
+                        MissionLimits())
+    t = np.arange(0.0, 300.0, 0.1)
+    ref = np.array([m.sample(float(ti))[0] for ti in t])
+    on = np.array([m.line_at(float(ti)) is not None for ti in t])
+    assert on.sum() > 500 and (~on).sum() > 100  # legs' middles, and joins and turns
+    # The reference's legs lie on the lines the user gave: A's before the re-task, B's after.
+    own = m.line_cross_track(t, ref)
+    assert np.all(np.isnan(own[~on])) and np.nanmax(own) < 1e-9
+    lanes_a = {round(p.imag) for p in A}
+    lanes_b = {round(p.imag) for p in B}
+    assert {round(z.imag) for z in ref[on & (t < 100.0)]} <= lanes_a
+    assert {round(z.imag) for z in ref[on & (t > 100.0)]} <= lanes_b
+    # A boat beside the reference by d across the line (the lines run along x) is d off
+    # it; one ahead along the line is on it.
+    d = 0.37
+    assert np.allclose(m.line_cross_track(t, ref + 1j * d)[on], d)
+    assert np.allclose(m.line_cross_track(t, ref + 2.0)[on], 0.0, atol=1e-9)

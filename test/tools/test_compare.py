@@ -120,3 +120,21 @@ def test_metrics_report_the_largest_heading_error_and_fhat_after_settling():
     m = tracking_metrics(log, 1.0, "synthetic", "heol")
     assert m["max_heading_error_rad"] == pytest.approx(0.3, rel=1e-12)  # not 6.2, not 2
     assert m["max_abs_fhat"] == pytest.approx(0.3, rel=1e-12)  # not the 5 before settling
+
+
+def test_the_line_metrics_are_those_of_a_mission_scenario_only():
+    from types import SimpleNamespace
+
+    from heol_usv_ros.tools.compare import line_metrics
+    from heol_usv_ros.tools.scenario import load_scenario
+
+    s3 = load_scenario("s3_otter_figure8")
+    assert all(np.isnan(v) for v in line_metrics(s3, None).values())
+    s5 = load_scenario("s5_otter_survey_mission")
+    mission = s5.reference
+    t = np.arange(0.0, 400.0, 0.05)
+    # S5's lines run along x: 2 cm across them beside its own reference.
+    position = np.array([mission.sample(float(ti))[0] for ti in t]) + 0.02j
+    m = line_metrics(s5, SimpleNamespace(t=t, position=position))
+    assert abs(m["rms_line_cross_track_m"] - 0.02) < 1e-9
+    assert abs(m["max_line_cross_track_m"] - 0.02) < 1e-9
