@@ -94,7 +94,7 @@ def test_a_transition_not_available_is_refused_and_the_node_lives(ros_env, which
         def ask(tid=0, label=""):  # what the ~/change_state service runs
             req = ChangeState.Request()
             req.transition.id, req.transition.label = tid, label
-            return node._service_change_state.callback(req, ChangeState.Response()).success
+            return node.on_change_state(req, ChangeState.Response()).success
 
         assert not ask(Transition.TRANSITION_CONFIGURE)  # id 1 while active
         assert not ask(99)
@@ -128,7 +128,7 @@ def test_autostart_false_stays_unconfigured_until_a_manager_moves_it(ros_env, wh
         def ask(tid):
             req = ChangeState.Request()
             req.transition.id = tid
-            return node._service_change_state.callback(req, ChangeState.Response()).success
+            return node.on_change_state(req, ChangeState.Response()).success
 
         assert not ask(Transition.TRANSITION_ACTIVATE)  # not from unconfigured: refused
         assert ask(Transition.TRANSITION_CONFIGURE) and node.lifecycle_state == "inactive"
@@ -165,7 +165,7 @@ def test_the_lifecycle_state_is_the_one_truth_about_arming(ros_env, which):
         assert seen() == ("active", True, True)
         req = ChangeState.Request()
         req.transition.id = Transition.TRANSITION_DEACTIVATE
-        assert node._service_change_state.callback(req, ChangeState.Response()).success
+        assert node.on_change_state(req, ChangeState.Response()).success
         assert seen() == ("inactive", False, False)
         arm = node.health._on_arm
         assert arm(SetBool.Request(data=True), SetBool.Response()).success
@@ -173,11 +173,76 @@ def test_the_lifecycle_state_is_the_one_truth_about_arming(ros_env, which):
         assert arm(SetBool.Request(data=False), SetBool.Response()).message == "disarmed"
         assert seen() == ("inactive", False, False)
         req.transition.id = Transition.TRANSITION_CLEANUP
-        assert node._service_change_state.callback(req, ChangeState.Response()).success
+        assert node.on_change_state(req, ChangeState.Response()).success
         assert seen() == ("unconfigured", False, False)
         # Arming an unconfigured node configures it first.
         assert node.set_parameters([Parameter("armed", value=True)])[0].successful
         assert seen() == ("active", True, True)
         node.destroy_node()
+    finally:
+        rclpy.try_shutdown()
+
+
+def test_the_lifecycle_services_answer_as_rclpys_own(ros_env):
+    # The nodes serve the lifecycle services themselves (rclpy's public API only): their
+    # answers, compared with a plain rclpy LifecycleNode's over the same services.
+    import rclpy
+    from lifecycle_msgs.msg import TransitionEvent
+    from lifecycle_msgs.srv import (
+        ChangeState,
+        GetAvailableStates,
+        GetAvailableTransitions,
+        GetState,
+    )
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.lifecycle import LifecycleNode
+
+    rclpy.init(args=["--ros-args", "-p", "armed:=false"])
+    try:
+        ours, plain = _controller_node("autopilot"), LifecycleNode("plain_lifecycle")
+        plain.trigger_configure()  # where `armed: false` leaves ours: inactive
+        client = rclpy.create_node("asker")
+        events: dict[str, list] = {}
+        for node in ("autopilot", "plain_lifecycle"):
+            client.create_subscription(
+                TransitionEvent, f"/{node}/transition_event",
+                lambda e, node=node: events.setdefault(node, []).append(
+                    (e.transition.id, e.transition.label, e.start_state.label,
+                     e.goal_state.label)), 10)
+        ex = SingleThreadedExecutor()
+        for n in (ours, plain, client):
+            ex.add_node(n)
+
+        def ask(node, srv, service, request=None):
+            return call(client, ex, srv, f"/{node}/{service}", request or srv.Request())
+
+        def transitions(node, service):
+            return [(d.transition.id, d.transition.label, d.start_state.label,
+                     d.goal_state.label)
+                    for d in ask(node, GetAvailableTransitions, service).available_transitions]
+
+        for service in ("get_transition_graph", "get_available_transitions"):
+            assert transitions("autopilot", service) == transitions("plain_lifecycle",
+                                                                    service), service
+        assert len(transitions("autopilot", "get_transition_graph")) == 25
+        states = [(s.id, s.label) for s in
+                  ask("autopilot", GetAvailableStates, "get_available_states").available_states]
+        assert states == [(s.id, s.label) for s in ask(
+            "plain_lifecycle", GetAvailableStates, "get_available_states").available_states]
+        req = ChangeState.Request()
+        req.transition.label = "activate"
+        for node in ("autopilot", "plain_lifecycle"):
+            assert ask(node, ChangeState, "change_state", req).success
+        for node in ("autopilot", "plain_lifecycle"):
+            s = ask(node, GetState, "get_state").current_state
+            assert (s.id, s.label) == (3, "active")
+        assert transitions("autopilot", "get_available_transitions") == transitions(
+            "plain_lifecycle", "get_available_transitions")
+        # rcl's own ~/transition_event, the same for both.
+        for _ in range(40):
+            ex.spin_once(timeout_sec=0.05)
+        assert events["autopilot"] and events["autopilot"] == events["plain_lifecycle"]
+        for n in (ours, plain, client):
+            n.destroy_node()
     finally:
         rclpy.try_shutdown()
