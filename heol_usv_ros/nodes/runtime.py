@@ -24,13 +24,13 @@ from rcl_interfaces.msg import (
 )
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from rclpy.parameter_service import ParameterService
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 
 from heol_usv_ros.contract import cdr
 from heol_usv_ros.declare import NO_LIMIT, Param, declares_limit, range_problem
 from heol_usv_ros.nodes.log import throttled
+from heol_usv_ros.nodes.parameter_services import ParameterServices
 from heol_usv_ros.validation import ConfigError
 
 #: Odometry and command subscriptions: best effort, which matches reliable publishers
@@ -110,7 +110,7 @@ def ns_to_stamp(ns: int) -> Time:
 #: Every node is built with these: parameters given to it (params file, -p) are declared
 #: from the overrides, so that `declare_all` can tell, through the public API, which of
 #: them no declaration claims (rclpy would silently ignore those, hiding typos).
-#: rclpy's parameter services are started by `declare_all` (`SafetyParameterService`).
+#: rclpy's parameter services are replaced by `declare_all`'s (`nodes/parameter_services.py`).
 NODE_OPTIONS = {"automatically_declare_parameters_from_overrides": True,
                 "start_parameter_services": False}
 #: Parameters every rclpy node has, or that rclpy reads itself.
@@ -162,24 +162,11 @@ def declare_all(node: Node, params: Iterable[Param]) -> dict[str, Any]:
         if p.name not in done:
             declare_one(node, p)
     check_no_unknown_overrides(node)
-    if getattr(node, "_parameter_service", None) is None:
-        node._parameter_service = SafetyParameterService(node)
+    if "heol_parameter_services" not in node.__dict__:
+        # rclpy's own are not started (NODE_OPTIONS): these refuse a call that touches
+        # armed and a safety-critical parameter whole.
+        node.__dict__["heol_parameter_services"] = ParameterServices(node, same_call_refusal)
     return dict(done)
-
-
-class SafetyParameterService(ParameterService):
-    """rclpy's parameter services, with one rule on the whole of a call: a SetParameters
-    request that touches `armed` and a safety-critical parameter is refused whole. rclpy
-    applies a SetParameters request one parameter at a time, so [armed: false,
-    odom_timeout_s: 60, armed: true] passed every per-parameter check: disarmed, loosened
-    while disarmed, armed again."""
-
-    def _set_parameters_callback(self, request, response):
-        refused = same_call_refusal({p.name for p in request.parameters})
-        if refused is None:
-            return super()._set_parameters_callback(request, response)
-        response.results = [refused for _ in request.parameters]
-        return response
 
 
 def keep_current(node: Node, values: dict[str, Any],
