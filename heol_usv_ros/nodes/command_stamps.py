@@ -29,7 +29,7 @@ class CommandStampGate:
     def __init__(self, node: Node, timeout_s: float, max_lead_s: float,
                  now_ns: Callable[[], int] | None = None,
                  timeout_name: str = "cmd_timeout_s"):
-        self._logger = node.get_logger()
+        self.logger = node.get_logger()
         self._now_ns = now_ns or (lambda: node.get_clock().now().nanoseconds)
         self.timeout_s = timeout_s
         self.max_lead_s = max_lead_s
@@ -47,7 +47,7 @@ class CommandStampGate:
         self.refused += 1
         line = f"{topic}: {problem}: refused"
         self._last = (time.monotonic(), line)
-        throttled(self._logger, "error", line, 1.0)
+        throttled(self.logger, "error", line, 1.0)
         return problem
 
     def problems(self) -> list[str]:

@@ -31,12 +31,8 @@ from typing import Any
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy
 from rclpy.serialization import deserialize_message, serialize_message
-from rclpy.subscription import Subscription
 
-from heol_usv_ros.nodes.runtime import Decoding
-
-_MESSAGE_ONLY = Subscription.CallbackType.MessageOnly
-
+from heol_usv_ros.nodes.runtime import Decoding, takes_info
 
 #: Topic (fully qualified) -> readers served in-process in this process: they no longer
 #: show on the graph, and `health.has_listener` must still count them.
@@ -92,7 +88,7 @@ def share(nodes: list[Node]) -> dict[str, int]:
     subs: dict[tuple, list[tuple[Node, Any]]] = {}
     for node in nodes:
         for sub in list(node.subscriptions):
-            if sub._callback_type is not _MESSAGE_ONLY:  # wants its MessageInfo: DDS
+            if takes_info(sub.callback):  # wants its MessageInfo: DDS
                 continue
             key = (sub.topic_name, sub.msg_type, bool(sub.raw), _qos_key(sub.qos_profile))
             subs.setdefault(key, []).append((node, sub))

@@ -239,7 +239,13 @@ def deserializer(msg_type: type) -> Callable[[bytes], Any]:
     return deserialize
 
 
-def _takes_info(callback: Callable) -> bool:
+def takes_info(callback: Callable) -> bool:
+    """Whether a subscription callback takes the MessageInfo too (rclpy decides it the same
+    way: by whether the callback can be called with the message alone)."""
+    if isinstance(callback, DecodingWithInfo):
+        return True
+    if isinstance(callback, Decoding):
+        return False
     try:
         inspect.signature(callback).bind(object())
         return False
@@ -261,7 +267,7 @@ def stream_subscription(node: Node, msg_type: type, topic: str, callback: Callab
     decode = cdr.decoder(cdr.type_name(msg_type), deserializer(msg_type)) \
         if view and not kwargs.get("raw") else None
     if decode is not None:
-        kind = DecodingWithInfo if _takes_info(callback) else Decoding
+        kind = DecodingWithInfo if takes_info(callback) else Decoding
         callback = kind(node, topic, decode, callback)
         kwargs["raw"] = True
     return node.create_subscription(
