@@ -73,7 +73,7 @@ class SinceReport:
 
     def __init__(self, *names: str):
         self._names = ("steps", *names)
-        self.take()
+        self.counts = dict.fromkeys(self._names, 0)
 
     def add(self, **counts: int) -> None:
         n = self.counts
@@ -82,7 +82,7 @@ class SinceReport:
             n[name] += value
 
     def take(self) -> dict[str, int]:
-        n, self.counts = getattr(self, "counts", None), dict.fromkeys(self._names, 0)
+        n, self.counts = self.counts, dict.fromkeys(self._names, 0)
         return n
 
     @staticmethod

@@ -135,7 +135,7 @@ class MissionAction:
         handle, _, t0, future = self._goal
         self._goal = None
         result = self._result(outcome == "succeed", message, t0)
-        getattr(handle, outcome)()
+        {"succeed": handle.succeed, "abort": handle.abort, "canceled": handle.canceled}[outcome]()
         future.set_result(result)
         log = self.node.get_logger()
         (log.info if outcome == "succeed" else log.warn)(f"follow_mission goal: {message}")

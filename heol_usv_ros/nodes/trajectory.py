@@ -437,7 +437,8 @@ class TrajectoryNode(Node):
     def _on_trigger(self, action: str, response: Trigger.Response) -> Trigger.Response:
         try:
             boat, now = self._boat_now()
-            plan = getattr(self.session, action)(boat, now)
+            plan = {"pause": self.session.pause, "resume": self.session.resume,
+                    "cancel": self.session.cancel}[action](boat, now)
             self._send(self._sampled_plan(plan, now), self.values["frame_id"])
         except Exception as exc:  # noqa: BLE001 - refused in one line
             response.success, response.message = False, f"{action} refused: {exc}"
