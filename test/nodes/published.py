@@ -42,3 +42,21 @@ def captured_guidance(surge: Callable[[Any], Any] | None = None, listened: bool 
         yield node
     finally:
         node.destroy_node()
+
+
+def ok_shares(diagnostics: list[tuple[float, str, int, str]], since_s: float
+              ) -> dict[str, tuple[float, int]]:
+    """Per status name, (share of its reports at level OK, how many reports) among the
+    (time [s], name, level, message) reports from `since_s` on."""
+    levels: dict[str, list[int]] = {}
+    for t, name, level, _ in diagnostics:
+        if t >= since_s:
+            levels.setdefault(name, []).append(level)
+    return {name: (sum(v == 0 for v in lv) / len(lv), len(lv)) for name, lv in levels.items()}
+
+
+def not_ok(diagnostics: list[tuple[float, str, int, str]], since_s: float, name: str
+           ) -> list[str]:
+    """The distinct messages `name` reported at WARN or ERROR from `since_s` on."""
+    return sorted({msg for t, n, level, msg in diagnostics
+                   if n == name and t >= since_s and level != 0})
