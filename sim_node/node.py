@@ -46,6 +46,7 @@ from heol_usv_ros.nodes.runtime import (
     safety_refusal,
     stream_subscription,
 )
+from heol_usv_ros.nodes.tf import frame_prefix
 from heol_usv_ros.validation import ConfigError
 
 from .dynamics import VesselSimulator
@@ -67,6 +68,8 @@ class _Vessel:
         prefix = f"{ns}/" if ns else ""
         self.keep_first = keep_first
         self.name = ns or node.get_namespace()
+        #: the odometry's body frame, prefixed as /tf and the viewer name it (REP-105)
+        self.child_frame_id = frame_prefix(self.name, "") + node.child_frame_id
         self.sim = sim
         self.pub_odom = node.create_publisher(Odometry, prefix + topics.ODOM.name, QOS_PUB)
         self.pub_truth = node.create_publisher(Odometry, prefix + topics.GROUND_TRUTH.name,
@@ -226,6 +229,7 @@ class SimNode(Node):
             raise ConfigError(f"{self.get_fully_qualified_name()}: vessel_offset: expected "
                               "[dx, dy]")
         off = complex(*v["vessel_offset"])
+        self.frame_id, self.child_frame_id = v["frame_id"], v["child_frame_id"]
         self.vessels = []
         for i, ns in enumerate(v["vessels"] or [""]):
             x, y, psi, u, vv, r = scenario.initial_state
@@ -239,7 +243,6 @@ class SimNode(Node):
                                         keep_first=v["mode"] == "lockstep"))
         self.pub_clock = self.create_publisher(Clock, topics.CLOCK.name, QOS_PUB)
         self._clock_ns = -1
-        self.frame_id, self.child_frame_id = v["frame_id"], v["child_frame_id"]
         self.missed_ticks = 0
         self.resends = 0
         self.timeouts = 0
@@ -372,7 +375,7 @@ class SimNode(Node):
             if not dropped:
                 vessel.samples[k] = measured
             self._extras.append((vessel.pub_truth, state_odometry_cdr(
-                ns, self.frame_id, self.child_frame_id, sim.state)))
+                ns, self.frame_id, vessel.child_frame_id, sim.state)))
             d = sim.disturbance_world()
             self._extras.append((vessel.pub_dist, cdr.vector3_stamped(
                 ns, self.frame_id, (d.real, d.imag, 0.0))))
@@ -397,8 +400,8 @@ class SimNode(Node):
         self._extras.clear()
 
     def _publish_odom(self, vessel: _Vessel, ns: int) -> None:
-        vessel.pub_odom.publish(state_odometry_cdr(ns, self.frame_id, self.child_frame_id,
-                                             vessel.last_odom))
+        vessel.pub_odom.publish(state_odometry_cdr(ns, self.frame_id, vessel.child_frame_id,
+                                                   vessel.last_odom))
 
     def _advance_all(self, t_to: float) -> None:
         """Integrate every vessel to t_to with the commands in force since its time."""
@@ -421,7 +424,7 @@ class SimNode(Node):
                     "any finite command)")
             tau_u, tau_r = sim.applied_wrench
             self._extras.append((vessel.pub_applied, cdr.wrench_stamped(
-                now_ns, "base_link", (tau_u, 0.0, 0.0), (0.0, 0.0, tau_r))))
+                now_ns, vessel.child_frame_id, (tau_u, 0.0, 0.0), (0.0, 0.0, tau_r))))
 
     # -- loops --------------------------------------------------------------------------
     def _wait_for_graph(self, executor) -> bool:

@@ -42,5 +42,6 @@ PARAMS = (
           "vessel allocates them itself) or thrusters (thrusters/command from the "
           "allocator: both thrusts, stamped with the odometry they answer)", read_only=True),
     Param("frame_id", "odom", "world frame", read_only=True),
-    Param("child_frame_id", "base_link", "body frame", read_only=True),
+    Param("child_frame_id", "base_link", "body frame, before the vessel's prefix (its "
+          "namespace: usv1/base_link for /usv1, as /tf names it)", read_only=True),
 )

@@ -199,9 +199,11 @@ GNSS_ODOMETRY = (
           "IMU gives none (0 = undeclared)", 0.0, 10.0),
     *params_of(GateParams),
     Param("frame_id", "odom", "world frame of the odometry (ENU at the datum)", read_only=True),
-    Param("child_frame_id", "base_link", "body frame of the odometry twist", read_only=True),
-    Param("frame_prefix", "", "prefix of the frames in /tf_static ('' = the node's "
-          "namespace: usv1/base_link in /usv1), as the viewer's", read_only=True),
+    Param("child_frame_id", "base_link", "body frame of the odometry twist (before the "
+          "prefix)", read_only=True),
+    Param("frame_prefix", "", "prefix of the body frames, in the odometry and /tf_static "
+          "('' = the node's namespace: usv1/base_link in /usv1), as the viewer's",
+          read_only=True),
     Param("antenna_frame_id", "gnss", "the antenna's frame (before the prefix): /tf_static "
           "<prefix>child_frame_id -> <prefix>antenna_frame_id at antenna_offset_m "
           "('' = none)", read_only=True),
@@ -230,8 +232,10 @@ NED_ODOMETRY = (
     Param("input_topic", "ned/odom", "nav_msgs/Odometry in NED (world) / FRD (body)",
           read_only=True),
     Param("frame_id", "odom", "world frame of the ENU odometry", read_only=True),
-    Param("child_frame_id", "base_link", "body frame (FLU) of the ENU odometry",
-          read_only=True),
+    Param("child_frame_id", "base_link", "body frame (FLU) of the ENU odometry (before the "
+          "prefix)", read_only=True),
+    Param("frame_prefix", "", "prefix of the body frame ('' = the node's namespace: "
+          "usv1/base_link in /usv1), as the viewer's", read_only=True),
     *params_of(GateParams),
 )
 NORMALISED_WRENCH = (

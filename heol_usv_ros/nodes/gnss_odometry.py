@@ -162,8 +162,10 @@ class GnssOdometryNode(Node):
         # The antenna's lever arm as a static transform (REP-105): what a viewer or an
         # EKF needs to put the fixes where the antenna is.
         prefix = frame_prefix(self.get_namespace(), v["frame_prefix"])
+        #: the odometry's body frame, as /tf and the viewer name it (REP-105)
+        self.child_frame_id = prefix + v["child_frame_id"]
         self.pub_static = (static_transform(
-            self, prefix + v["child_frame_id"], prefix + v["antenna_frame_id"],
+            self, self.child_frame_id, prefix + v["antenna_frame_id"],
             (*map(float, v["antenna_offset_m"]), 0.0)) if v["antenna_frame_id"] else None)
         self.diagnostics = DiagnosticsPublisher(self, self._status)
         where = "the first fix" if self.datum is None else str(tuple(self.datum))
@@ -450,7 +452,7 @@ class GnssOdometryNode(Node):
         out = Odometry()
         out.header.stamp = stamp
         out.header.frame_id = self.values["frame_id"]
-        out.child_frame_id = self.values["child_frame_id"]
+        out.child_frame_id = self.child_frame_id
         pose = out.pose.pose
         pose.position.x, pose.position.y, pose.position.z = e, n, u
         pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w = quat

@@ -41,6 +41,7 @@ from heol_usv_ros.nodes.runtime import (
     run_node,
     stream_subscription,
 )
+from heol_usv_ros.nodes.tf import frame_prefix
 
 PARAMS = parameters.NED_ODOMETRY
 
@@ -79,6 +80,9 @@ class NedOdometryNode(Node):
     def __init__(self) -> None:
         super().__init__("ned_odometry", **NODE_OPTIONS)
         self.values = declare_all(self, PARAMS)
+        #: the ENU odometry's body frame, as /tf and the viewer name it (REP-105)
+        self.child_frame_id = frame_prefix(self.get_namespace(), self.values["frame_prefix"]
+                                           ) + self.values["child_frame_id"]
         self.count = self.refused = 0
         self.gate = PositionGate(GateParams(
             **{f: self.values[f] for f in GateParams.__dataclass_fields__}))
@@ -128,7 +132,7 @@ class NedOdometryNode(Node):
             self.refused_reason = problem
             throttled(self.get_logger(), "error", f"{problem}: not converted", 1.0)
             return
-        out = enu_odometry(msg, self.values["frame_id"], self.values["child_frame_id"])
+        out = enu_odometry(msg, self.values["frame_id"], self.child_frame_id)
         jump = self._jump(out)
         if jump is not None:
             self.refused += 1
