@@ -58,3 +58,32 @@ def test_a_declared_prefix_and_frame_names_are_used_as_given(ros_env):
     assert (tf.header.frame_id, tf.child_frame_id) == ("wamv/base_link",
                                                        "wamv/gps_wamv_link")
     assert _static_transforms("/usv1", "antenna_frame_id:=''", wait_s=2.0) == []  # '' = none
+
+
+@pytest.mark.parametrize("namespace,params,child", [
+    ("/usv1", [], "usv1/base_link"), ("/", [], "base_link"),
+    ("/", ["-p", "frame_prefix:=wamv"], "wamv/base_link")])
+def test_the_odometry_names_the_body_frame_tf_names(ros_env, namespace, params, child):
+    # REP-105: the odometry's child frame is /tf's odom -> <prefix>base_link, for each node
+    # that makes the odometry (the adapters here, the simulator in test_nodes).
+    import numpy as np
+    import rclpy
+    from builtin_interfaces.msg import Time
+    from nav_msgs.msg import Odometry
+
+    rclpy.init(args=["--ros-args", "-r", f"__ns:={namespace}", *params])
+    try:
+        from heol_usv_ros.nodes.gnss_odometry import GnssOdometryNode
+        from heol_usv_ros.nodes.ned_odometry import NedOdometryNode, enu_odometry
+
+        gnss, ned = GnssOdometryNode(), NedOdometryNode()
+        sent = []
+        gnss.pub.publish = sent.append
+        gnss._publish(Time(sec=1), 1.0, 2.0, 0.0, 0.5, 0.0, np.eye(2) * 1e-4,
+                      np.eye(3) * 1e-4, (0.0, 0.0, 0.0, 1.0), 0.0, 1e-4, 1e-4)
+        assert sent[0].child_frame_id == child
+        assert enu_odometry(Odometry(), "odom", ned.child_frame_id).child_frame_id == child
+        gnss.destroy_node()
+        ned.destroy_node()
+    finally:
+        rclpy.try_shutdown()
