@@ -17,7 +17,8 @@ class GuidanceCommand(NamedTuple):
     the heading than heading_reach_rad (the estimator was told what the edge gives),
     lead_clipped: the heading lead was held at its bound, fhat_held: F̂ was held at its
     last value (the heading further than hold_beyond_rad from ψ*, or within one estimator
-    window of it).
+    window of it), astern_withheld: τ_u was held at 0 instead of going astern, the reference
+    being under way (astern_below_mps), not at the vessel's surge_force_min.
 
     A named tuple: built at every control step, and five times cheaper than a frozen
     dataclass (1.7 µs) there.
@@ -37,3 +38,4 @@ class GuidanceCommand(NamedTuple):
     beyond_reach: bool = False
     lead_clipped: bool = False
     fhat_held: bool = False
+    astern_withheld: bool = False

@@ -306,10 +306,11 @@ class FlatnessGuidance:
         # taken out through zero speed) is under way already.
         holds = abs(ref_velocity) + ASTERN_HORIZON_S * abs(ref_acceleration)
         F_min = self._F_min if holds <= p.astern_below_mps else 0.0
-        saturated = False
+        saturated = astern_withheld = False
         if F_u > self._F_max or F_u < F_min:
             # Scale w along q so that the estimator sees the input that was really applied.
             limit = self._F_max if F_u > 0.0 else F_min
+            astern_withheld = F_u < 0.0 and F_min > self._F_min
             q *= limit / F_u
             F_u = limit
             w = q - p.beta * v_ff
@@ -339,7 +340,7 @@ class FlatnessGuidance:
                 clipped = abs(lead) > LEAD_MAX_RAD
                 psi_ref += max(-LEAD_MAX_RAD, min(LEAD_MAX_RAD, lead))
         return GuidanceCommand(t, F_u, p.m_u * F_u, psi_ref, F_hat, w, e, saturated, event,
-                               law.live, None, beyond, clipped, held)
+                               law.live, None, beyond, clipped, held, astern_withheld)
 
     def _hold(self, t: float, psi: float) -> bool:
         """Whether F̂ is held at this step: the heading ψ [rad] further than hold_beyond_rad

@@ -149,7 +149,7 @@ class GuidanceNode(ArmedLifecycle):
         self.health.max_lead_s = values["max_odom_lead_s"]
         self.timing = StampStats()
         self._since = SinceReport("saturated", "not_live", "restarts", "bounded",
-                                  "beyond_reach", "lead_clipped", "fhat_held")
+                                  "beyond_reach", "lead_clipped", "fhat_held", "astern")
         self._restarts_seen = 0
         self._bounded_seen = 0
         self._last_cmd = None
@@ -281,6 +281,11 @@ class GuidanceNode(ArmedLifecycle):
             out.append(f"surge force at its limit (surge_force_max {g.surge_force_max:g} N, "
                        f"surge_force_min {g.surge_force_min:g} N) in {share:.0f} % of the "
                        "samples")
+        share = SinceReport.share_over(n, "astern")
+        if share is not None:
+            out.append(f"surge force held at 0 N instead of astern (astern_below_mps "
+                       f"{self.core.guidance.params.astern_below_mps:g} m/s: the reference "
+                       f"is under way) in {share:.0f} % of the samples")
         # psi* beyond heading_reach_rad (0.2 rad by default) is the estimator's own
         # boundary, passed in most turns while tracking to centimetres: a value, not a
         # WARN (the yaw moment's limit is the autopilot's to report).
@@ -466,7 +471,8 @@ class GuidanceNode(ArmedLifecycle):
             ns, self.frame_id, (cmd.error.real, cmd.error.imag, abs(cmd.error))))
         self._last_cmd = cmd
         _, restarts, bounded = core.estimate_counts()
-        self._since.add(saturated=cmd.saturated, not_live=not cmd.estimate_live,
+        self._since.add(saturated=cmd.saturated and not cmd.astern_withheld,
+                        astern=cmd.astern_withheld, not_live=not cmd.estimate_live,
                         beyond_reach=cmd.beyond_reach, lead_clipped=cmd.lead_clipped,
                         fhat_held=cmd.fhat_held,
                         bounded=max(0, bounded - self._bounded_seen),  # a new law counts from 0

@@ -83,9 +83,21 @@ def test_astern_only_while_the_reference_holds(astern, v_ref, a_ref, F_u):
     assert cmd.F_u == pytest.approx(F_u, abs=1e-12)
     assert cmd.F_u == pytest.approx(q if F_u != 0.0 else 0.0, abs=1e-12)
     assert cmd.saturated == (F_u == 0.0)
+    # Held at 0 by the astern rule, not at surge_force_min (-100 N): named as such.
+    assert cmd.astern_withheld == (F_u == 0.0)
     assert cmd.psi_ref == pytest.approx(heading_of(complex(q)))  # turns toward q either way
     # The estimator is told the input applied: F_u e^{i psi} - beta v_ref.
     assert cmd.w == pytest.approx(complex(cmd.F_u) - 0.1 * v_ref, abs=1e-12)
+
+
+@pytest.mark.parametrize("astern", [math.inf, 0.05])
+def test_at_surge_force_min_the_limit_is_the_vessels_not_the_astern_rule(astern):
+    # q = -1 m/s^2 astern of a boat at rest 1 m ahead of a reference at rest (astern
+    # allowed by both rules; m_u 1 kg): held at surge_force_min (-0.5 N), not withheld.
+    g = make_guidance("pd", beta=0.1, surge_force_min=-0.5, astern_below_mps=astern)
+    x, y, psi, u, v = _state_from(1 + 0j, 0j, 0.0)
+    cmd = g.step(0.0, x, y, psi, u, v, 0j, 0j, 0j)
+    assert cmd.tau_u == pytest.approx(-0.5) and cmd.saturated and not cmd.astern_withheld
 
 
 def test_astern_below_mps_must_be_a_non_negative_speed():

@@ -13,17 +13,22 @@ from test_frozen_stamps import _odom, _reference, rclpy_args  # noqa: F401 - the
 from heol_usv_ros.nodes.diagnostics import OK, WARN
 
 
-def _guidance_bow_astern(rclpy_args, y: float, *params: str):  # noqa: F811
+def _guidance_bow_astern(rclpy_args, y: float, *params: str,  # noqa: F811
+                         under_way: bool = False):
     """A guidance node fed 40 samples 0.01 s apart, y [m] off S1's line, the bow pointing
-    the other way (ψ = π); its publishers captured."""
+    the other way (ψ = π); its publishers captured. The reference has ended (held at its
+    end) unless `under_way` (then it starts at the first sample)."""
     from heol_usv_ros.nodes.guidance import HEOL, GuidanceNode
 
     rclpy_args("use_sim_time:=false", *params)
     node = GuidanceNode(HEOL)
     node.pub_surge.publish = decoded(node.pub_surge, lambda m: None)
     node.pub_heading.publish = decoded(node.pub_heading, lambda m: None)
-    node._on_reference(_reference())
     t0 = node.get_clock().now().nanoseconds
+    ref = _reference()
+    if under_way:
+        ref.header.stamp.sec, ref.header.stamp.nanosec = divmod(t0, 10**9)
+    node._on_reference(ref)
     for k in range(40):
         msg = _odom(t0 + k * 10_000_000, 0.02 * k, y)
         msg.pose.pose.orientation.z, msg.pose.pose.orientation.w = 1.0, 0.0  # ψ = π
@@ -46,6 +51,20 @@ def test_guidance_names_the_surge_limit_and_the_heading_reach(rclpy_args):  # no
         assert node._diagnostic_values()["beyond_reach_pct"] == "100"
         assert not any("limit" in p for p in node._blind())  # counts restart
         assert node._diagnostic_values()["beyond_reach_pct"] == "0"
+    finally:
+        node.destroy_node()
+
+
+def test_guidance_names_the_astern_rule_not_surge_force_min(rclpy_args):  # noqa: F811
+    # The bow pointing the other way on a reference under way: q is aft of the bow and the
+    # astern rule holds the surge force at 0 N, not surge_force_min (-50 N).
+    node = _guidance_bow_astern(rclpy_args, 0.0, "surge_force_min:=-50.0",
+                                "astern_below_mps:=0.05", under_way=True)
+    try:
+        problems = node._blind()
+        assert any("surge force held at 0 N instead of astern (astern_below_mps 0.05 m/s"
+                   in p for p in problems), problems
+        assert not any("surge_force_min" in p for p in problems), problems
     finally:
         node.destroy_node()
 
