@@ -37,6 +37,7 @@
   <exec_depend>python3-rosbags-pip</exec_depend>
   <exec_depend>mcap-ros2-support</exec_depend>
   <!-- The sweep tool on a Dask cluster needs dask.distributed, which has no rosdep key: pip install "dask[distributed]". -->
+  <!-- foxglove_view needs foxglove-sdk, which has no rosdep key: pip install foxglove-sdk (or use foxglove_bridge). -->
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>

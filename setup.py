@@ -37,6 +37,7 @@ setup(
             "guidance_los = heol_usv_ros.nodes.guidance:main_los",
             "gnss_odometry = heol_usv_ros.nodes.gnss_odometry:main",
             "viewer = heol_usv_ros.nodes.viewer:main",
+            "foxglove_view = heol_usv_ros.nodes.foxglove_view:main",
             "ned_odometry = heol_usv_ros.nodes.ned_odometry:main",
             "normalised_wrench = heol_usv_ros.nodes.normalised_wrench:main",
             "controllers = heol_usv_ros.nodes.composed:main",

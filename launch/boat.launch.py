@@ -5,7 +5,8 @@
 
 Starts guidance (or a baseline), autopilot, the trajectory publisher and, as asked, the
 allocator (twin propellers: when the params file has an allocator section), an odometry
-adapter (gnss_odometry, ned_odometry), the recorder and the viewer. The vessel's driver is
+adapter (gnss_odometry, ned_odometry), the recorder, the viewer and the views (`rviz:=true`,
+`foxglove:=true`: ws://127.0.0.1:8765 in Foxglove). The vessel's driver is
 yours: it publishes `odom` (or what the adapter takes) and applies `cmd/surge_force` and
 `cmd/yaw_moment` (or the thrusts). Write the params file with `heol-usv params SCENARIO
 --boat` and your boat's numbers; the installed `config/boat_otter.params.yaml` is S3's
@@ -75,6 +76,7 @@ STOPS = {
     "ned_odometry": "odometry stops: every node goes stale and zeroes its commands",
     "recorder": "recording stops (what is written is kept)",
     "viewer": "markers and /tf stop",
+    "foxglove_view": "the Foxglove view stops (the boat is not affected)",
     "vessel_status": "the vessel's summary status stops (each node's stays)",
 }
 #: seconds before a respawn (respawn:=true): long enough for its DDS entities to leave
@@ -96,6 +98,30 @@ def _died(event, context, respawned: set[str]):
         f"{name} exited with code {event.returncode}{again}: "
         f"{STOPS.get(kind, 'its topics stop')}")
     return None
+
+
+def _rviz(namespace: str) -> list:
+    """rviz2 with the shipped config's topics in `namespace` (written under ~/.ros), or
+    one ERROR line where rviz2 is not installed (the PyPI wheels have none)."""
+    from ament_index_python.packages import PackageNotFoundError
+    from launch.logging import get_logger
+
+    from heol_usv_ros.tools.viz import RVIZ, rviz_config
+
+    try:
+        get_package_share_directory("rviz2")
+    except PackageNotFoundError:
+        get_logger("boat.launch").error("rviz:=true: rviz2 is not installed (apt install "
+                                        "ros-jazzy-rviz2; or foxglove:=true): not started")
+        return []
+    shipped = os.path.join(get_package_share_directory(PACKAGE), "config", "viz", RVIZ)
+    out = os.path.join(os.path.expanduser("~"), ".ros", PACKAGE,
+                       f"{namespace.strip('/') or 'root'}.rviz")
+    os.makedirs(os.path.dirname(out), exist_ok=True)
+    with open(shipped) as f, open(out, "w") as g:
+        g.write(rviz_config(f.read(), namespace))
+    return [Node(package="rviz2", executable="rviz2", name="rviz2", namespace=namespace or None,
+                 arguments=["-d", out], output="screen")]
 
 
 def _true(text: str) -> bool:
@@ -174,8 +200,13 @@ def _nodes(context):
         # A named bag is not overwritten: respawned, the recorder would only exit again.
         nodes.append(node("recorder", "recorder", {"output": arg("bag")},
                           respawned=not arg("bag")))
-    if _true(arg("viewer")):
+    if _true(arg("viewer")) or _true(arg("rviz")):  # RViz shows the viewer's markers
         nodes.append(node("viewer", "viewer"))
+    if _true(arg("foxglove")):
+        nodes.append(node("foxglove_view", "foxglove_view",
+                          {"port": int(arg("foxglove_port"))}))
+    if _true(arg("rviz")):
+        nodes += _rviz(namespace or "")
     if _true(arg("status")):
         nodes.append(node("vessel_status", "vessel_status"))
     return [*nodes, RegisterEventHandler(OnProcessExit(
@@ -231,5 +262,13 @@ def generate_launch_description():
                               "for the vessel, <namespace>/vessel_status"),
         DeclareLaunchArgument("viewer", default_value="false",
                               description="start the viewer (markers, /tf, Foxglove)"),
+        DeclareLaunchArgument("rviz", default_value="false",
+                              description="start rviz2 with the config for this namespace "
+                              "(and the viewer it shows)"),
+        DeclareLaunchArgument("foxglove", default_value="false",
+                              description="start foxglove_view: the vessel live in Foxglove "
+                              "over its WebSocket server (foxglove-sdk), no bridge needed"),
+        DeclareLaunchArgument("foxglove_port", default_value="8765",
+                              description="foxglove_view's port (Foxglove's default 8765)"),
         OpaqueFunction(function=_nodes),
     ])

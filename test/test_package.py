@@ -16,7 +16,7 @@ ROSDEP_KEYS = {"numpy": "python3-numpy", "scipy": "python3-scipy", "yaml": "pyth
                "rosbags": "python3-rosbags-pip", "mcap": "mcap-ros2-support",
                "mcap_ros2": "mcap-ros2-support", "pymap3d": "python3-pymap3d"}
 #: Imported only where it is optional, with a one-line error when absent (no rosdep key).
-OPTIONAL = {"dask", "distributed"}
+OPTIONAL = {"dask", "distributed", "foxglove"}
 #: Imports that are ROS packages of their own name.
 ROS_PACKAGES = re.compile(r"^(rclpy|builtin_interfaces|rcl_interfaces|std_srvs|"
                           r"ament_index_python|launch|launch_ros|[a-z0-9_]+_msgs|[a-z0-9_]+_interfaces)$")

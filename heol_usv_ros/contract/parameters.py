@@ -224,6 +224,17 @@ VIEWER = (
     Param("fhat_scale", 2.0, "length of the F_hat arrow per m/s^2 of estimate [m]",
           0.0, 1e4),
 )
+FOXGLOVE_VIEW = (
+    Param("host", "127.0.0.1", "address the Foxglove WebSocket server listens on "
+          "(0.0.0.0: every interface, for a laptop on the boat's network)", read_only=True),
+    Param("port", 8765, "its port (Foxglove's default 8765; 0: any free one, logged)", 0,
+          65535, read_only=True),
+    Param("frame_prefix", "", "prefix of the body frame ('' = the node's namespace: "
+          "usv1/base_link in /usv1), as the viewer's", read_only=True),
+    Param("child_frame_id", "base_link", "body frame (before the prefix)", read_only=True),
+    Param("reference_points", 2000, "most poses of the reference path sent (evenly "
+          "thinned)", 2, 100000, read_only=True),
+)
 VESSEL_STATUS = (
     Param("stale_s", 3.0, "a node of the vessel with no /diagnostics report for this long "
           "counts as ERROR [s]", 1.5, 60.0),

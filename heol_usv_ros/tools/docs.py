@@ -22,6 +22,7 @@ NODES = (("sim", SIM), ("guidance", parameters.GUIDANCE),
          ("ned_odometry", parameters.NED_ODOMETRY),
          ("normalised_wrench", parameters.NORMALISED_WRENCH),
          ("vessel_status", parameters.VESSEL_STATUS),
+         ("foxglove_view", parameters.FOXGLOVE_VIEW),
          ("guidance_los", parameters.LOS_GUIDANCE), ("controllers", parameters.CONTROLLERS))
 
 

@@ -103,3 +103,30 @@ def test_an_adapters_inputs_are_its_parameters_and_checked_against_the_adapter()
         _boat_nodes(adapter="ned_odometry", fix_topic="/gps/fix")
     with pytest.raises(RuntimeError, match="odom_topic: the adapter publishes odom"):
         _boat_nodes(adapter="gnss_odometry", odom_topic="/driver/odom")
+
+
+def test_the_views_start_under_the_vessels_namespace(tmp_path, monkeypatch):
+    # foxglove:=true starts foxglove_view on the port asked; rviz:=true the viewer it shows
+    # and rviz2 with the config for the namespace, or one ERROR line where rviz2 is absent
+    # (the PyPI wheels: here).
+    import os
+
+    monkeypatch.setenv("HOME", str(tmp_path))
+    monkeypatch.setenv("AMENT_PREFIX_PATH", os.pathsep.join(
+        [str(REPO / "install" / "heol_usv_ros"), sys.prefix]))
+    nodes = _boat_nodes(namespace="usv1", foxglove="true", foxglove_port="9001")
+    assert nodes["foxglove_view"].overrides["port"] == 9001
+    assert nodes["foxglove_view"].kwargs["namespace"] == "usv1"
+    assert "viewer" not in nodes
+    nodes = _boat_nodes(namespace="usv1", rviz="true")
+    assert "viewer" in nodes and "foxglove_view" not in nodes
+    from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
+
+    try:
+        get_package_share_directory("rviz2")
+    except PackageNotFoundError:
+        assert "rviz2" not in nodes  # said in one ERROR line, the rest started
+    else:
+        config = (tmp_path / ".ros" / "heol_usv_ros" / "usv1.rviz").read_text()
+        assert "/usv1/viewer/markers" in config
+        assert nodes["rviz2"].kwargs["arguments"][-1].endswith("usv1.rviz")
