@@ -496,6 +496,9 @@ FLATNESS_PID = GuidanceSpec("flatness_pid_guidance",
                             lambda node: parameters.FLATNESS_PID_GUIDANCE,
                             lambda values: FlatnessCore("pid", values))
 LOS = GuidanceSpec("los_guidance", lambda node: parameters.LOS_GUIDANCE, LosCore)
+#: What each guidance executable of the controller registry (`contract/controllers.py`)
+#: runs, by executable name.
+BY_EXECUTABLE = {"guidance": HEOL, "guidance_flatness_pid": FLATNESS_PID, "guidance_los": LOS}
 
 
 def main(args: list[str] | None = None) -> int:

@@ -28,35 +28,26 @@ BOAT_NODES = ("controller", "autopilot", "trajectory", "allocator", "gnss_odomet
               "ned_odometry", "recorder", "viewer", "vessel_status")
 
 
+#: The node class of each kind but the controller, as "module:class" under nodes/.
+_CLASSES = {"autopilot": "autopilot:AutopilotNode", "trajectory": "trajectory:TrajectoryNode",
+            "allocator": "allocator:AllocatorNode",
+            "gnss_odometry": "gnss_odometry:GnssOdometryNode",
+            "ned_odometry": "ned_odometry:NedOdometryNode",
+            "recorder": "recorder:RecorderNode",  # its bag in the scratch folder
+            "viewer": "viewer:ViewerNode", "vessel_status": "vessel_status:VesselStatusNode"}
+
+
 def _make(kind: str, controller: str):
+    """The node of `kind` (the controller: the registry's executable's), built here."""
+    import importlib
+
+    from heol_usv_ros.contract.controllers import REGISTRY
     from heol_usv_ros.nodes import guidance as g
 
     if kind == "controller":
-        spec = {"heol": g.HEOL, "flatness-pid": g.FLATNESS_PID, "los-pid": g.LOS}[controller]
-        return g.GuidanceNode(spec)
-    if kind == "autopilot":
-        from heol_usv_ros.nodes.autopilot import AutopilotNode
-        return AutopilotNode()
-    if kind == "trajectory":
-        from heol_usv_ros.nodes.trajectory import TrajectoryNode
-        return TrajectoryNode()
-    if kind == "allocator":
-        from heol_usv_ros.nodes.allocator import AllocatorNode
-        return AllocatorNode()
-    if kind == "gnss_odometry":
-        from heol_usv_ros.nodes.gnss_odometry import GnssOdometryNode
-        return GnssOdometryNode()
-    if kind == "ned_odometry":
-        from heol_usv_ros.nodes.ned_odometry import NedOdometryNode
-        return NedOdometryNode()
-    if kind == "recorder":
-        from heol_usv_ros.nodes.recorder import RecorderNode
-        return RecorderNode()  # its bag in the scratch folder (graph_endpoints)
-    if kind == "vessel_status":
-        from heol_usv_ros.nodes.vessel_status import VesselStatusNode
-        return VesselStatusNode()
-    from heol_usv_ros.nodes.viewer import ViewerNode
-    return ViewerNode()
+        return g.GuidanceNode(g.BY_EXECUTABLE[REGISTRY[controller].executable])
+    module, cls = _CLASSES[kind].split(":")
+    return getattr(importlib.import_module(f"heol_usv_ros.nodes.{module}"), cls)()
 
 
 def _endpoints(node) -> dict[str, set[str]]:

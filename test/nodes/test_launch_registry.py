@@ -130,3 +130,15 @@ def test_the_views_start_under_the_vessels_namespace(tmp_path, monkeypatch):
         config = (tmp_path / ".ros" / "heol_usv_ros" / "usv1.rviz").read_text()
         assert "/usv1/viewer/markers" in config
         assert nodes["rviz2"].kwargs["arguments"][-1].endswith("usv1.rviz")
+
+
+def test_every_registry_executable_has_its_guidance_and_entry_point():
+    # The controller names are written once (the registry); the guidance module and the
+    # package's entry points follow its executables.
+    from heol_usv_ros.nodes.guidance import BY_EXECUTABLE
+
+    assert set(BY_EXECUTABLE) == {c.executable for c in REGISTRY.values()}
+    setup = (REPO / "setup.py").read_text()
+    for c in REGISTRY.values():
+        assert f'"{c.executable} = heol_usv_ros.nodes.guidance:main' in setup
+        assert BY_EXECUTABLE[c.executable].name == c.node
