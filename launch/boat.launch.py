@@ -201,7 +201,11 @@ def _nodes(context):
         nodes.append(node("recorder", "recorder", {"output": arg("bag")},
                           respawned=not arg("bag")))
     if _true(arg("viewer")) or _true(arg("rviz")):  # RViz shows the viewer's markers
-        nodes.append(node("viewer", "viewer"))
+        # /tf odom -> base_link from the node that makes the odometry (REP-105): the
+        # adapter when there is one, else the viewer (the driver may publish its own:
+        # the viewer's publish_tf in the params file).
+        nodes.append(node("viewer", "viewer", {"publish_tf": False} if adapter != "none"
+                          else None))
     if _true(arg("foxglove")):
         nodes.append(node("foxglove_view", "foxglove_view",
                           {"port": int(arg("foxglove_port"))}))

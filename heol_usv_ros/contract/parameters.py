@@ -204,13 +204,17 @@ GNSS_ODOMETRY = (
     Param("frame_prefix", "", "prefix of the body frames, in the odometry and /tf_static "
           "('' = the node's namespace: usv1/base_link in /usv1), as the viewer's",
           read_only=True),
+    Param("publish_tf", True, "publish /tf odom -> <prefix>child_frame_id at every odometry "
+          "(REP-105: the node that makes the odometry; false where another node owns it: "
+          "robot_localization's ekf_node)", read_only=True),
     Param("antenna_frame_id", "gnss", "the antenna's frame (before the prefix): /tf_static "
           "<prefix>child_frame_id -> <prefix>antenna_frame_id at antenna_offset_m "
           "('' = none)", read_only=True),
 )
 VIEWER = (
     Param("publish_tf", True, "publish /tf odom -> <prefix>base_link from the odometry "
-          "(false where another node owns it: robot_localization's ekf_node, a driver)",
+          "(false where another node owns it: gnss_odometry, ned_odometry, "
+          "robot_localization's ekf_node, a driver; boat.launch.py sets it so)",
           read_only=True),
     Param("frame_prefix", "", "prefix of the body frame in /tf and the markers ('' = the "
           "node's namespace: usv1/base_link in /usv1)", read_only=True),
@@ -247,6 +251,9 @@ NED_ODOMETRY = (
           "prefix)", read_only=True),
     Param("frame_prefix", "", "prefix of the body frame ('' = the node's namespace: "
           "usv1/base_link in /usv1), as the viewer's", read_only=True),
+    Param("publish_tf", True, "publish /tf odom -> <prefix>child_frame_id at every "
+          "converted odometry (REP-105: the node that makes the odometry; false where the "
+          "driver's own TF has it)", read_only=True),
     *params_of(GateParams),
 )
 NORMALISED_WRENCH = (

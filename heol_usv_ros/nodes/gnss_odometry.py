@@ -69,7 +69,7 @@ from heol_usv_ros.nodes.runtime import (
     run_node,
     stream_subscription,
 )
-from heol_usv_ros.nodes.tf import frame_prefix, static_transform
+from heol_usv_ros.nodes.tf import OdometryTransform, frame_prefix, static_transform
 from heol_usv_ros.validation import ConfigError
 
 PARAMS = parameters.GNSS_ODOMETRY
@@ -164,6 +164,7 @@ class GnssOdometryNode(Node):
         prefix = frame_prefix(self.get_namespace(), v["frame_prefix"])
         #: the odometry's body frame, as /tf and the viewer name it (REP-105)
         self.child_frame_id = prefix + v["child_frame_id"]
+        self.tf = OdometryTransform(self, self.child_frame_id, v["publish_tf"])
         self.pub_static = (static_transform(
             self, self.child_frame_id, prefix + v["antenna_frame_id"],
             (*map(float, v["antenna_offset_m"]), 0.0)) if v["antenna_frame_id"] else None)
@@ -461,6 +462,7 @@ class GnssOdometryNode(Node):
         out.twist.twist.linear.x, out.twist.twist.linear.y = u_b, v_b
         out.twist.twist.angular.z = r
         self.pub.publish(out)
+        self.tf.publish(out)
         self.published += 1
         self.problem = None
 

@@ -41,7 +41,7 @@ from heol_usv_ros.nodes.runtime import (
     run_node,
     stream_subscription,
 )
-from heol_usv_ros.nodes.tf import frame_prefix
+from heol_usv_ros.nodes.tf import OdometryTransform, frame_prefix
 
 PARAMS = parameters.NED_ODOMETRY
 
@@ -83,6 +83,7 @@ class NedOdometryNode(Node):
         #: the ENU odometry's body frame, as /tf and the viewer name it (REP-105)
         self.child_frame_id = frame_prefix(self.get_namespace(), self.values["frame_prefix"]
                                            ) + self.values["child_frame_id"]
+        self.tf = OdometryTransform(self, self.child_frame_id, self.values["publish_tf"])
         self.count = self.refused = 0
         self.gate = PositionGate(GateParams(
             **{f: self.values[f] for f in GateParams.__dataclass_fields__}))
@@ -140,6 +141,7 @@ class NedOdometryNode(Node):
             throttled(self.get_logger(), "error", jump, 1.0)
             return
         self.pub.publish(out)
+        self.tf.publish(out)
         self.count += 1
 
 

@@ -1,6 +1,7 @@
-"""/tf and /tf_static as REP-105 has them, from the nodes that know a frame: the viewer's
-odom → <prefix>base_link at every odometry sample, gnss_odometry's static base_link →
-antenna from its declared lever arm. tf2_msgs is not in the PyPI wheels (`.ci/setup`
+"""/tf and /tf_static as REP-105 has them, from the nodes that know a frame: odom →
+<prefix>base_link at every odometry sample from the node that makes the odometry
+(gnss_odometry, ned_odometry; the viewer where the driver makes it), gnss_odometry's static
+base_link → antenna from its declared lever arm. tf2_msgs is not in the PyPI wheels (`.ci/setup`
 builds it from interfaces/tf2_msgs; a full install has ros-jazzy-tf2-msgs): without it
 `TFMessage` is None and the nodes say so once. tf2_ros (its broadcasters) is not in the
 wheels either: the messages are published directly, with tf2_ros' QoS."""
@@ -47,3 +48,32 @@ def static_transform(node: Node, parent: str, child: str,
     pub = node.create_publisher(TFMessage, "/tf_static", QOS_STATIC)
     pub.publish(TFMessage(transforms=[tf]))
     return pub
+
+
+class OdometryTransform:
+    """odom → child at every odometry sample, on /tf (`publish(odometry)`); does nothing
+    without tf2_msgs (said once, at start) or when `enabled` is false."""
+
+    def __init__(self, node: Node, child: str, enabled: bool = True):
+        from heol_usv_ros.nodes.runtime import QOS_PUB
+
+        self.child = child
+        self.pub = (node.create_publisher(TFMessage, "/tf", QOS_PUB)
+                    if TFMessage is not None and enabled else None)
+        if enabled and self.pub is None:
+            node.get_logger().warn("tf2_msgs is not installed: no /tf (install "
+                                   "ros-jazzy-tf2-msgs)")
+
+    def publish(self, msg) -> None:
+        """The transform of the nav_msgs/Odometry `msg` (its stamp, world frame, pose)."""
+        if self.pub is None:
+            return
+        pose = msg.pose.pose
+        tf = TransformStamped()
+        tf.header.stamp, tf.header.frame_id = msg.header.stamp, msg.header.frame_id or "odom"
+        tf.child_frame_id = self.child
+        tf.transform.translation.x = pose.position.x
+        tf.transform.translation.y = pose.position.y
+        tf.transform.translation.z = pose.position.z
+        tf.transform.rotation = pose.orientation
+        self.pub.publish(TFMessage(transforms=[tf]))

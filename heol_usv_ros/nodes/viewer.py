@@ -18,7 +18,7 @@ from __future__ import annotations
 
 from collections import deque
 
-from geometry_msgs.msg import Point, PoseStamped, TransformStamped, Vector3Stamped
+from geometry_msgs.msg import Point, PoseStamped, Vector3Stamped
 from nav_msgs.msg import Odometry, Path
 from rclpy.node import Node
 from sensor_msgs.msg import NavSatFix, NavSatStatus
@@ -38,7 +38,7 @@ from heol_usv_ros.nodes.runtime import (
     run_node,
     stream_subscription,
 )
-from heol_usv_ros.nodes.tf import TFMessage, frame_prefix
+from heol_usv_ros.nodes.tf import OdometryTransform, frame_prefix
 
 PARAMS = parameters.VIEWER
 TRACK, MARKERS, FIX = "viewer/track", "viewer/markers", "viewer/fix"
@@ -57,11 +57,8 @@ class ViewerNode(Node):
         self._last_markers_ns: int | None = None
         self._error = self._fhat = None
         self.count = 0
-        self.pub_tf = (self.create_publisher(TFMessage, "/tf", QOS_PUB)
-                       if TFMessage is not None and v["publish_tf"] else None)
-        if self.pub_tf is None and v["publish_tf"]:
-            self.get_logger().warn("tf2_msgs is not installed: no /tf (install "
-                                   "ros-jazzy-tf2-msgs); the track and markers are published")
+        self.tf = OdometryTransform(self, self.child, v["publish_tf"])
+        self.pub_tf = self.tf.pub
         self.pub_track = self.create_publisher(Path, TRACK, QOS_LATCHED)
         self.pub_markers = self.create_publisher(MarkerArray, MARKERS, QOS_PUB)
         self.pub_fix = self.create_publisher(NavSatFix, FIX, QOS_PUB)
@@ -104,17 +101,8 @@ class ViewerNode(Node):
     def _on_odom(self, msg: Odometry) -> None:
         self.count += 1
         ns = stamp_to_ns(msg.header.stamp)
-        world = msg.header.frame_id or "odom"
         pose = msg.pose.pose
-        if self.pub_tf is not None:
-            tf = TransformStamped()
-            tf.header.stamp, tf.header.frame_id = msg.header.stamp, world
-            tf.child_frame_id = self.child
-            tf.transform.translation.x = pose.position.x
-            tf.transform.translation.y = pose.position.y
-            tf.transform.translation.z = pose.position.z
-            tf.transform.rotation = pose.orientation
-            self.pub_tf.publish(TFMessage(transforms=[tf]))
+        self.tf.publish(msg)
         v = self.values
         if self._last_track_ns is None or ns - self._last_track_ns >= v["track_period_s"] * 1e9 \
                 or ns < self._last_track_ns:

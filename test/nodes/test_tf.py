@@ -87,3 +87,56 @@ def test_the_odometry_names_the_body_frame_tf_names(ros_env, namespace, params, 
         ned.destroy_node()
     finally:
         rclpy.try_shutdown()
+
+
+@pytest.mark.parametrize("publish_tf", [True, False])
+def test_the_adapter_that_makes_the_odometry_publishes_its_transform(ros_env, publish_tf):
+    # REP-105: odom -> usv1/base_link on /tf at every odometry gnss_odometry publishes, read
+    # back over DDS (publish_tf false: none, where an EKF owns it); ned_odometry the same.
+    import numpy as np
+    import rclpy
+    from builtin_interfaces.msg import Time
+    from nav_msgs.msg import Odometry
+    from rclpy.executors import SingleThreadedExecutor
+    from tf2_msgs.msg import TFMessage
+
+    from heol_usv_ros.nodes.runtime import QOS_PUB
+
+    rclpy.init(args=["--ros-args", "-r", "__ns:=/usv1", "-p", f"publish_tf:={publish_tf}"])
+    try:
+        from heol_usv_ros.nodes.gnss_odometry import GnssOdometryNode
+        from heol_usv_ros.nodes.ned_odometry import NedOdometryNode
+
+        gnss, ned = GnssOdometryNode(), NedOdometryNode()
+        listener = rclpy.create_node("tf_listener")
+        got: list = []
+        listener.create_subscription(TFMessage, "/tf", lambda m: got.extend(m.transforms),
+                                     QOS_PUB)
+        ex = SingleThreadedExecutor()
+        for n in (gnss, ned, listener):
+            ex.add_node(n)
+        deadline = time.monotonic() + (10.0 if publish_tf else 2.0)
+        k = 0
+        while time.monotonic() < deadline and not (publish_tf and len(got) >= 3):
+            k += 1
+            gnss._publish(Time(sec=k), 1.0 + k, 2.0, 0.0, 0.5, 0.0, np.eye(2) * 1e-4,
+                          np.eye(3) * 1e-4, (0.0, 0.0, 0.0, 1.0), 0.0, 1e-4, 1e-4)
+            ex.spin_once(timeout_sec=0.1)
+        if not publish_tf:
+            assert got == []
+            return
+        tf = got[-1]
+        assert (tf.header.frame_id, tf.child_frame_id) == ("odom", "usv1/base_link")
+        assert tf.transform.translation.x == 1.0 + tf.header.stamp.sec
+        sent = []
+        ned.tf.pub.publish = sent.append
+        m = Odometry()
+        m.header.frame_id, m.child_frame_id = "odom_ned", "base_link_frd"
+        m.pose.pose.orientation.w = 1.0
+        ned._on_odom(m)
+        (msg,) = sent
+        assert msg.transforms[0].child_frame_id == "usv1/base_link"
+        for n in (gnss, ned, listener):
+            n.destroy_node()
+    finally:
+        rclpy.try_shutdown()
