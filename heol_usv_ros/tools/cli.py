@@ -39,6 +39,9 @@ def _table(metrics: dict) -> str:
                      f"{m['outside_area_s']:.1f} s, at most {m['max_outside_area_m']:.1f} m; "
                      f"join {m['join_s']:.1f} s, surge force {m['join_min_tau_u']:.1f} to "
                      f"{m['join_max_tau_u']:.1f} N"))
+        for r in m.get("resumes", []):
+            rows.append((f"  resume at {r['t_s']:.1f} s", f"join {r['join_s']:.1f} s, surge "
+                         f"force {r['join_min_tau_u']:.1f} to {r['join_max_tau_u']:.1f} N"))
     width = max(len(k) for k, _ in rows)
     return "\n".join(f"  {k:<{width}}  {v}" for k, v in rows)
 
@@ -147,7 +150,12 @@ def _run_context(bag: Path) -> tuple[str, str, float | None, Path | None]:
 def cmd_analyze(args: argparse.Namespace) -> int:
     from heol_usv_ros.tools.bags import read_run, vessel_namespaces
     from heol_usv_ros.tools.metrics import json_safe
-    from heol_usv_ros.tools.planned import mission_figures, mission_metrics, planned_missions
+    from heol_usv_ros.tools.planned import (
+        mission_figures,
+        mission_metrics,
+        planned_missions,
+        resumes_of,
+    )
 
     bag = Path(args.bag)
     name, law, settle, _ = _run_context(bag)
@@ -176,7 +184,7 @@ def cmd_analyze(args: argparse.Namespace) -> int:
         m["namespace"] = ns or "/"
         missions = planned_missions(bag, ns)
         if missions:  # against the lines the user planned, per mission
-            m["missions"] = mission_metrics(log, missions)
+            m["missions"] = mission_metrics(log, missions, resumes_of(bag, ns))
             if out is not None:
                 target = out / ns if ns else out
                 if not args.no_figures:

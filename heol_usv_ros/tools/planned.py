@@ -7,7 +7,8 @@ of the line's direction: a boat crabbing into a cross current or wind is on its 
 time outside the survey area (the lines' bounding box: a survey's turns beyond the lines'
 ends are outside it, within the declared turn allowance) and how far outside it the boat
 went; each mission's join (its start to the first sample along a line) with its surge
-force. `mission_figures` draws them, one figure per mission.
+force, and each resume's join (a pause's end, from the trajectory node's /diagnostics).
+`mission_figures` draws them, one figure per mission.
 """
 
 from __future__ import annotations
@@ -86,6 +87,30 @@ def planned_missions(bag: Path, namespace: str = "") -> list[PlannedMission]:
     return out
 
 
+def resumes_of(bag: Path, namespace: str = "") -> list[float]:
+    """The bag times [s] at which the vessel's mission resumed after a pause: the trajectory
+    node's first /diagnostics report in state running after one in state paused (the
+    reports come once a second: a resume is placed up to 1 s late)."""
+    from heol_usv_ros.tools.bags import _open
+
+    name = f"/{namespace.strip('/')}/trajectory" if namespace.strip("/") else "/trajectory"
+    reader = _open(bag)
+    try:
+        conns = [c for c in reader.connections if c.topic == "/diagnostics"]
+        states = []
+        for c, t, raw in (reader.messages(connections=conns) if conns else ()):
+            for st in reader.deserialize(raw, c.msgtype).status:
+                if st.name == name:
+                    values = {kv.key: kv.value for kv in st.values}
+                    if "state" in values:
+                        states.append((t * 1e-9, values["state"]))
+    finally:
+        reader.close()
+    states.sort()
+    return [t for (_, before), (t, now) in zip(states, states[1:])
+            if before == "paused" and now == "running"]
+
+
 def lines_text(n: int) -> str:
     """'1 line', '4 lines'."""
     return f"{n} line" if n == 1 else f"{n} lines"
@@ -146,9 +171,12 @@ def _join(t: np.ndarray, tau_u: np.ndarray, on: np.ndarray) -> dict:
             "join_min_tau_u": float(tau.min()) if tau.size else math.nan}
 
 
-def mission_metrics(log: RunLog, missions: list[PlannedMission]) -> list[dict]:
+def mission_metrics(log: RunLog, missions: list[PlannedMission],
+                    resumes: list[float] = ()) -> list[dict]:
     """Per mission with lines: its time span [s], the cross-track along its lines (RMS,
-    max [m], samples), the time outside the survey area [s] and its join (`_join`)."""
+    max [m], samples), the time outside the survey area [s], its join (`_join`) and the
+    join of each resume in its span (`resumes`, bag times [s]: from the resume to the first
+    sample back on a line, as a join)."""
     rows = []
     ends = [m.t_s for m in missions[1:]] + [math.inf]
     dt = np.diff(log.t, append=log.t[-1]) if log.t.size else log.t
@@ -174,6 +202,10 @@ def mission_metrics(log: RunLog, missions: list[PlannedMission]) -> list[dict]:
             "outside_area_s": float(np.sum(dt[sel][outside])),
             "max_outside_area_m": float(beyond.max()) if beyond.size else 0.0,
             **_join(log.t[sel], log.tau_u[sel], on),
+            "resumes": [{"t_s": t_r, **_join(log.t[sel][after], log.tau_u[sel][after],
+                                              on[after])}
+                        for t_r in resumes if m.t_s <= t_r < end
+                        for after in [log.t[sel] >= t_r]],
         })
     return rows
 

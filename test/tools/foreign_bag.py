@@ -11,9 +11,10 @@ import numpy as np
 
 
 def write_foreign_bag(bag: Path, scenario, log,
-                      missions: list[tuple[float, str, list[tuple[float, float]]]] = ()
-                      ) -> None:
-    """`missions`: (bag time [s], frame_id, [(x, y), ...]) on /mission."""
+                      missions: list[tuple[float, str, list[tuple[float, float]]]] = (),
+                      states: list[tuple[float, str]] = ()) -> None:
+    """`missions`: (bag time [s], frame_id, [(x, y), ...]) on /mission; `states`: (bag
+    time [s], state) of the trajectory node's /diagnostics reports."""
     from rosbags.rosbag2 import StoragePlugin, Writer
     from rosbags.typesys import Stores, get_typestore
 
@@ -47,6 +48,17 @@ def write_foreign_bag(bag: Path, scenario, log,
                     for x, y in pts]
                 path = T["nav_msgs/msg/Path"](header=header(ns, frame), poses=poses)
                 w.write(c_mission, ns, ts.serialize_cdr(path, path.__msgtype__))
+        if states:
+            c_diag = w.add_connection("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray",
+                                      typestore=ts)
+            D = "diagnostic_msgs/msg/"
+            for t_s, state in states:
+                ns = round(t_s * 1e9)
+                st = T[D + "DiagnosticStatus"](
+                    level=0, name="/trajectory", message=f"mission 1 (survey): {state}",
+                    hardware_id="", values=[T[D + "KeyValue"](key="state", value=state)])
+                arr = T[D + "DiagnosticArray"](header=header(ns), status=[st])
+                w.write(c_diag, ns, ts.serialize_cdr(arr, arr.__msgtype__))
         pts = []
         for k in range(0, 401):
             t = 0.1 * k
