@@ -20,9 +20,14 @@ Status = tuple[bytes, str, dict[str, str]]
 _LEVEL_NAMES = {OK: "OK", WARN: "WARN", ERROR: "ERROR"}
 
 
+def level_number(level: bytes | int) -> int:
+    """A DiagnosticStatus level as a number (0 OK, 1 WARN, 2 ERROR, 3 STALE): rclpy hands
+    the byte field as bytes, other readers (rosbags, a bag's typestore) as an int."""
+    return level[0] if isinstance(level, bytes) else int(level)
+
+
 def level_name(level: bytes | int) -> str:
-    key = level if isinstance(level, bytes) else bytes([level])
-    return _LEVEL_NAMES.get(key, str(level))
+    return _LEVEL_NAMES.get(bytes([level_number(level)]), str(level))
 
 
 class DiagnosticsPublisher:

@@ -25,6 +25,7 @@ from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 from heol_usv_ros.contract import cdr, parameters, topics
 from heol_usv_ros.contract.messages import stamp_to_ns
+from heol_usv_ros.nodes.diagnostics import level_number
 from heol_usv_ros.nodes.runtime import (
     NODE_OPTIONS,
     QOS_LATCHED,
@@ -160,8 +161,7 @@ class FoxgloveViewNode(Node):
         for st in msg.status:
             if self._ns and not st.name.startswith(self._ns + "/"):
                 continue  # another vessel's
-            level = st.level[0] if isinstance(st.level, bytes) else int(st.level)
-            self.diag.log(json.dumps({"name": st.name, "level": level,
+            self.diag.log(json.dumps({"name": st.name, "level": level_number(st.level),
                                       "message": st.message,
                                       "values": {kv.key: kv.value for kv in st.values}}))
 

@@ -13,10 +13,16 @@ from rclpy.node import Node
 
 from heol_usv_ros.contract import parameters
 from heol_usv_ros.contract.vessel_summary import Report, summary
-from heol_usv_ros.nodes.diagnostics import ERROR, OK, WARN, DiagnosticsPublisher, Status
+from heol_usv_ros.nodes.diagnostics import (
+    ERROR,
+    OK,
+    WARN,
+    DiagnosticsPublisher,
+    Status,
+    level_number,
+)
 from heol_usv_ros.nodes.runtime import NODE_OPTIONS, declare_all, run_node
 
-_LEVELS = {OK: 0, WARN: 1, ERROR: 2}
 _BACK = {0: OK, 1: WARN, 2: ERROR}
 
 
@@ -42,8 +48,9 @@ class VesselStatusNode(Node):
         now = time.monotonic()
         for s in msg.status:
             if self.mine(s.name):
-                level = s.level if isinstance(s.level, bytes) else bytes([s.level])
-                self.reports[s.name] = Report(_LEVELS.get(level, 2), s.message, now)
+                # STALE (3) and anything unknown count as ERROR
+                level = level_number(s.level)
+                self.reports[s.name] = Report(level if level in _BACK else 2, s.message, now)
 
     def _status(self) -> Status:
         level, message, values = summary(self.reports, time.monotonic(), self.stale_s)

@@ -38,3 +38,15 @@ def test_the_vessels_status_from_its_own_nodes_only(rclpy_args):  # noqa: F811
         assert level == WARN and message == "allocator WARN: manual: the operator drives"
     finally:
         node.destroy_node()
+
+
+def test_a_level_reads_the_same_from_rclpy_bytes_and_a_bags_int():
+    from diagnostic_msgs.msg import DiagnosticStatus
+
+    from heol_usv_ros.nodes.diagnostics import level_name, level_number
+
+    for level, n, name in ((DiagnosticStatus.OK, 0, "OK"), (DiagnosticStatus.WARN, 1, "WARN"),
+                           (DiagnosticStatus.ERROR, 2, "ERROR")):
+        assert level_number(level) == level_number(n) == n
+        assert level_name(level) == level_name(n) == name
+    assert level_number(DiagnosticStatus.STALE) == 3
