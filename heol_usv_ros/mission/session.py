@@ -176,7 +176,7 @@ class MissionSession:
         plan = self.plan
         if plan is None:
             return {"mission": "none"}
-        out = {"mission": str(self.count), "kind": plan.kind,
+        out = {"mission": str(self.count), "kind": plan.kind, "replans": str(self.replans),
                "state": "paused" if self.paused else (
                    "holding" if now >= plan.t0 + plan.duration_s else "running"),
                "time_to_go_s": f"{max(0.0, plan.t0 + plan.duration_s - now):.1f}"}

@@ -39,9 +39,10 @@ def _table(metrics: dict) -> str:
                      f"{m['outside_area_s']:.1f} s, at most {m['max_outside_area_m']:.1f} m; "
                      f"join {m['join_s']:.1f} s, surge force {m['join_min_tau_u']:.1f} to "
                      f"{m['join_max_tau_u']:.1f} N"))
-        for r in m.get("resumes", []):
-            rows.append((f"  resume at {r['t_s']:.1f} s", f"join {r['join_s']:.1f} s, surge "
-                         f"force {r['join_min_tau_u']:.1f} to {r['join_max_tau_u']:.1f} N"))
+        for r in m.get("restarts", []):
+            rows.append((f"  {r['kind']} at {r['t_s']:.1f} s", f"join {r['join_s']:.1f} s, "
+                         f"surge force {r['join_min_tau_u']:.1f} to "
+                         f"{r['join_max_tau_u']:.1f} N"))
     width = max(len(k) for k, _ in rows)
     return "\n".join(f"  {k:<{width}}  {v}" for k, v in rows)
 
@@ -154,7 +155,7 @@ def cmd_analyze(args: argparse.Namespace) -> int:
         mission_figures,
         mission_metrics,
         planned_missions,
-        resumes_of,
+        restarts_of,
     )
 
     bag = Path(args.bag)
@@ -184,7 +185,7 @@ def cmd_analyze(args: argparse.Namespace) -> int:
         m["namespace"] = ns or "/"
         missions = planned_missions(bag, ns)
         if missions:  # against the lines the user planned, per mission
-            m["missions"] = mission_metrics(log, missions, resumes_of(bag, ns))
+            m["missions"] = mission_metrics(log, missions, restarts_of(bag, ns))
             if out is not None:
                 target = out / ns if ns else out
                 if not args.no_figures:

@@ -7,7 +7,8 @@ of the line's direction: a boat crabbing into a cross current or wind is on its 
 time outside the survey area (the lines' bounding box: a survey's turns beyond the lines'
 ends are outside it, within the declared turn allowance) and how far outside it the boat
 went; each mission's join (its start to the first sample along a line) with its surge
-force, and each resume's join (a pause's end, from the trajectory node's /diagnostics).
+force, and each restart's join (a pause's end, a re-plan: from the trajectory node's
+/diagnostics).
 `mission_figures` draws them, one figure per mission.
 """
 
@@ -87,28 +88,36 @@ def planned_missions(bag: Path, namespace: str = "") -> list[PlannedMission]:
     return out
 
 
-def resumes_of(bag: Path, namespace: str = "") -> list[float]:
-    """The bag times [s] at which the vessel's mission resumed after a pause: the trajectory
-    node's first /diagnostics report in state running after one in state paused (the
-    reports come once a second: a resume is placed up to 1 s late)."""
+def restarts_of(bag: Path, namespace: str = "") -> list[tuple[float, str]]:
+    """(bag time [s], "resume" or "re-plan") of each time the vessel's mission started
+    again from where the boat was, read from the trajectory node's /diagnostics reports: a
+    resume is the first report in state running after one in state paused, a re-plan one
+    whose `replans` count went up within a mission (the boat held back: mission_replan_m).
+    The reports come once a second: each is placed up to 1 s late."""
     from heol_usv_ros.tools.bags import _open
 
     name = f"/{namespace.strip('/')}/trajectory" if namespace.strip("/") else "/trajectory"
     reader = _open(bag)
     try:
         conns = [c for c in reader.connections if c.topic == "/diagnostics"]
-        states = []
+        reports = []
         for c, t, raw in (reader.messages(connections=conns) if conns else ()):
             for st in reader.deserialize(raw, c.msgtype).status:
                 if st.name == name:
                     values = {kv.key: kv.value for kv in st.values}
                     if "state" in values:
-                        states.append((t * 1e-9, values["state"]))
+                        reports.append((t * 1e-9, values))
     finally:
         reader.close()
-    states.sort()
-    return [t for (_, before), (t, now) in zip(states, states[1:])
-            if before == "paused" and now == "running"]
+    reports.sort(key=lambda r: r[0])
+    out = []
+    for (_, before), (t, now) in zip(reports, reports[1:]):
+        if before["state"] == "paused" and now["state"] == "running":
+            out.append((t, "resume"))
+        elif (before.get("mission") == now.get("mission") and "replans" in now
+              and int(now["replans"]) > int(before.get("replans", "0"))):
+            out.append((t, "re-plan"))
+    return out
 
 
 def lines_text(n: int) -> str:
@@ -172,11 +181,11 @@ def _join(t: np.ndarray, tau_u: np.ndarray, on: np.ndarray) -> dict:
 
 
 def mission_metrics(log: RunLog, missions: list[PlannedMission],
-                    resumes: list[float] = ()) -> list[dict]:
+                    restarts: list[tuple[float, str]] = ()) -> list[dict]:
     """Per mission with lines: its time span [s], the cross-track along its lines (RMS,
     max [m], samples), the time outside the survey area [s], its join (`_join`) and the
-    join of each resume in its span (`resumes`, bag times [s]: from the resume to the first
-    sample back on a line, as a join)."""
+    join of each restart in its span (`restarts_of`: a resume, a re-plan; from it to the
+    first sample back on a line, as a join)."""
     rows = []
     ends = [m.t_s for m in missions[1:]] + [math.inf]
     dt = np.diff(log.t, append=log.t[-1]) if log.t.size else log.t
@@ -202,10 +211,10 @@ def mission_metrics(log: RunLog, missions: list[PlannedMission],
             "outside_area_s": float(np.sum(dt[sel][outside])),
             "max_outside_area_m": float(beyond.max()) if beyond.size else 0.0,
             **_join(log.t[sel], log.tau_u[sel], on),
-            "resumes": [{"t_s": t_r, **_join(log.t[sel][after], log.tau_u[sel][after],
-                                              on[after])}
-                        for t_r in resumes if m.t_s <= t_r < end
-                        for after in [log.t[sel] >= t_r]],
+            "restarts": [{"t_s": t_r, "kind": kind,
+                          **_join(log.t[sel][after], log.tau_u[sel][after], on[after])}
+                         for t_r, kind in restarts if m.t_s <= t_r < end
+                         for after in [log.t[sel] >= t_r]],
         })
     return rows
 

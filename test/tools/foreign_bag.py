@@ -12,9 +12,9 @@ import numpy as np
 
 def write_foreign_bag(bag: Path, scenario, log,
                       missions: list[tuple[float, str, list[tuple[float, float]]]] = (),
-                      states: list[tuple[float, str]] = ()) -> None:
+                      states: list[tuple[float, str, int]] = ()) -> None:
     """`missions`: (bag time [s], frame_id, [(x, y), ...]) on /mission; `states`: (bag
-    time [s], state) of the trajectory node's /diagnostics reports."""
+    time [s], state, re-plans so far) of the trajectory node's /diagnostics reports."""
     from rosbags.rosbag2 import StoragePlugin, Writer
     from rosbags.typesys import Stores, get_typestore
 
@@ -52,11 +52,13 @@ def write_foreign_bag(bag: Path, scenario, log,
             c_diag = w.add_connection("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray",
                                       typestore=ts)
             D = "diagnostic_msgs/msg/"
-            for t_s, state in states:
+            for t_s, state, replans in states:
                 ns = round(t_s * 1e9)
                 st = T[D + "DiagnosticStatus"](
                     level=0, name="/trajectory", message=f"mission 1 (survey): {state}",
-                    hardware_id="", values=[T[D + "KeyValue"](key="state", value=state)])
+                    hardware_id="", values=[
+                        T[D + "KeyValue"](key=k, value=v) for k, v in (
+                            ("mission", "1"), ("state", state), ("replans", str(replans)))])
                 arr = T[D + "DiagnosticArray"](header=header(ns), status=[st])
                 w.write(c_diag, ns, ts.serialize_cdr(arr, arr.__msgtype__))
         pts = []

@@ -206,37 +206,44 @@ def test_analyze_writes_a_figure_per_mission_and_reports_its_join(tmp_path):
     assert m["join_min_tau_u"] == pytest.approx(float(log.tau_u[:first].min()), rel=1e-9)
 
 
-def test_a_resume_is_read_from_the_trajectory_nodes_diagnostics_and_joined(tmp_path):
-    # The trajectory node reports paused at 1 and 2 s, running from 3 s: the resume at 3 s
-    # (the first running report after a paused one) is joined like a mission's start, to
-    # the first sample back on the line: the same sample the mission's own join ends at.
+def test_a_resume_and_a_re_plan_are_read_from_the_trajectory_nodes_diagnostics(tmp_path):
+    # The trajectory node reports paused at 0.5 and 1 s, running from 1.5 s (a resume then:
+    # the first running report after a paused one), and its re-plan count goes up at 2.5 s:
+    # each is joined like a mission's start, to the first sample back on the line (the
+    # same sample the mission's own join ends at, since the boat joins later than both).
     import json
     import subprocess
     import sys
 
     from foreign_bag import write_foreign_bag
 
-    from heol_usv_ros.tools.planned import resumes_of
+    from heol_usv_ros.tools.planned import restarts_of
     from heol_usv_ros.tools.scenario import load_scenario
     from heol_usv_ros.tools.simulate import run_offline
 
     s = load_scenario("s1_hovercraft_line")
     log = run_offline(s)
     bag = tmp_path / "bag"
-    states = [(0.5, "running"), (1.0, "paused"), (2.0, "paused"), (3.0, "running"),
-              (4.0, "running"), (30.0, "holding")]
+    states = [(0.2, "running", 0), (0.5, "paused", 0), (1.0, "paused", 0),
+              (1.5, "running", 0), (2.0, "running", 0), (2.5, "running", 1),
+              (3.0, "running", 1), (30.0, "holding", 1)]
     write_foreign_bag(bag, s, log, missions=[(0.0, "odom", [(0.0, 0.0), (80.0, 0.0)])],
                       states=states)
-    assert resumes_of(bag) == [3.0]
-    assert resumes_of(bag, "usv9") == []  # another vessel's node
+    assert restarts_of(bag) == [(1.5, "resume"), (2.5, "re-plan")]
+    assert restarts_of(bag, "usv9") == []  # another vessel's node
     proc = subprocess.run([sys.executable, "-m", "heol_usv_ros.tools.cli", "analyze",
                            str(bag), "--json"], capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr
     (m,) = json.loads(proc.stdout)["missions"]
-    (r,) = m["resumes"]
-    assert r["t_s"] == 3.0
     t_on = m["t_start_s"] + m["join_s"]  # the first sample on the line
-    assert r["join_s"] == pytest.approx(t_on - 3.0, abs=1e-6)
-    after = (log.t >= 3.0) & (log.t < t_on - 1e-9)
-    assert r["join_max_tau_u"] == pytest.approx(float(log.tau_u[after].max()), rel=1e-9)
-    assert r["join_min_tau_u"] == pytest.approx(float(log.tau_u[after].min()), rel=1e-9)
+    assert t_on > 2.5
+    assert [(r["t_s"], r["kind"]) for r in m["restarts"]] == [(1.5, "resume"),
+                                                              (2.5, "re-plan")]
+    for r in m["restarts"]:
+        assert r["join_s"] == pytest.approx(t_on - r["t_s"], abs=1e-6)
+        after = (log.t >= r["t_s"]) & (log.t < t_on - 1e-9)
+        assert r["join_max_tau_u"] == pytest.approx(float(log.tau_u[after].max()), rel=1e-9)
+        assert r["join_min_tau_u"] == pytest.approx(float(log.tau_u[after].min()), rel=1e-9)
+    table = subprocess.run([sys.executable, "-m", "heol_usv_ros.tools.cli", "analyze",
+                            str(bag)], capture_output=True, text=True, timeout=300).stdout
+    assert "resume at 1.5 s" in table and "re-plan at 2.5 s" in table
