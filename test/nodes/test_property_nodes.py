@@ -151,14 +151,43 @@ def _within_descriptors(node) -> list[str]:
     return out
 
 
-def test_parameter_sets_never_break_a_controller_node(rclpy_args):  # noqa: F811
-    # Random SetParameters calls (names the node declares, values of any type and size,
-    # armed among them) through the node's own parameter service: each is taken or
-    # refused, every parameter stays within its declared range, and the node still
-    # computes a finite command from a good sample afterwards.
+def _fuzz_parameters(node, after) -> None:
+    """Random SetParameters calls (names the node declares, values of any type and size)
+    through the node's own parameter service, `after()` checked after each; some must be
+    taken (the property not vacuous), and every parameter stays within its range."""
     from rcl_interfaces.srv import SetParameters
     from rclpy.parameter import Parameter
 
+    services = node.__dict__["heol_parameter_services"]
+    names = sorted(node.__dict__["heol_declared"])
+    taken = [0]
+
+    @SETTINGS
+    @given(st.lists(st.tuples(st.sampled_from(names), _parameter_values()),
+                    min_size=1, max_size=4))
+    def run(changes):
+        params = []
+        for name, value in changes:
+            try:
+                params.append(Parameter(name, value=value).to_parameter_msg())
+            except (TypeError, ValueError):  # not a parameter value rclpy can carry
+                continue
+        response = services._set(SetParameters.Request(parameters=params),
+                                 SetParameters.Response())
+        taken[0] += sum(r.successful for r in response.results)
+        for name in names:
+            node.get_parameter(name)  # every one still readable
+        after()
+
+    run()
+    assert taken[0] > 0
+    assert _within_descriptors(node) == []
+
+
+def test_parameter_sets_never_break_a_controller_node(rclpy_args):  # noqa: F811
+    # Each call taken or refused (armed among the names), the core still valid as the node
+    # holds it, and the next good sample's command finite and within the limits as they
+    # stand then.
     from heol_usv_ros.nodes.guidance import HEOL, GuidanceNode
 
     rclpy_args("use_sim_time:=false", "armed:=true", "surge_force_max:=100.0",
@@ -167,86 +196,43 @@ def test_parameter_sets_never_break_a_controller_node(rclpy_args):  # noqa: F811
     surge = []
     node.pub_surge.publish = decoded(node.pub_surge, lambda m: surge.append(m.wrench.force.x))
     node.pub_heading.publish = decoded(node.pub_heading, lambda m: None)
-    services = node.__dict__["heol_parameter_services"]
-    names = sorted(node.__dict__["heol_declared"])
     t0 = node.get_clock().now().nanoseconds
     ref = _reference()
     ref.header.stamp.sec, ref.header.stamp.nanosec = divmod(t0, 10**9)
     node._on_reference(ref)
-    taken = [0]
-    try:
-        @SETTINGS
-        @given(st.lists(st.tuples(st.sampled_from(names), _parameter_values()),
-                        min_size=1, max_size=4))
-        def run(changes):
-            params = []
-            for name, value in changes:
-                try:
-                    params.append(Parameter(name, value=value).to_parameter_msg())
-                except (TypeError, ValueError):  # not a parameter value rclpy can carry
-                    continue
-            response = services._set(SetParameters.Request(parameters=params),
-                                     SetParameters.Response())
-            taken[0] += sum(r.successful for r in response.results)
-            for name in names:
-                node.get_parameter(name)  # every one still readable
-            node.core.guidance.params.validated()  # the core as the node holds it
-            # A good sample after: finite, within the limits as they stand now.
-            surge.clear()
-            stamp[0] += 20_000_000
-            node._on_odom(_odom(stamp[0], 0.1, 0.05))
-            p = node.core.guidance.params
-            assert all(math.isfinite(x) and p.surge_force_min <= x <= p.surge_force_max
-                       for x in surge), surge
+    stamp = [t0]
 
-        stamp = [t0]
-        run()
-        assert taken[0] > 0  # some changes were accepted: the property is not vacuous
-        assert _within_descriptors(node) == []
+    def after():
+        node.core.guidance.params.validated()
+        surge.clear()
+        stamp[0] += 20_000_000
+        node._on_odom(_odom(stamp[0], 0.1, 0.05))
+        p = node.core.guidance.params
+        assert all(math.isfinite(x) and p.surge_force_min <= x <= p.surge_force_max
+                   for x in surge), surge
+
+    try:
+        _fuzz_parameters(node, after)
     finally:
         node.destroy_node()
 
 
 @pytest.mark.parametrize("which", ["autopilot", "allocator"])
 def test_parameter_sets_never_break_the_heading_loop_nor_the_allocator(rclpy_args, which):  # noqa: F811
-    # As above for the other two controller nodes: every call taken or refused whole or in
-    # part, the core valid as the node holds it, every parameter within its range.
-    from rcl_interfaces.srv import SetParameters
-    from rclpy.parameter import Parameter
-
+    # As above for the other two controller nodes: the core valid as the node holds it.
     if which == "autopilot":
-        from heol_usv_ros.nodes.autopilot import AutopilotNode as Made
+        from heol_usv_ros.nodes.autopilot import AutopilotNode
 
         rclpy_args("use_sim_time:=false", "armed:=true", "yaw_moment_max:=50.0")
+        node = AutopilotNode()
+        after = lambda: node.core.params.validated()  # noqa: E731
     else:
-        from heol_usv_ros.nodes.allocator import AllocatorNode as Made
+        from heol_usv_ros.nodes.allocator import AllocatorNode
 
         rclpy_args("use_sim_time:=false")
-    node = Made()
-    services = node.__dict__["heol_parameter_services"]
-    names = sorted(node.__dict__["heol_declared"])
-    taken = [0]
+        node = AllocatorNode()
+        after = lambda: node.thrusters.validated()  # noqa: E731
     try:
-        @SETTINGS
-        @given(st.lists(st.tuples(st.sampled_from(names), _parameter_values()),
-                        min_size=1, max_size=4))
-        def run(changes):
-            params = []
-            for name, value in changes:
-                try:
-                    params.append(Parameter(name, value=value).to_parameter_msg())
-                except (TypeError, ValueError):
-                    continue
-            response = services._set(SetParameters.Request(parameters=params),
-                                     SetParameters.Response())
-            taken[0] += sum(r.successful for r in response.results)
-            if which == "autopilot":
-                node.core.params.validated()
-            else:
-                node.thrusters.validated()
-
-        run()
-        assert taken[0] > 0
-        assert _within_descriptors(node) == []
+        _fuzz_parameters(node, after)
     finally:
         node.destroy_node()
