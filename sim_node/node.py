@@ -46,7 +46,7 @@ from heol_usv_ros.nodes.runtime import (
     safety_refusal,
     stream_subscription,
 )
-from heol_usv_ros.nodes.tf import frame_prefix
+from heol_usv_ros.nodes.tf import body_frame
 from heol_usv_ros.validation import ConfigError
 
 from .dynamics import VesselSimulator
@@ -69,7 +69,7 @@ class _Vessel:
         self.keep_first = keep_first
         self.name = ns or node.get_namespace()
         #: the odometry's body frame, prefixed as /tf and the viewer name it (REP-105)
-        self.child_frame_id = frame_prefix(self.name, "") + node.child_frame_id
+        self.child_frame_id = body_frame(self.name, "", node.child_frame_id)
         self.sim = sim
         self.pub_odom = node.create_publisher(Odometry, prefix + topics.ODOM.name, QOS_PUB)
         self.pub_truth = node.create_publisher(Odometry, prefix + topics.GROUND_TRUTH.name,

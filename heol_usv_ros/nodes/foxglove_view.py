@@ -33,7 +33,7 @@ from heol_usv_ros.nodes.runtime import (
     run_node,
     stream_subscription,
 )
-from heol_usv_ros.nodes.tf import frame_prefix
+from heol_usv_ros.nodes.tf import body_frame
 from heol_usv_ros.validation import ConfigError
 
 PARAMS = parameters.FOXGLOVE_VIEW
@@ -70,8 +70,7 @@ class FoxgloveViewNode(Node):
                               "foxglove-sdk; or foxglove_bridge on a full ROS install)"
                               ) from None
         ns = self.get_namespace().rstrip("/")
-        self.prefix = frame_prefix(self.get_namespace(), v["frame_prefix"])
-        self.child = self.prefix + v["child_frame_id"]
+        self.child = body_frame(self.get_namespace(), v["frame_prefix"], v["child_frame_id"])
         #: the last reference path sent: a client subscribing later gets it (the ROS
         #: topic is latched; Foxglove sends only to clients subscribed at the time)
         self._last_reference = None
@@ -97,7 +96,6 @@ class FoxgloveViewNode(Node):
         self.diag = foxglove.Channel("/diagnostics", schema=DIAGNOSTICS_SCHEMA,
                                      message_encoding="json")
         self._fhat: tuple[float, float, bool] | None = None
-        self.sent = 0
         stream_subscription(self, Odometry, topics.ODOM.name, self._on_odom, view=True)
         stream_subscription(self, Vector3Stamped, topics.F_HAT.name, self._on_fhat, view=True)
         stream_subscription(self, Vector3Stamped, topics.TRACKING_ERROR.name, self._on_error,
@@ -123,7 +121,6 @@ class FoxgloveViewNode(Node):
                                    child_frame_id=self.child, translation=t, rotation=rot))
         self.pose.log(PoseInFrame(timestamp=_timestamp(ns), frame_id=world,
                                   pose=Pose(position=t, orientation=rot)))
-        self.sent += 1
 
     def _on_fhat(self, msg) -> None:
         self._fhat = (msg.vector.x, msg.vector.y, msg.vector.z > 0.5)

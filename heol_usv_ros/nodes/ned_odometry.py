@@ -41,7 +41,7 @@ from heol_usv_ros.nodes.runtime import (
     run_node,
     stream_subscription,
 )
-from heol_usv_ros.nodes.tf import OdometryTransform, frame_prefix
+from heol_usv_ros.nodes.tf import OdometryTransform, body_frame
 
 PARAMS = parameters.NED_ODOMETRY
 
@@ -81,8 +81,8 @@ class NedOdometryNode(Node):
         super().__init__("ned_odometry", **NODE_OPTIONS)
         self.values = declare_all(self, PARAMS)
         #: the ENU odometry's body frame, as /tf and the viewer name it (REP-105)
-        self.child_frame_id = frame_prefix(self.get_namespace(), self.values["frame_prefix"]
-                                           ) + self.values["child_frame_id"]
+        self.child_frame_id = body_frame(self.get_namespace(), self.values["frame_prefix"],
+                                         self.values["child_frame_id"])
         self.tf = OdometryTransform(self, self.child_frame_id, self.values["publish_tf"])
         self.count = self.refused = 0
         self.gate = PositionGate(GateParams(

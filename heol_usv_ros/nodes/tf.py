@@ -12,6 +12,8 @@ from geometry_msgs.msg import TransformStamped
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
+from heol_usv_ros.nodes.runtime import QOS_PUB
+
 try:  # not in the PyPI wheels; on a full Jazzy install with ros-jazzy-tf2-msgs
     from tf2_msgs.msg import TFMessage
 except ImportError:  # pragma: no cover - depends on the install
@@ -29,6 +31,12 @@ def frame_prefix(namespace: str, given: str) -> str:
         return given if given.endswith("/") else given + "/"
     ns = namespace.strip("/")
     return f"{ns}/" if ns else ""
+
+
+def body_frame(namespace: str, prefix: str, child: str) -> str:
+    """The body frame as /tf, the odometry and the viewers name it: `child` under
+    `frame_prefix(namespace, prefix)` ('/usv1', '', 'base_link' -> 'usv1/base_link')."""
+    return frame_prefix(namespace, prefix) + child
 
 
 def static_transform(node: Node, parent: str, child: str,
@@ -55,8 +63,6 @@ class OdometryTransform:
     without tf2_msgs (said once, at start) or when `enabled` is false."""
 
     def __init__(self, node: Node, child: str, enabled: bool = True):
-        from heol_usv_ros.nodes.runtime import QOS_PUB
-
         self.child = child
         self.pub = (node.create_publisher(TFMessage, "/tf", QOS_PUB)
                     if TFMessage is not None and enabled else None)
